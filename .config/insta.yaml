@@ -1,0 +1,3 @@
+behavior:
+  # CI never writes snapshots; a mismatch fails the test.
+  update: no

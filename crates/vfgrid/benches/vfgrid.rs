@@ -1,0 +1,2 @@
+//! Benchmarks of `vfgrid`.
+fn main() {}

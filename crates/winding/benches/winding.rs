@@ -1,0 +1,2 @@
+//! Benchmarks of `winding`.
+fn main() {}

@@ -1,0 +1,5 @@
+//! The `vfmesh` command line.
+
+fn main() -> anyhow::Result<()> {
+    Ok(())
+}

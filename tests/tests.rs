@@ -1,0 +1,1 @@
+//! Integration tests of the `vfmesh` pipeline. One module per topic.
