@@ -1,0 +1,411 @@
+//! The fast path for 2D grids: the persistence diagram of the union of closed grid squares,
+//! by union-find, identical to reducing the cubical complex (T-construction).
+//!
+//! A grid is `nx × ny` cells with one value per cell, row-major (`j * nx + i` is cell
+//! `(i, j)`); `phom` knows nothing else about it. The stage at `t` is the union of the closed
+//! squares of the *retained* cells: value `<= t` ([`Direction::Sublevel`]) or `>= t`
+//! ([`Direction::Superlevel`]). Cells touching only at a corner are connected; outside the
+//! grid is void and the grid is not padded, so the last stage is one component with no hole:
+//! one essential class in dimension 0, none in dimension 1.
+//!
+//! # Algorithm
+//! One sort of the cells by (value, index), then two union-find passes (run in parallel,
+//! each with its own parent array):
+//! - H0: retained cells in order, 8-connected; when cell `x` joins components, all but the
+//!   eldest die at `x` (elder rule; a component's age is that of its first cell, which is
+//!   also its union-find root).
+//! - H1 by Alexander duality: void cells in reverse order plus one *outside* node joined to
+//!   every border cell, 4-connected. When cell `y` (in reverse) joins void regions, every
+//!   region but the eldest (the outside is eldest of all) is a hole of the retained set that
+//!   was born at `y` and dies at the last of its cells to be retained, its root.
+//!
+//! Ties are broken by cell index, as the total order `(value, index)`. Near `O(n α(n))` after
+//! the sort. Memory: about 24 bytes per cell besides the input and the diagram.
+
+use rayon::prelude::*;
+
+use crate::diagram::{Diagram, Interval};
+use crate::{Error, ErrorKind};
+
+/// Which cells enter first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Direction {
+    /// A smaller value enters earlier; the stage at `t` retains cells with value `<= t`.
+    /// Diagram values are the cell values.
+    #[default]
+    Sublevel,
+    /// A larger value enters earlier; the stage at `t` retains cells with value `>= t`.
+    /// Diagram values are the *negated* cell values, so that every [`Diagram`] reads in the
+    /// sublevel convention (`birth <= death`); negation is exact.
+    Superlevel,
+}
+
+impl Direction {
+    #[inline]
+    fn signed(self, v: f64) -> f64 {
+        // `+ 0.0` turns -0.0 into +0.0 so that equal values get equal keys.
+        match self {
+            Direction::Sublevel => v + 0.0,
+            Direction::Superlevel => -v + 0.0,
+        }
+    }
+
+    /// True when a cell of value `v` is retained at threshold `t`.
+    #[inline]
+    pub fn retains(self, v: f64, t: f64) -> bool {
+        match self {
+            Direction::Sublevel => v <= t,
+            Direction::Superlevel => v >= t,
+        }
+    }
+}
+
+/// The grid cells of a hole at a threshold.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Hole {
+    /// Void cells inside the hole (4-connected, not touching the grid border), increasing.
+    pub interior: Vec<u32>,
+    /// Retained cells touching the interior (sharing an edge or a corner), increasing.
+    pub boundary: Vec<u32>,
+}
+
+fn check(nx: usize, ny: usize, values: &[f64]) -> Result<(), Error> {
+    if nx == 0 || ny == 0 {
+        return Err(ErrorKind::EmptyGrid { nx, ny }.into());
+    }
+    let n = nx.checked_mul(ny).ok_or(ErrorKind::TooLarge {
+        len: usize::MAX,
+        limit: crate::matrix::MAX_COLUMNS - 1,
+    })?;
+    if n > crate::matrix::MAX_COLUMNS - 1 {
+        return Err(ErrorKind::TooLarge {
+            len: n,
+            limit: crate::matrix::MAX_COLUMNS - 1,
+        }
+        .into());
+    }
+    if values.len() != n {
+        return Err(ErrorKind::ShapeMismatch {
+            what: "cell values (nx * ny)",
+            expected: n,
+            found: values.len(),
+        }
+        .into());
+    }
+    if let Some(index) = values.par_iter().position_first(|v| v.is_nan()) {
+        return Err(ErrorKind::NotANumber {
+            what: "cell",
+            index,
+        }
+        .into());
+    }
+    Ok(())
+}
+
+/// Maps an f64 (not NaN, not -0.0) to a u64 with the same order.
+#[inline]
+fn ordered_bits(v: f64) -> u64 {
+    let b = v.to_bits();
+    if b >> 63 == 1 { !b } else { b | (1 << 63) }
+}
+
+/// The persistence diagram (H0 and H1) of the sublevel filtration of a grid.
+///
+/// Same as [`persistence_with`] with [`Direction::Sublevel`].
+pub fn persistence(nx: usize, ny: usize, values: &[f64]) -> Result<Diagram, Error> {
+    persistence_with(nx, ny, values, Direction::Sublevel)
+}
+
+/// The persistence diagram (H0 and H1) of a grid filtered in direction `dir`; interval
+/// indices are cell indices. Zero-persistence pairs are counted, not listed.
+///
+/// Errors when `nx * ny` is zero, does not match `values.len()` or exceeds `u32` indices, or
+/// a value is NaN.
+///
+/// # Examples
+/// ```
+/// use phom::grid2d;
+/// // A ring of 8 cells at 0 around a centre cell at 5 (3 × 3 grid).
+/// let v = [0., 0., 0., 0., 5., 0., 0., 0., 0.];
+/// let d = grid2d::persistence(3, 3, &v)?;
+/// assert_eq!(d.essential(0), vec![0.0]);
+/// assert_eq!(d.finite(1), vec![(0.0, 5.0)]); // the hole is filled at 5
+/// # Ok::<(), phom::Error>(())
+/// ```
+pub fn persistence_with(
+    nx: usize,
+    ny: usize,
+    values: &[f64],
+    dir: Direction,
+) -> Result<Diagram, Error> {
+    check(nx, ny, values)?;
+    let n = values.len();
+    let order: Vec<u32> = {
+        let mut keys: Vec<u128> = values
+            .par_iter()
+            .enumerate()
+            .map(|(i, &v)| ((ordered_bits(dir.signed(v)) as u128) << 32) | i as u128)
+            .collect();
+        keys.par_sort_unstable();
+        keys.par_iter().map(|&k| k as u32).collect()
+    };
+    let mut pos = vec![0u32; n];
+    for (k, &c) in order.iter().enumerate() {
+        pos[c as usize] = k as u32;
+    }
+    let g = Ctx {
+        nx,
+        ny,
+        values,
+        dir,
+        order: &order,
+        pos: &pos,
+    };
+    let ((h0, z0), (h1, z1)) = rayon::join(|| g.h0(), || g.h1());
+    let mut intervals = h0;
+    intervals.extend(h1);
+    Ok(Diagram::from_intervals(intervals, vec![z0, z1]))
+}
+
+struct Ctx<'a> {
+    nx: usize,
+    ny: usize,
+    values: &'a [f64],
+    dir: Direction,
+    order: &'a [u32],
+    pos: &'a [u32],
+}
+
+#[inline]
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let g = parent[parent[x as usize] as usize];
+        parent[x as usize] = g;
+        x = g;
+    }
+    x
+}
+
+impl Ctx<'_> {
+    #[inline]
+    fn s(&self, c: u32) -> f64 {
+        self.dir.signed(self.values[c as usize])
+    }
+
+    fn h0(&self) -> (Vec<Interval>, usize) {
+        let (nx, ny) = (self.nx, self.ny);
+        let n = nx * ny;
+        let mut parent = vec![0u32; n];
+        let mut out = Vec::new();
+        let mut zero = 0usize;
+        for k in 0..n {
+            let x = self.order[k];
+            parent[x as usize] = x;
+            let mut rx = x;
+            let (i, j) = (x as usize % nx, x as usize / nx);
+            let (i0, i1) = (i.saturating_sub(1), (i + 1).min(nx - 1));
+            let (j0, j1) = (j.saturating_sub(1), (j + 1).min(ny - 1));
+            for jj in j0..=j1 {
+                for ii in i0..=i1 {
+                    let y = (jj * nx + ii) as u32;
+                    if self.pos[y as usize] as usize >= k {
+                        continue; // not retained yet (or x itself)
+                    }
+                    let ry = find(&mut parent, y);
+                    if ry == rx {
+                        continue;
+                    }
+                    let (elder, younger) = if self.pos[ry as usize] < self.pos[rx as usize] {
+                        (ry, rx)
+                    } else {
+                        (rx, ry)
+                    };
+                    parent[younger as usize] = elder;
+                    rx = elder;
+                    let (b, d) = (self.s(younger), self.s(x));
+                    if b == d {
+                        zero += 1;
+                    } else {
+                        out.push(Interval::finite(0, b, d, younger, x));
+                    }
+                }
+            }
+        }
+        let first = self.order[0];
+        out.push(Interval::essential(0, self.s(first), first));
+        (out, zero)
+    }
+
+    fn h1(&self) -> (Vec<Interval>, usize) {
+        let (nx, ny) = (self.nx, self.ny);
+        let n = nx * ny;
+        let outside = n as u32;
+        let mut parent = vec![0u32; n + 1];
+        parent[n] = outside;
+        let age = |c: u32| -> u32 {
+            if c == outside {
+                u32::MAX
+            } else {
+                self.pos[c as usize]
+            }
+        };
+        let mut out = Vec::new();
+        let mut zero = 0usize;
+        for k in (0..n).rev() {
+            let y = self.order[k];
+            parent[y as usize] = y;
+            let mut ry = y;
+            let (i, j) = (y as usize % nx, y as usize / nx);
+            let border = i == 0 || j == 0 || i + 1 == nx || j + 1 == ny;
+            let mut nbrs = [u32::MAX; 5];
+            if i > 0 {
+                nbrs[0] = y - 1;
+            }
+            if i + 1 < nx {
+                nbrs[1] = y + 1;
+            }
+            if j > 0 {
+                nbrs[2] = y - nx as u32;
+            }
+            if j + 1 < ny {
+                nbrs[3] = y + nx as u32;
+            }
+            if border {
+                nbrs[4] = outside;
+            }
+            for z in nbrs {
+                if z == u32::MAX || (z != outside && self.pos[z as usize] as usize <= k) {
+                    continue;
+                }
+                let rz = find(&mut parent, z);
+                if rz == ry {
+                    continue;
+                }
+                let (elder, younger) = if age(rz) > age(ry) {
+                    (rz, ry)
+                } else {
+                    (ry, rz)
+                };
+                parent[younger as usize] = elder;
+                ry = elder;
+                let (b, d) = (self.s(y), self.s(younger));
+                if b == d {
+                    zero += 1;
+                } else {
+                    out.push(Interval::finite(1, b, d, y, younger));
+                }
+            }
+        }
+        (out, zero)
+    }
+}
+
+/// The retained cells of the component holding cell `seed` at threshold `t` (8-connected),
+/// increasing; empty when `seed` is not retained at `t`.
+///
+/// For an interval `iv` of dimension 0 alive at `t`, `component(.., t, iv.birth_index())`
+/// is the component the interval stands for.
+pub fn component(
+    nx: usize,
+    ny: usize,
+    values: &[f64],
+    dir: Direction,
+    t: f64,
+    seed: usize,
+) -> Result<Vec<u32>, Error> {
+    check(nx, ny, values)?;
+    if seed >= values.len() {
+        return Err(ErrorKind::CellOutOfRange {
+            cell: seed,
+            len: values.len(),
+        }
+        .into());
+    }
+    let keep = |c: usize| dir.retains(values[c], t);
+    Ok(flood(nx, ny, seed, true, keep).0)
+}
+
+/// The hole holding void cell `seed` at threshold `t`: the void cells 4-connected to it and
+/// the retained cells around them; `None` when `seed` is retained or its void region reaches
+/// the grid border (then it is no hole).
+///
+/// For an interval `iv` of dimension 1 alive at `t`, `hole(.., t, iv.death_index())` is the
+/// hole the interval stands for.
+pub fn hole(
+    nx: usize,
+    ny: usize,
+    values: &[f64],
+    dir: Direction,
+    t: f64,
+    seed: usize,
+) -> Result<Option<Hole>, Error> {
+    check(nx, ny, values)?;
+    if seed >= values.len() {
+        return Err(ErrorKind::CellOutOfRange {
+            cell: seed,
+            len: values.len(),
+        }
+        .into());
+    }
+    let void = |c: usize| !dir.retains(values[c], t);
+    let (interior, border) = flood(nx, ny, seed, false, void);
+    if interior.is_empty() || border {
+        return Ok(None);
+    }
+    let mut boundary = Vec::new();
+    for &c in &interior {
+        let (i, j) = (c as usize % nx, c as usize / nx);
+        for jj in j.saturating_sub(1)..=(j + 1).min(ny - 1) {
+            for ii in i.saturating_sub(1)..=(i + 1).min(nx - 1) {
+                let d = jj * nx + ii;
+                if !void(d) {
+                    boundary.push(d as u32);
+                }
+            }
+        }
+    }
+    boundary.sort_unstable();
+    boundary.dedup();
+    Ok(Some(Hole { interior, boundary }))
+}
+
+/// Cells reachable from `seed` through cells satisfying `inside` (8- or 4-connected),
+/// increasing, and whether any of them is on the grid border.
+fn flood(
+    nx: usize,
+    ny: usize,
+    seed: usize,
+    eight: bool,
+    inside: impl Fn(usize) -> bool,
+) -> (Vec<u32>, bool) {
+    if !inside(seed) {
+        return (Vec::new(), false);
+    }
+    let mut seen = bitvec::vec::BitVec::<usize>::repeat(false, nx * ny);
+    let mut stack = vec![seed];
+    seen.set(seed, true);
+    let mut out = Vec::new();
+    let mut border = false;
+    while let Some(c) = stack.pop() {
+        out.push(c as u32);
+        let (i, j) = (c % nx, c / nx);
+        border |= i == 0 || j == 0 || i + 1 == nx || j + 1 == ny;
+        for jj in j.saturating_sub(1)..=(j + 1).min(ny - 1) {
+            for ii in i.saturating_sub(1)..=(i + 1).min(nx - 1) {
+                if !eight && ii != i && jj != j {
+                    continue;
+                }
+                let d = jj * nx + ii;
+                if !seen[d] && inside(d) {
+                    seen.set(d, true);
+                    stack.push(d);
+                }
+            }
+        }
+    }
+    out.sort_unstable();
+    (out, border)
+}
