@@ -74,6 +74,7 @@ impl C64 {
     }
 }
 
+#[derive(Clone, Debug)]
 struct Node {
     center: DVec2,
     radius: f64,
@@ -83,6 +84,7 @@ struct Node {
 }
 
 /// The chord term of a soup: `Σ ω_i(p)` over its chords, at points or averaged over boxes.
+#[derive(Clone, Debug)]
 pub(crate) struct ChordField {
     chords: Vec<Segment>,
     nodes: Vec<Node>,
@@ -174,19 +176,18 @@ impl ChordField {
     }
 
     /// `∫∫_rect Σ ω_i(p) dp` in radians × area, `rect` in the local frame.
-    pub(crate) fn angle_integral(&self, rect: &BBox) -> f64 {
+    /// `moments` are [`rect_moments`] of the rectangle's half size.
+    pub(crate) fn angle_integral(&self, rect: &BBox, moments: &[f64]) -> f64 {
         let z0 = rect.center();
-        let half = 0.5 * rect.size();
-        let rho = half.length();
+        let rho = (0.5 * rect.size()).length();
         let area = rect.size().x * rect.size().y;
         if self.nodes.is_empty() {
             return self
                 .chords
                 .iter()
-                .map(|c| chord_integral(c, rect, z0, half, rho, area))
+                .map(|c| chord_integral(c, rect, z0, rho, area, moments))
                 .sum();
         }
-        let moments = rect_moments(half);
         let mut total = 0.0;
         let mut stack = vec![0usize];
         while let Some(n) = stack.pop() {
@@ -194,7 +195,7 @@ impl ChordField {
             let w = z0 - node.center;
             let dist = w.length();
             if node.radius + FAR_CELLS * rho <= dist && node.radius <= THETA * dist {
-                total += area * multipole_average(&node.coeffs, C64::from(w), &moments);
+                total += area * multipole_average(&node.coeffs, C64::from(w), moments);
             } else if let Some((l, r)) = node.children {
                 stack.push(r);
                 stack.push(l);
@@ -202,7 +203,7 @@ impl ChordField {
                 let (s, e) = node.range;
                 total += self.chords[s..e]
                     .iter()
-                    .map(|c| chord_integral(c, rect, z0, half, rho, area))
+                    .map(|c| chord_integral(c, rect, z0, rho, area, moments))
                     .sum::<f64>();
             }
         }
@@ -224,7 +225,7 @@ fn eval_multipole(coeffs: &[C64], z: C64) -> f64 {
 }
 
 /// `avg over the rectangle of (x + i y)^n`, n = 0..=MOMENT_ORDER (zero for odd n).
-fn rect_moments(half: DVec2) -> Vec<f64> {
+pub(crate) fn rect_moments(half: DVec2) -> Vec<f64> {
     let mut moments = vec![0.0; MOMENT_ORDER + 1];
     // avg x^j over [−a, a] = a^j / (j + 1) for even j, 0 for odd j.
     let avg_pow = |a: f64, j: usize| -> f64 {
@@ -277,10 +278,16 @@ fn multipole_average(coeffs: &[C64], w0: C64, moments: &[f64]) -> f64 {
 
 /// `∫∫_rect ω(p) dp` for one chord: the Taylor-moment series when the chord is far from the
 /// rectangle, the closed form otherwise.
-fn chord_integral(c: &Segment, rect: &BBox, z0: DVec2, half: DVec2, rho: f64, area: f64) -> f64 {
+fn chord_integral(
+    c: &Segment,
+    rect: &BBox,
+    z0: DVec2,
+    rho: f64,
+    area: f64,
+    moments: &[f64],
+) -> f64 {
     if point_segment_distance(z0, c) >= FAR_CELLS * rho {
         // avg ω = ω(z0) − Im Σ_{n even ≥ 2} (μ_n / n) ((z0 − b)^{−n} − (z0 − a)^{−n})
-        let moments = rect_moments(half);
         let zb = C64::from(z0 - c.p1).inv();
         let za = C64::from(z0 - c.p0).inv();
         let (zb2, za2) = (zb.mul(zb), za.mul(za));
@@ -359,7 +366,8 @@ mod tests {
             let z0 = rect.center();
             let half = 0.5 * rect.size();
             let area = 0.125;
-            let series = chord_integral(&c, &rect, z0, half, half.length(), area);
+            let moments = rect_moments(half);
+            let series = chord_integral(&c, &rect, z0, half.length(), area, &moments);
             let exact = exact_chord_integral(&c, &rect);
             assert!(
                 (series - exact).abs() < 1e-13,
@@ -377,7 +385,7 @@ mod tests {
             let y = (k as f64 * 0.91) % 14.0 - 2.0;
             let rect = BBox::new(DVec2::new(x, y), DVec2::new(x + 0.2, y + 0.3));
             let exact: f64 = cs.iter().map(|c| exact_chord_integral(c, &rect)).sum();
-            let fast = field.angle_integral(&rect);
+            let fast = field.angle_integral(&rect, &rect_moments(0.5 * rect.size()));
             assert!((exact - fast).abs() < 1e-11, "{x},{y}: {exact} vs {fast}");
         }
     }

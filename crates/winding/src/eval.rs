@@ -5,7 +5,6 @@ use std::f64::consts::TAU;
 use glam::DVec2;
 use rayon::prelude::*;
 
-use crate::chords::ChordField;
 use crate::soup::{Segment, Soup};
 
 /// Exact orientation of `p` against the directed line `s.p0 → s.p1`: positive when `p` is to
@@ -189,8 +188,7 @@ impl Soup {
     pub fn winding_numbers_on_row(&self, y: f64, xs: &[f64], out: &mut [f64]) {
         assert_eq!(xs.len(), out.len(), "one output per query");
         let yl = y - self.origin().y;
-        let closed = self.closed_loops();
-        let row = RowCrossings::new(&closed, yl);
+        let row = RowCrossings::new(self.local_closed_loops(), yl);
         let field = self.chord_field();
         for (x, w) in xs.iter().zip(out.iter_mut()) {
             let p = DVec2::new(x - self.origin().x, yl);
@@ -230,22 +228,6 @@ impl Soup {
             }
         }
         result
-    }
-
-    /// Segments plus the reversed chords: closed loops, in the local frame.
-    pub fn local_closed_loops(&self) -> Vec<Segment> {
-        self.closed_loops()
-    }
-
-    fn closed_loops(&self) -> Vec<Segment> {
-        let mut closed = self.local_segments().to_vec();
-        closed.extend(self.local_chords().iter().map(|c| c.reversed()));
-        closed
-    }
-
-    /// The chord field of this soup (built on each call; cheap for few chords).
-    pub(crate) fn chord_field(&self) -> ChordField {
-        ChordField::new(self.local_chords())
     }
 }
 

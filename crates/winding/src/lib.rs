@@ -56,15 +56,19 @@ pub use soup::{Segment, Soup, SoupOptions, SoupStats, Weld};
 /// Closed-form rectangle integral of the chord term of a soup: `∫∫_rect Σ ω_chord(p) dp`
 /// (radians × area), `rect` in the soup's local frame. Far chords use a Taylor-moment series,
 /// near ones the closed form; with many chords a multipole tree. See [`integrals`].
-pub struct ChordIntegrator {
-    field: chords::ChordField,
+pub struct ChordIntegrator<'s> {
+    field: &'s chords::ChordField,
+    cell_size: glam::DVec2,
+    moments: Vec<f64>,
 }
 
-impl ChordIntegrator {
-    /// Prepares the chord term of `soup`.
-    pub fn new(soup: &Soup) -> ChordIntegrator {
+impl<'s> ChordIntegrator<'s> {
+    /// Prepares the chord term of `soup` for rectangles of size `cell_size`.
+    pub fn new(soup: &'s Soup, cell_size: glam::DVec2) -> ChordIntegrator<'s> {
         ChordIntegrator {
             field: soup.chord_field(),
+            cell_size,
+            moments: chords::rect_moments(0.5 * cell_size),
         }
     }
 
@@ -74,8 +78,17 @@ impl ChordIntegrator {
     }
 
     /// `∫∫_rect Σ ω_chord(p) dp` for `rect` in the local frame.
+    ///
+    /// # Panics
+    /// In debug builds, when `rect` is not of the size given to [`ChordIntegrator::new`]
+    /// (relative tolerance 1e-9).
     pub fn integral(&self, rect: &BBox) -> f64 {
-        self.field.angle_integral(rect)
+        debug_assert!(
+            (rect.size() - self.cell_size).abs().max_element()
+                <= 1e-9 * self.cell_size.max_element(),
+            "rectangle size differs from the integrator's cell size"
+        );
+        self.field.angle_integral(rect, &self.moments)
     }
 
     /// `Σ ω_chord(p)` at a point of the local frame.

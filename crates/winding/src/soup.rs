@@ -4,6 +4,7 @@ use std::collections::HashMap;
 
 use glam::DVec2;
 
+use crate::chords::ChordField;
 use crate::{BBox, Error, ErrorKind, Warning};
 
 /// A directed segment from `p0` to `p1`.
@@ -106,6 +107,8 @@ pub struct Soup {
     segments: Vec<Segment>,
     ends: Vec<(DVec2, i32)>,
     chords: Vec<Segment>,
+    closed: Vec<Segment>,
+    field: ChordField,
     stats: SoupStats,
 }
 
@@ -219,29 +222,58 @@ impl Soup {
 
         let chords = pair_ends(&ends, &chains);
         Ok((
-            Soup {
-                origin,
-                bbox,
-                segments,
-                ends,
-                chords,
-                stats,
-            },
+            Soup::assemble(origin, bbox, segments, ends, chords, stats),
             warnings,
         ))
     }
 
+    fn assemble(
+        origin: DVec2,
+        bbox: BBox,
+        segments: Vec<Segment>,
+        ends: Vec<(DVec2, i32)>,
+        chords: Vec<Segment>,
+        stats: SoupStats,
+    ) -> Soup {
+        let mut closed = segments.clone();
+        closed.extend(chords.iter().map(|c| c.reversed()));
+        let field = ChordField::new(&chords);
+        Soup {
+            origin,
+            bbox,
+            segments,
+            ends,
+            chords,
+            closed,
+            field,
+            stats,
+        }
+    }
+
     /// The soup with every segment reversed (winding numbers change sign).
     pub fn flipped(&self) -> Soup {
-        let mut soup = self.clone();
-        for s in soup.segments.iter_mut().chain(soup.chords.iter_mut()) {
-            *s = s.reversed();
-        }
-        for e in soup.ends.iter_mut() {
-            e.1 = -e.1;
-        }
-        soup.stats.signed_area = -soup.stats.signed_area;
-        soup
+        let reverse = |v: &[Segment]| v.iter().map(|s| s.reversed()).collect::<Vec<_>>();
+        let ends = self.ends.iter().map(|&(p, w)| (p, -w)).collect();
+        let mut stats = self.stats.clone();
+        stats.signed_area = -stats.signed_area;
+        Soup::assemble(
+            self.origin,
+            self.bbox,
+            reverse(&self.segments),
+            ends,
+            reverse(&self.chords),
+            stats,
+        )
+    }
+
+    /// Segments plus the reversed chords, in the local frame: closed loops whose winding
+    /// number is an integer crossing count.
+    pub fn local_closed_loops(&self) -> &[Segment] {
+        &self.closed
+    }
+
+    pub(crate) fn chord_field(&self) -> &ChordField {
+        &self.field
     }
 
     /// The bounding box of the input vertices, in global coordinates.
