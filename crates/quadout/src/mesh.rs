@@ -1,0 +1,525 @@
+//! The quad mesh of the retained cells of a grid: extraction, fields and boundary sets.
+
+use bitvec::slice::BitSlice;
+use glam::DVec2;
+use vfgrid::Grid;
+
+use crate::error::{Error, ErrorKind, check_len, check_name};
+
+/// Marks "no node here" in the node maps.
+const NONE: u32 = u32::MAX;
+
+/// What extraction does at a pinch point (a grid node where exactly two retained cells meet,
+/// diagonally, so the node is non-manifold).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum PinchMode {
+    /// Both cells share the node: the mesh is non-manifold there.
+    #[default]
+    Keep,
+    /// The node is duplicated, one copy per cell, so the mesh is manifold. The copy used by
+    /// the lower cell (the one with the smaller cell index) comes first in the numbering.
+    Split,
+}
+
+/// One side of one element: `side` is the local side `0..4`, from local node `side` to local
+/// node `(side + 1) % 4`. For a grid cell: 0 bottom, 1 right, 2 top, 3 left. Exodus II and
+/// Abaqus number the same sides `side + 1` (S1..S4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Side {
+    /// Element id (0-based, cell order).
+    pub element: u32,
+    /// Local side `0..4`.
+    pub side: u8,
+}
+
+/// Whether a boundary loop bounds the material from outside or a hole in it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum LoopKind {
+    /// Counter-clockwise, positive area: the outside of a component.
+    Outer,
+    /// Clockwise, negative area: a hole.
+    Hole,
+}
+
+/// A closed loop of boundary sides, oriented with the material on the left: outer loops run
+/// counter-clockwise and hole loops clockwise (y up). Each side ends where the next starts.
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct BoundaryLoop {
+    /// Outer or hole.
+    pub kind: LoopKind,
+    /// The sides in order around the loop.
+    pub sides: Vec<Side>,
+}
+
+/// A named set of element sides (an Exodus side set, an Abaqus `*SURFACE`, a Gmsh physical
+/// curve group).
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct SideSet {
+    /// `outer` or `hole_<k>` (k from 1).
+    pub name: String,
+    /// The sides, in loop order.
+    pub sides: Vec<Side>,
+}
+
+/// A named set of nodes: the nodes of a [`SideSet`], ascending.
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct NodeSet {
+    /// Same name as the side set.
+    pub name: String,
+    /// Node ids (0-based), ascending, without repeats.
+    pub nodes: Vec<u32>,
+}
+
+/// Values of a field, one per element or one per node.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum FieldData {
+    /// Floating-point values.
+    F64(Vec<f64>),
+    /// Integer values (component ids, labels).
+    I64(Vec<i64>),
+}
+
+impl FieldData {
+    /// Number of values.
+    pub fn len(&self) -> usize {
+        match self {
+            FieldData::F64(v) => v.len(),
+            FieldData::I64(v) => v.len(),
+        }
+    }
+
+    /// True when there are no values.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Value `k` as `f64` (integers convert exactly up to 2^53).
+    pub fn get_f64(&self, k: usize) -> f64 {
+        match self {
+            FieldData::F64(v) => v[k],
+            FieldData::I64(v) => v[k] as f64,
+        }
+    }
+}
+
+/// A named field on the elements or nodes of a mesh.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Field {
+    /// 1 to 32 ASCII letters, digits or `_`.
+    pub name: String,
+    /// One value per element (cell fields) or per node (node fields).
+    pub data: FieldData,
+}
+
+/// The quad mesh of the retained cells of a [`Grid`].
+///
+/// # Conventions
+/// - Nodes are the grid nodes used by at least one retained cell, numbered in row-major grid
+///   node order (`j * (nx + 1) + i`, rows from the bottom); a node split at a pinch point
+///   ([`PinchMode::Split`]) is followed directly by its second copy.
+/// - Elements are the retained cells in cell order (`j * nx + i`). Element `e` of cell `(i, j)`
+///   has nodes `[(i, j), (i+1, j), (i+1, j+1), (i, j+1)]`: counter-clockwise with y up.
+/// - Ids are 0-based here; writers add 1 where the format is 1-based (MSH, INP, OBJ, Exodus).
+/// - The boundary is the set of element sides whose neighbour across is not retained (or
+///   outside the grid), chained into [`BoundaryLoop`]s. Where loops meet at a kept pinch point
+///   the chain turns right, so loops follow the boundary of the union of closed squares (the
+///   convention of `phom`: cells touching at a corner are connected); such a loop visits the
+///   pinch node twice. After [`PinchMode::Split`] every loop is simple.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QuadMesh {
+    grid: Grid,
+    nodes: Vec<DVec2>,
+    node_grid: Vec<u32>,
+    quads: Vec<[u32; 4]>,
+    elem_cell: Vec<u32>,
+    loops: Vec<BoundaryLoop>,
+    cell_fields: Vec<Field>,
+    node_fields: Vec<Field>,
+}
+
+impl QuadMesh {
+    /// The mesh of the cells of `grid` whose bit in `mask` is set (`mask[j * nx + i]` for cell
+    /// `(i, j)`), with pinch points kept or split.
+    ///
+    /// Errors when `mask.len() != grid.len()` or the grid has 2^31 nodes or more. An empty
+    /// mask gives an empty mesh (no nodes, no elements).
+    ///
+    /// Runs in time linear in the number of cells and keeps two rows of node ids besides the
+    /// output.
+    pub fn extract(grid: &Grid, mask: &BitSlice, pinches: PinchMode) -> Result<QuadMesh, Error> {
+        check_len("mask", grid.len(), mask.len())?;
+        let (nx, ny) = (grid.nx(), grid.ny());
+        let grid_nodes = (nx as u128 + 1) * (ny as u128 + 1);
+        let limit = (u32::MAX / 2) as u128;
+        if grid_nodes > limit {
+            return Err(Error::new(ErrorKind::TooLarge {
+                nodes: grid_nodes,
+                limit,
+            }));
+        }
+        let split = pinches == PinchMode::Split;
+        let retained = |i: usize, j: usize| i < nx && j < ny && mask[j * nx + i];
+        let mut nodes = Vec::new();
+        let mut node_grid = Vec::new();
+        let mut quads = Vec::new();
+        let mut elem_cell = Vec::new();
+        // Node ids of the previous and current node rows: [copy for the cell below, copy for
+        // the cell above]; the two differ only at a split pinch point.
+        let mut prev = vec![[NONE; 2]; nx + 1];
+        let mut cur = vec![[NONE; 2]; nx + 1];
+        for j in 0..=ny {
+            for i in 0..=nx {
+                let sw = i > 0 && j > 0 && retained(i - 1, j - 1);
+                let se = j > 0 && retained(i, j - 1);
+                let nw = i > 0 && retained(i - 1, j);
+                let ne = retained(i, j);
+                cur[i] = if !(sw || se || nw || ne) {
+                    [NONE; 2]
+                } else {
+                    let id = nodes.len() as u32;
+                    let g = (j * (nx + 1) + i) as u32;
+                    nodes.push(grid.node(i, j));
+                    node_grid.push(g);
+                    let pinch = (sw && ne && !se && !nw) || (se && nw && !sw && !ne);
+                    if split && pinch {
+                        nodes.push(grid.node(i, j));
+                        node_grid.push(g);
+                        [id, id + 1]
+                    } else {
+                        [id, id]
+                    }
+                };
+            }
+            if j > 0 {
+                let row = j - 1;
+                for i in 0..nx {
+                    if mask[row * nx + i] {
+                        // Bottom corners use the copy for the cell above them (index 1), top
+                        // corners the copy for the cell below them (index 0).
+                        quads.push([prev[i][1], prev[i + 1][1], cur[i + 1][0], cur[i][0]]);
+                        elem_cell.push((row * nx + i) as u32);
+                    }
+                }
+            }
+            std::mem::swap(&mut prev, &mut cur);
+        }
+        let mut mesh = QuadMesh {
+            grid: *grid,
+            nodes,
+            node_grid,
+            quads,
+            elem_cell,
+            loops: Vec::new(),
+            cell_fields: Vec::new(),
+            node_fields: Vec::new(),
+        };
+        mesh.loops = mesh.trace_loops(mask);
+        Ok(mesh)
+    }
+
+    fn trace_loops(&self, mask: &BitSlice) -> Vec<BoundaryLoop> {
+        let (nx, ny) = (self.grid.nx(), self.grid.ny());
+        let retained = |i: isize, j: isize| {
+            i >= 0 && j >= 0 && (i as usize) < nx && (j as usize) < ny && {
+                mask[j as usize * nx + i as usize]
+            }
+        };
+        const STEP: [(isize, isize); 4] = [(0, -1), (1, 0), (0, 1), (-1, 0)];
+        let mut edges: Vec<Side> = Vec::new();
+        for (e, &cell) in self.elem_cell.iter().enumerate() {
+            let (i, j) = self.grid.cell_coords(cell as usize);
+            for (s, (di, dj)) in STEP.iter().enumerate() {
+                if !retained(i as isize + di, j as isize + dj) {
+                    edges.push(Side {
+                        element: e as u32,
+                        side: s as u8,
+                    });
+                }
+            }
+        }
+        // Outgoing boundary edges per node: at most two (a kept pinch point).
+        let mut out_first = vec![NONE; self.nodes.len()];
+        let mut out_second = std::collections::HashMap::new();
+        for (k, side) in edges.iter().enumerate() {
+            let from = self.side_nodes(*side)[0] as usize;
+            if out_first[from] == NONE {
+                out_first[from] = k as u32;
+            } else {
+                out_second.insert(from as u32, k as u32);
+            }
+        }
+        let mut visited = vec![false; edges.len()];
+        let mut loops = Vec::new();
+        for start in 0..edges.len() {
+            if visited[start] {
+                continue;
+            }
+            let mut sides = Vec::new();
+            let mut area2: i64 = 0;
+            let mut k = start;
+            loop {
+                visited[k] = true;
+                let side = edges[k];
+                sides.push(side);
+                let [a, b] = self.side_nodes(side);
+                let (ai, aj) = self.node_grid_coords(a);
+                let (bi, bj) = self.node_grid_coords(b);
+                area2 += ai as i64 * bj as i64 - bi as i64 * aj as i64;
+                let first = out_first[b as usize];
+                let next = match out_second.get(&b) {
+                    // A kept pinch point: take the right turn.
+                    Some(&second) => {
+                        let right = (side.side + 3) % 4;
+                        if edges[first as usize].side == right {
+                            first
+                        } else {
+                            second
+                        }
+                    }
+                    None => first,
+                } as usize;
+                if next == start {
+                    break;
+                }
+                debug_assert!(!visited[next], "boundary edges form closed loops");
+                k = next;
+            }
+            let kind = if area2 > 0 {
+                LoopKind::Outer
+            } else {
+                LoopKind::Hole
+            };
+            loops.push(BoundaryLoop { kind, sides });
+        }
+        loops
+    }
+
+    /// The grid the mesh came from.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// Node positions (0-based ids).
+    pub fn nodes(&self) -> &[DVec2] {
+        &self.nodes
+    }
+
+    /// Node positions, to move them (snapping, smoothing). Connectivity does not change;
+    /// [`quality`](crate::quality()) reads the moved positions.
+    pub fn nodes_mut(&mut self) -> &mut [DVec2] {
+        &mut self.nodes
+    }
+
+    /// Element connectivity, 0-based node ids, counter-clockwise.
+    pub fn quads(&self) -> &[[u32; 4]] {
+        &self.quads
+    }
+
+    /// Number of nodes.
+    pub fn num_nodes(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Number of elements.
+    pub fn num_elements(&self) -> usize {
+        self.quads.len()
+    }
+
+    /// True when the mesh has no elements.
+    pub fn is_empty(&self) -> bool {
+        self.quads.is_empty()
+    }
+
+    /// The grid cell index of each element.
+    pub fn element_cells(&self) -> &[u32] {
+        &self.elem_cell
+    }
+
+    /// The grid node index (`j * (nx + 1) + i`) of each node.
+    pub fn node_grid_indices(&self) -> &[u32] {
+        &self.node_grid
+    }
+
+    /// The grid node `(i, j)` of node `node`.
+    pub fn node_grid_coords(&self, node: u32) -> (usize, usize) {
+        let g = self.node_grid[node as usize] as usize;
+        let w = self.grid.nx() + 1;
+        (g % w, g / w)
+    }
+
+    /// The two nodes of a side, in the side's direction.
+    pub fn side_nodes(&self, side: Side) -> [u32; 2] {
+        let q = self.quads[side.element as usize];
+        let s = side.side as usize;
+        [q[s], q[(s + 1) % 4]]
+    }
+
+    /// The boundary loops: each starts at the first boundary side in element order not in an
+    /// earlier loop, so the order is stable.
+    pub fn loops(&self) -> &[BoundaryLoop] {
+        &self.loops
+    }
+
+    /// Side sets: `outer` (the sides of every outer loop, present when the mesh is not empty),
+    /// then `hole_1`, `hole_2`, ... one per hole loop in loop order.
+    pub fn side_sets(&self) -> Vec<SideSet> {
+        let mut outer = Vec::new();
+        let mut holes = Vec::new();
+        for l in &self.loops {
+            match l.kind {
+                LoopKind::Outer => outer.extend_from_slice(&l.sides),
+                LoopKind::Hole => holes.push(l.sides.clone()),
+            }
+        }
+        let mut sets = Vec::new();
+        if !outer.is_empty() {
+            sets.push(SideSet {
+                name: "outer".to_string(),
+                sides: outer,
+            });
+        }
+        for (k, sides) in holes.into_iter().enumerate() {
+            sets.push(SideSet {
+                name: format!("hole_{}", k + 1),
+                sides,
+            });
+        }
+        sets
+    }
+
+    /// Node sets: the nodes of each of [`side_sets`](Self::side_sets), same names and order.
+    pub fn node_sets(&self) -> Vec<NodeSet> {
+        self.side_sets()
+            .into_iter()
+            .map(|s| {
+                let mut nodes: Vec<u32> = s
+                    .sides
+                    .iter()
+                    .flat_map(|&side| self.side_nodes(side))
+                    .collect();
+                nodes.sort_unstable();
+                nodes.dedup();
+                NodeSet {
+                    name: s.name,
+                    nodes,
+                }
+            })
+            .collect()
+    }
+
+    /// Fields on elements, in the order they were added.
+    pub fn cell_fields(&self) -> &[Field] {
+        &self.cell_fields
+    }
+
+    /// Fields on nodes, in the order they were added.
+    pub fn node_fields(&self) -> &[Field] {
+        &self.node_fields
+    }
+
+    /// Adds a floating-point element field from per-grid-cell values (`per_cell[j * nx + i]`,
+    /// e.g. [`vfgrid::VolumeFractions::values`]); only retained cells' values are kept.
+    pub fn add_cell_field(&mut self, name: &str, per_cell: &[f64]) -> Result<(), Error> {
+        self.check_new(name, true, per_cell.len(), self.grid.len())?;
+        let data = self
+            .elem_cell
+            .iter()
+            .map(|&c| per_cell[c as usize])
+            .collect();
+        self.cell_fields.push(Field {
+            name: name.to_string(),
+            data: FieldData::F64(data),
+        });
+        Ok(())
+    }
+
+    /// Adds an integer element field from per-grid-cell values (component ids from `phom`).
+    pub fn add_cell_field_i64(&mut self, name: &str, per_cell: &[i64]) -> Result<(), Error> {
+        self.check_new(name, true, per_cell.len(), self.grid.len())?;
+        let data = self
+            .elem_cell
+            .iter()
+            .map(|&c| per_cell[c as usize])
+            .collect();
+        self.cell_fields.push(Field {
+            name: name.to_string(),
+            data: FieldData::I64(data),
+        });
+        Ok(())
+    }
+
+    /// Adds a floating-point node field from per-grid-node values
+    /// (`per_node[j * (nx + 1) + i]`); both copies of a split node get the same value.
+    pub fn add_node_field(&mut self, name: &str, per_node: &[f64]) -> Result<(), Error> {
+        let expected = (self.grid.nx() + 1) * (self.grid.ny() + 1);
+        self.check_new(name, false, per_node.len(), expected)?;
+        let data = self
+            .node_grid
+            .iter()
+            .map(|&g| per_node[g as usize])
+            .collect();
+        self.node_fields.push(Field {
+            name: name.to_string(),
+            data: FieldData::F64(data),
+        });
+        Ok(())
+    }
+
+    /// Adds an integer node field from per-grid-node values.
+    pub fn add_node_field_i64(&mut self, name: &str, per_node: &[i64]) -> Result<(), Error> {
+        let expected = (self.grid.nx() + 1) * (self.grid.ny() + 1);
+        self.check_new(name, false, per_node.len(), expected)?;
+        let data = self
+            .node_grid
+            .iter()
+            .map(|&g| per_node[g as usize])
+            .collect();
+        self.node_fields.push(Field {
+            name: name.to_string(),
+            data: FieldData::I64(data),
+        });
+        Ok(())
+    }
+
+    fn check_new(
+        &self,
+        name: &str,
+        cell: bool,
+        found: usize,
+        expected: usize,
+    ) -> Result<(), Error> {
+        check_name(name)?;
+        let (what, fields) = if cell {
+            ("cell field", &self.cell_fields)
+        } else {
+            ("node field", &self.node_fields)
+        };
+        if fields.iter().any(|f| f.name == name) {
+            return Err(Error::new(ErrorKind::DuplicateName {
+                name: name.to_string(),
+            }));
+        }
+        check_len(format!("{what} {name}"), expected, found)
+    }
+
+    /// The smallest box holding every node, `None` for an empty mesh.
+    pub fn bounds(&self) -> Option<(DVec2, DVec2)> {
+        let first = *self.nodes.first()?;
+        Some(
+            self.nodes
+                .iter()
+                .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))),
+        )
+    }
+}

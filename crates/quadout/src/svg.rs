@@ -1,0 +1,319 @@
+//! SVG pictures for people: cells shaded by volume fraction, retained cells, defects and
+//! the input curves.
+//!
+//! Up to [`SvgOptions::vector_cell_limit`] cells the cells are vector rectangles, runs of
+//! equal colour in a row merged into one `<rect>`; larger grids are rasterised at one pixel
+//! per cell into a PNG embedded as a base64 `data:` URI, drawn with `image-rendering:
+//! pixelated`, so a 4096² grid stays a picture of a few MB that any browser opens. Curves,
+//! defect marks and the legend stay vector either way.
+//!
+//! Colours: fractions (clamped to `[0, 1]`) run from white through light blue to dark blue;
+//! in [`write_cells`] cells not retained are drawn at a quarter of that strength, so retained
+//! cells stand out while the field stays visible. Curves are red, pinch points magenta
+//! circles, dropped small components orange squares, cells added to fill pinch points green
+//! squares.
+
+use std::io::Write;
+
+use bitvec::slice::BitSlice;
+use glam::DVec2;
+use vfgrid::{Grid, VolumeFractions};
+
+use crate::b64::Base64;
+use crate::defects::DefectReport;
+use crate::error::{Error, check_len};
+use crate::write::Out;
+
+/// Options of the SVG pictures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SvgOptions {
+    /// Width of the picture in pixels; the height follows the grid's aspect ratio.
+    pub width: u32,
+    /// Grids with more cells are rasterised (default 256² = 65 536).
+    pub vector_cell_limit: usize,
+    /// Colour steps of the vector cells (runs merge within a step), at least 2 (default 32).
+    pub levels: u32,
+    /// Curve stroke width in pixels.
+    pub curve_width: f64,
+    /// A title drawn at the top left, if any.
+    pub title: Option<String>,
+}
+
+impl Default for SvgOptions {
+    fn default() -> Self {
+        SvgOptions {
+            width: 1024,
+            vector_cell_limit: 256 * 256,
+            levels: 32,
+            curve_width: 1.5,
+            title: None,
+        }
+    }
+}
+
+fn ramp(f: f64) -> [u8; 3] {
+    let f = if f.is_finite() {
+        f.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    const STOPS: [[f64; 3]; 3] = [
+        [255.0, 255.0, 255.0],
+        [107.0, 174.0, 214.0],
+        [8.0, 48.0, 107.0],
+    ];
+    let (a, b, t) = if f < 0.5 {
+        (STOPS[0], STOPS[1], f * 2.0)
+    } else {
+        (STOPS[1], STOPS[2], f * 2.0 - 1.0)
+    };
+    [0, 1, 2].map(|k| (a[k] + (b[k] - a[k]) * t).round() as u8)
+}
+
+fn faded(c: [u8; 3]) -> [u8; 3] {
+    c.map(|v| (255.0 - (255.0 - v as f64) * 0.25).round() as u8)
+}
+
+/// Everything a picture shows.
+struct Scene<'a> {
+    grid: &'a Grid,
+    fractions: Option<&'a [f64]>,
+    mask: Option<&'a BitSlice>,
+    defects: Option<&'a DefectReport>,
+    curves: &'a [Vec<DVec2>],
+}
+
+/// Writes the fraction field of `fractions` (every cell shaded, no mask) with `curves` drawn
+/// over: the demo picture.
+pub fn write_fractions<W: Write>(
+    w: W,
+    fractions: &VolumeFractions,
+    curves: &[Vec<DVec2>],
+    options: &SvgOptions,
+) -> Result<(), Error> {
+    let scene = Scene {
+        grid: fractions.grid(),
+        fractions: Some(fractions.values()),
+        mask: None,
+        defects: None,
+        curves,
+    };
+    draw(w, &scene, options)
+}
+
+/// Writes the cells of `grid`: those in `mask` shaded by `fractions` (or solid dark blue
+/// without fractions), the others faded; the defects of `defects` marked and `curves` drawn
+/// over.
+///
+/// Errors when `mask` or `fractions` does not have one entry per cell.
+pub fn write_cells<W: Write>(
+    w: W,
+    grid: &Grid,
+    mask: &BitSlice,
+    fractions: Option<&[f64]>,
+    defects: Option<&DefectReport>,
+    curves: &[Vec<DVec2>],
+    options: &SvgOptions,
+) -> Result<(), Error> {
+    check_len("mask", grid.len(), mask.len())?;
+    if let Some(f) = fractions {
+        check_len("fractions", grid.len(), f.len())?;
+    }
+    let scene = Scene {
+        grid,
+        fractions,
+        mask: Some(mask),
+        defects,
+        curves,
+    };
+    draw(w, &scene, options)
+}
+
+impl Scene<'_> {
+    fn value(&self, cell: usize) -> f64 {
+        self.fractions.map_or(1.0, |f| f[cell])
+    }
+
+    fn retained(&self, cell: usize) -> bool {
+        self.mask.is_none_or(|m| m[cell])
+    }
+
+    fn colour(&self, cell: usize, levels: Option<u32>) -> [u8; 3] {
+        let mut f = self.value(cell);
+        if let Some(l) = levels {
+            let steps = (l.max(2) - 1) as f64;
+            f = (f.clamp(0.0, 1.0) * steps).round() / steps;
+        }
+        let c = ramp(f);
+        if self.retained(cell) { c } else { faded(c) }
+    }
+}
+
+fn hex(c: [u8; 3]) -> String {
+    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+}
+
+fn draw<W: Write>(w: W, s: &Scene, opt: &SvgOptions) -> Result<(), Error> {
+    let g = s.grid;
+    let (nx, ny) = (g.nx(), g.ny());
+    let bb = g.bbox();
+    let size = bb.size();
+    let width = opt.width.max(16) as f64;
+    let height = (width * size.y / size.x).max(1.0).round();
+    let to_px = |p: DVec2| {
+        DVec2::new(
+            (p.x - bb.min.x) / size.x * width,
+            (bb.max.y - p.y) / size.y * height,
+        )
+    };
+    let cx = width / nx as f64;
+    let cy = height / ny as f64;
+    let mut o = Out::new(w);
+    o.fmt(format_args!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {width} {height}\">\n"
+    ))?;
+    o.fmt(format_args!(
+        "<rect width=\"{width}\" height=\"{height}\" fill=\"#ffffff\"/>\n"
+    ))?;
+    if g.len() <= opt.vector_cell_limit {
+        // Cell units: x right, y up, one unit per cell.
+        o.fmt(format_args!(
+            "<g transform=\"matrix({cx} 0 0 {} 0 {height})\" shape-rendering=\"crispEdges\" stroke=\"none\">\n",
+            -cy
+        ))?;
+        for j in 0..ny {
+            let mut i = 0;
+            while i < nx {
+                let c = s.colour(j * nx + i, Some(opt.levels));
+                let mut k = i + 1;
+                while k < nx && s.colour(j * nx + k, Some(opt.levels)) == c {
+                    k += 1;
+                }
+                if c != [255, 255, 255] {
+                    o.fmt(format_args!(
+                        "<rect x=\"{i}\" y=\"{j}\" width=\"{}\" height=\"1\" fill=\"{}\"/>\n",
+                        k - i,
+                        hex(c)
+                    ))?;
+                }
+                i = k;
+            }
+        }
+        o.str("</g>\n")?;
+    } else {
+        o.fmt(format_args!(
+            "<image x=\"0\" y=\"0\" width=\"{width}\" height=\"{height}\" preserveAspectRatio=\"none\" style=\"image-rendering:pixelated\" xlink:href=\"data:image/png;base64,"
+        ))?;
+        let mut b64 = Base64::new(&mut o);
+        raster(&mut b64, s)?;
+        b64.finish()?;
+        o.str("\"/>\n")?;
+    }
+    let r = (0.4 * cx.min(cy)).max(3.0);
+    if let Some(d) = s.defects {
+        o.str("<g fill=\"none\" stroke-width=\"1.5\">\n")?;
+        let cell_box = |o: &mut Out<W>, cell: usize, colour: &str| {
+            let (i, j) = g.cell_coords(cell);
+            let p = to_px(g.node(i, j + 1));
+            o.fmt(format_args!(
+                "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" stroke=\"{colour}\"/>\n",
+                p.x,
+                p.y,
+                cx.max(2.0),
+                cy.max(2.0)
+            ))
+        };
+        for c in &d.small_components_found {
+            for &cell in &c.cells {
+                cell_box(&mut o, cell, "#ff7f0e")?;
+            }
+        }
+        for f in &d.pinches_filled {
+            cell_box(&mut o, f.cell, "#2ca02c")?;
+        }
+        for p in &d.pinches_found {
+            let q = to_px(g.node(p.node.0, p.node.1));
+            o.fmt(format_args!(
+                "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{r:.2}\" stroke=\"#d000d0\"/>\n",
+                q.x, q.y
+            ))?;
+        }
+        o.str("</g>\n")?;
+    }
+    if !s.curves.is_empty() {
+        o.fmt(format_args!(
+            "<g fill=\"none\" stroke=\"#d62728\" stroke-width=\"{}\" stroke-linejoin=\"round\">\n",
+            opt.curve_width
+        ))?;
+        for c in s.curves.iter().filter(|c| c.len() >= 2) {
+            o.str("<polyline points=\"")?;
+            for (k, &p) in c.iter().enumerate() {
+                let q = to_px(p);
+                if k > 0 {
+                    o.str(" ")?;
+                }
+                o.fmt(format_args!("{:.2},{:.2}", q.x, q.y))?;
+            }
+            o.str("\"/>\n")?;
+        }
+        o.str("</g>\n")?;
+    }
+    let mut legend = Vec::new();
+    if let Some(t) = &opt.title {
+        legend.push(escape(t));
+    }
+    legend.push(format!(
+        "{nx} x {ny} cells; shade = volume fraction 0 (white) to 1 (blue)"
+    ));
+    if let Some(d) = s.defects {
+        legend.push(format!(
+            "pinch points (magenta): {}; filled cells (green): {}; small components (orange): {}",
+            d.pinches_found.len(),
+            d.pinches_filled.len(),
+            d.small_components_found.len()
+        ));
+    }
+    let font = (width / 64.0).clamp(10.0, 48.0);
+    o.fmt(format_args!(
+        "<g font-family=\"sans-serif\" font-size=\"{font:.0}\" fill=\"#000000\" stroke=\"#ffffff\" stroke-width=\"{:.1}\" paint-order=\"stroke\">\n",
+        font / 6.0
+    ))?;
+    for (k, line) in legend.iter().enumerate() {
+        o.fmt(format_args!(
+            "<text x=\"{:.0}\" y=\"{:.0}\">{line}</text>\n",
+            font * 0.5,
+            font * (1.3 * k as f64 + 1.3)
+        ))?;
+    }
+    o.str("</g>\n</svg>\n")?;
+    o.finish()?;
+    Ok(())
+}
+
+fn raster<W: Write>(w: W, s: &Scene) -> Result<(), Error> {
+    let g = s.grid;
+    let (nx, ny) = (g.nx(), g.ny());
+    let io = |e: png::EncodingError| Error::from(std::io::Error::other(e));
+    let mut enc = png::Encoder::new(w, nx as u32, ny as u32);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::Fast);
+    let mut writer = enc.write_header().map_err(io)?;
+    let mut stream = writer.stream_writer().map_err(io)?;
+    let mut row = vec![0u8; 3 * nx];
+    for j in (0..ny).rev() {
+        for i in 0..nx {
+            row[3 * i..3 * i + 3].copy_from_slice(&s.colour(j * nx + i, None));
+        }
+        stream.write_all(&row)?;
+    }
+    stream.finish().map_err(io)?;
+    writer.finish().map_err(io)?;
+    Ok(())
+}
+
+fn escape(t: &str) -> String {
+    t.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}

@@ -1,0 +1,163 @@
+//! Gmsh MSH files, format version 4.1, ASCII (`$MeshFormat 4.1 0 8`).
+//!
+//! - `$PhysicalNames`: the surface group `block_1` (dimension 2, tag 1); the curve groups
+//!   `outer` (dimension 1, tag 1) and `hole_<k>` (dimension 1, tag k + 1).
+//! - `$Entities`: one surface (tag 1, in `block_1`) bounded by one curve per boundary loop
+//!   (tags 1.., each in `outer` or its `hole_<k>`); no points or volumes.
+//! - `$Nodes`: one block on the surface; tags are node ids + 1; z = 0.
+//! - `$Elements`: one block of 4-node quadrangles (type 3) on the surface, tags 1..=m in
+//!   element order, counter-clockwise; then one block of 2-node lines (type 1) per curve,
+//!   the loop's sides in order, tags continuing after the quads.
+//! - Cell and node fields are written as `$ElementData` / `$NodeData` (one time step, time 0);
+//!   a boundary line takes the value of the element it is a side of, so every element has a
+//!   value (meshio needs that).
+
+use std::io::Write;
+
+use super::Out;
+use crate::error::Error;
+use crate::mesh::{FieldData, LoopKind, QuadMesh};
+
+fn value<W: Write>(o: &mut Out<W>, tag: usize, data: &FieldData, k: usize) -> std::io::Result<()> {
+    match data {
+        FieldData::F64(v) => o.fmt(format_args!("{tag} {}\n", v[k])),
+        FieldData::I64(v) => o.fmt(format_args!("{tag} {}\n", v[k])),
+    }
+}
+
+/// Writes `mesh` as an MSH 4.1 ASCII file.
+pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
+    let mut o = Out::new(w);
+    let (n, m) = (mesh.num_nodes(), mesh.num_elements());
+    let loops = mesh.loops();
+    // Physical tag of each loop's curve group.
+    let mut hole = 0;
+    let phys: Vec<usize> = loops
+        .iter()
+        .map(|l| match l.kind {
+            LoopKind::Outer => 1,
+            LoopKind::Hole => {
+                hole += 1;
+                hole + 1
+            }
+        })
+        .collect();
+    let has_outer = loops.iter().any(|l| l.kind == LoopKind::Outer);
+    o.str("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n")?;
+    o.str("$PhysicalNames\n")?;
+    o.fmt(format_args!("{}\n", 1 + usize::from(has_outer) + hole))?;
+    o.str("2 1 \"block_1\"\n")?;
+    if has_outer {
+        o.str("1 1 \"outer\"\n")?;
+    }
+    for k in 1..=hole {
+        o.fmt(format_args!("1 {} \"hole_{k}\"\n", k + 1))?;
+    }
+    o.str("$EndPhysicalNames\n")?;
+
+    let (lo, hi) = mesh.bounds().unwrap_or_default();
+    o.str("$Entities\n")?;
+    o.fmt(format_args!("0 {} 1 0\n", loops.len()))?;
+    for (k, l) in loops.iter().enumerate() {
+        let (mut a, mut b) = (glam::DVec2::INFINITY, glam::DVec2::NEG_INFINITY);
+        for &s in &l.sides {
+            for v in mesh.side_nodes(s) {
+                let p = mesh.nodes()[v as usize];
+                a = a.min(p);
+                b = b.max(p);
+            }
+        }
+        o.fmt(format_args!(
+            "{} {} {} 0 {} {} 0 1 {} 0\n",
+            k + 1,
+            a.x,
+            a.y,
+            b.x,
+            b.y,
+            phys[k]
+        ))?;
+    }
+    o.fmt(format_args!(
+        "1 {} {} 0 {} {} 0 1 1 {}",
+        lo.x,
+        lo.y,
+        hi.x,
+        hi.y,
+        loops.len()
+    ))?;
+    for k in 0..loops.len() {
+        o.fmt(format_args!(" {}", k + 1))?;
+    }
+    o.str("\n$EndEntities\n")?;
+
+    o.str("$Nodes\n")?;
+    o.fmt(format_args!("1 {n} {} {n}\n", n.min(1)))?;
+    o.fmt(format_args!("2 1 0 {n}\n"))?;
+    for k in 1..=n {
+        o.fmt(format_args!("{k}\n"))?;
+    }
+    for p in mesh.nodes() {
+        o.fmt(format_args!("{} {} 0\n", p.x, p.y))?;
+    }
+    o.str("$EndNodes\n")?;
+
+    let nlines: usize = loops.iter().map(|l| l.sides.len()).sum();
+    let total = m + nlines;
+    o.str("$Elements\n")?;
+    o.fmt(format_args!(
+        "{} {total} {} {total}\n",
+        1 + loops.len(),
+        total.min(1)
+    ))?;
+    o.fmt(format_args!("2 1 3 {m}\n"))?;
+    for (e, q) in mesh.quads().iter().enumerate() {
+        o.fmt(format_args!(
+            "{} {} {} {} {}\n",
+            e + 1,
+            q[0] + 1,
+            q[1] + 1,
+            q[2] + 1,
+            q[3] + 1
+        ))?;
+    }
+    let mut tag = m;
+    for (k, l) in loops.iter().enumerate() {
+        o.fmt(format_args!("1 {} 1 {}\n", k + 1, l.sides.len()))?;
+        for &s in &l.sides {
+            tag += 1;
+            let [a, b] = mesh.side_nodes(s);
+            o.fmt(format_args!("{tag} {} {}\n", a + 1, b + 1))?;
+        }
+    }
+    o.str("$EndElements\n")?;
+
+    for f in mesh.node_fields() {
+        o.fmt(format_args!(
+            "$NodeData\n1\n\"{}\"\n1\n0.0\n3\n0\n1\n{n}\n",
+            f.name
+        ))?;
+        for k in 0..n {
+            value(&mut o, k + 1, &f.data, k)?;
+        }
+        o.str("$EndNodeData\n")?;
+    }
+    for f in mesh.cell_fields() {
+        o.fmt(format_args!(
+            "$ElementData\n1\n\"{}\"\n1\n0.0\n3\n0\n1\n{total}\n",
+            f.name
+        ))?;
+        for e in 0..m {
+            value(&mut o, e + 1, &f.data, e)?;
+        }
+        let mut tag = m;
+        for l in loops {
+            for s in &l.sides {
+                tag += 1;
+                value(&mut o, tag, &f.data, s.element as usize)?;
+            }
+        }
+        o.str("$EndElementData\n")?;
+    }
+    o.finish()?;
+    Ok(())
+}

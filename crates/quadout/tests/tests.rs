@@ -1,0 +1,17 @@
+//! Table of contents of quadout's integration tests. Add a module per topic; try not to add
+//! more topics.
+
+/// Fixture loading and the `check` helper.
+mod util;
+
+/// Extraction, defects and quality of each fixture, as snapshots (data driven).
+mod extract;
+
+/// Text formats of each fixture, as snapshots.
+mod formats;
+
+/// Every format read back by real readers: meshio (Python) and Gmsh.
+mod readback;
+
+/// Targeted behaviour: errors, fill iteration, quality after moving nodes, atomic writes.
+mod behaviour;
