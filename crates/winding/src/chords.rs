@@ -39,6 +39,8 @@ const MOMENT_ORDER: usize = 16;
 /// A chord counts as far from a cell when its distance from the cell centre exceeds this
 /// many half-diagonals.
 const FAR_CELLS: f64 = 5.0;
+/// Series are summed until the next term's bound falls below this (relative to the first).
+const SERIES_CUTOFF: f64 = 1e-16;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct C64 {
@@ -67,6 +69,9 @@ impl C64 {
     }
     fn scale(self, s: f64) -> C64 {
         C64::new(self.re * s, self.im * s)
+    }
+    fn abs_sq(self) -> f64 {
+        self.re * self.re + self.im * self.im
     }
     fn inv(self) -> C64 {
         let d = self.re * self.re + self.im * self.im;
@@ -287,21 +292,52 @@ fn chord_integral(
     moments: &[f64],
 ) -> f64 {
     if point_segment_distance(z0, c) >= FAR_CELLS * rho {
-        // avg ω = ω(z0) − Im Σ_{n even ≥ 2} (μ_n / n) ((z0 − b)^{−n} − (z0 − a)^{−n})
+        // avg ω = ω(z0) − Im Σ_{n even ≥ 2} (μ_n / n) ((z0 − b)^{−n} − (z0 − a)^{−n}),
+        // terms dropped once below SERIES_CUTOFF of the leading magnitude.
         let zb = C64::from(z0 - c.p1).inv();
         let za = C64::from(z0 - c.p0).inv();
         let (zb2, za2) = (zb.mul(zb), za.mul(za));
+        let ratio_sq = (rho * rho) * zb2.abs_sq().sqrt().max(za2.abs_sq().sqrt());
         let (mut pb, mut pa) = (C64::new(1.0, 0.0), C64::new(1.0, 0.0));
         let mut correction = 0.0;
+        let mut bound = 1.0;
         for n in (2..=MOMENT_ORDER).step_by(2) {
             pb = pb.mul(zb2);
             pa = pa.mul(za2);
             correction += moments[n] / n as f64 * pb.sub(pa).im;
+            bound *= ratio_sq;
+            if bound < SERIES_CUTOFF {
+                break;
+            }
         }
-        area * (subtended_angle(c, z0) - correction)
+        area * (far_subtended_angle(c, z0) - correction)
     } else {
         exact_chord_integral(c, rect)
     }
+}
+
+/// The subtended angle at a point far from a chord: `Im log((z − b)/(z − a)) =
+/// −2 Im atanh(β / w)` with `w = z − (a + b)/2`, `β = (b − a)/2`, summed as the odd series
+/// `−2 Σ (β/w)^m / m` when `|β/w| ≤ ¼` (a few multiplications instead of an `atan2`).
+fn far_subtended_angle(c: &Segment, z: DVec2) -> f64 {
+    let mid = 0.5 * (c.p0 + c.p1);
+    let q = C64::from(0.5 * (c.p1 - c.p0)).mul(C64::from(z - mid).inv());
+    let q2 = q.mul(q);
+    let t2 = q2.abs_sq().sqrt();
+    if t2 > 1.0 / 16.0 {
+        return subtended_angle(c, z);
+    }
+    let mut term = q;
+    let mut sum = C64::default();
+    let mut magnitude = t2.sqrt();
+    let mut m = 1.0;
+    while magnitude / m >= SERIES_CUTOFF * 1e-3 {
+        sum = sum.add(term.scale(1.0 / m));
+        term = term.mul(q2);
+        magnitude *= t2;
+        m += 2.0;
+    }
+    -2.0 * sum.im
 }
 
 /// `∫∫_rect ω(p) dp` in closed form: `ω = φ_b − φ_a + 2π · crossing`, where `φ_q(p)` is the
