@@ -7,9 +7,13 @@
 //! pixelated`, so a 4096² grid stays a picture of a few MB that any browser opens. Curves,
 //! defect marks and the legend stay vector either way.
 //!
-//! Colours: fractions (clamped to `[0, 1]`) run from white through light blue to dark blue;
-//! in [`write_cells`] cells not retained are drawn at a quarter of that strength, so retained
-//! cells stand out while the field stays visible. Curves are red, pinch points magenta
+//! In [`write_cells`] the boundary of the retained cells is outlined in black (runs along a
+//! grid line merged into one segment).
+//!
+//! Colours: fractions (clamped to `[0, 1]`) run from white through light blue to dark blue.
+//! In [`write_cells`] retained cells use the upper 80 % of that ramp (a retained cell of
+//! fraction 0 is light blue, not white) and cells not retained are drawn at a quarter of the
+//! strength, so retained cells stand out while the field stays visible. Curves are red, pinch points magenta
 //! circles, dropped small components orange squares, cells added to fill pinch points green
 //! squares.
 
@@ -37,6 +41,9 @@ pub struct SvgOptions {
     pub curve_width: f64,
     /// A title drawn at the top left, if any.
     pub title: Option<String>,
+    /// [`write_cells`] outlines the retained cells in black unless the outline has more
+    /// unit edges than this (default 2 000 000).
+    pub outline_edge_limit: usize,
 }
 
 impl Default for SvgOptions {
@@ -47,6 +54,7 @@ impl Default for SvgOptions {
             levels: 32,
             curve_width: 1.5,
             title: None,
+            outline_edge_limit: 2_000_000,
         }
     }
 }
@@ -134,18 +142,19 @@ impl Scene<'_> {
         self.fractions.map_or(1.0, |f| f[cell])
     }
 
-    fn retained(&self, cell: usize) -> bool {
-        self.mask.is_none_or(|m| m[cell])
-    }
-
     fn colour(&self, cell: usize, levels: Option<u32>) -> [u8; 3] {
         let mut f = self.value(cell);
         if let Some(l) = levels {
             let steps = (l.max(2) - 1) as f64;
             f = (f.clamp(0.0, 1.0) * steps).round() / steps;
         }
-        let c = ramp(f);
-        if self.retained(cell) { c } else { faded(c) }
+        match self.mask {
+            // Retained cells start at light blue, so that a retained cell of fraction 0 is
+            // still seen.
+            Some(m) if m[cell] => ramp(0.2 + 0.8 * f.clamp(0.0, 1.0)),
+            Some(_) => faded(ramp(f)),
+            None => ramp(f),
+        }
     }
 }
 
@@ -208,6 +217,9 @@ fn draw<W: Write>(w: W, s: &Scene, opt: &SvgOptions) -> Result<(), Error> {
         raster(&mut b64, s)?;
         b64.finish()?;
         o.str("\"/>\n")?;
+    }
+    if let Some(mask) = s.mask {
+        outline(&mut o, g, mask, opt.outline_edge_limit, &to_px)?;
     }
     let r = (0.4 * cx.min(cy)).max(3.0);
     if let Some(d) = s.defects {
@@ -287,6 +299,66 @@ fn draw<W: Write>(w: W, s: &Scene, opt: &SvgOptions) -> Result<(), Error> {
     }
     o.str("</g>\n</svg>\n")?;
     o.finish()?;
+    Ok(())
+}
+
+/// The boundary of the retained cells as one black path of unit segments, unless it has
+/// more than `limit` edges.
+fn outline<W: Write>(
+    o: &mut Out<W>,
+    g: &Grid,
+    mask: &BitSlice,
+    limit: usize,
+    to_px: &impl Fn(DVec2) -> DVec2,
+) -> Result<(), Error> {
+    let (nx, ny) = (g.nx(), g.ny());
+    let at = |i: usize, j: usize| mask[j * nx + i];
+    // Horizontal edges on line j: between rows j - 1 and j; vertical on column line i.
+    let h_edge = |i: usize, j: usize| (j > 0 && at(i, j - 1)) != (j < ny && at(i, j));
+    let v_edge = |i: usize, j: usize| (i > 0 && at(i - 1, j)) != (i < nx && at(i, j));
+    let mut count = 0;
+    for j in 0..=ny {
+        count += (0..nx).filter(|&i| h_edge(i, j)).count();
+    }
+    for i in 0..=nx {
+        count += (0..ny).filter(|&j| v_edge(i, j)).count();
+    }
+    if count == 0 || count > limit {
+        return Ok(());
+    }
+    o.str("<path fill=\"none\" stroke=\"#000000\" stroke-width=\"1\" d=\"")?;
+    // Runs of edges along each grid line become one segment.
+    for j in 0..=ny {
+        let mut i = 0;
+        while i < nx {
+            if !h_edge(i, j) {
+                i += 1;
+                continue;
+            }
+            let start = i;
+            while i < nx && h_edge(i, j) {
+                i += 1;
+            }
+            let (a, b) = (to_px(g.node(start, j)), to_px(g.node(i, j)));
+            o.fmt(format_args!("M{:.2} {:.2}H{:.2}", a.x, a.y, b.x))?;
+        }
+    }
+    for i in 0..=nx {
+        let mut j = 0;
+        while j < ny {
+            if !v_edge(i, j) {
+                j += 1;
+                continue;
+            }
+            let start = j;
+            while j < ny && v_edge(i, j) {
+                j += 1;
+            }
+            let (a, b) = (to_px(g.node(i, start)), to_px(g.node(i, j)));
+            o.fmt(format_args!("M{:.2} {:.2}V{:.2}", a.x, a.y, b.y))?;
+        }
+    }
+    o.str("\"/>\n")?;
     Ok(())
 }
 

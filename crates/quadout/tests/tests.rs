@@ -13,5 +13,8 @@ mod formats;
 /// Every format read back by real readers: meshio (Python) and Gmsh.
 mod readback;
 
+/// SVG pictures: vector snapshot and raster for large grids.
+mod svg;
+
 /// Targeted behaviour: errors, fill iteration, quality after moving nodes, atomic writes.
 mod behaviour;
