@@ -2,6 +2,7 @@
 //!
 //! `cargo xtask bench vfgrid` (or `cargo bench -p vfgrid`). `VFMESH_BENCH_SIZES` lists grid
 //! sizes (default `1024,4096`).
+#![allow(missing_docs, reason = "criterion macros generate undocumented items")]
 
 use std::hint::black_box;
 

@@ -2,6 +2,7 @@
 //!
 //! `cargo xtask bench winding` (or `cargo bench -p winding`). `VFMESH_BENCH_N` sets the grid
 //! of query points (default 1024, so 1024² points).
+#![allow(missing_docs, reason = "criterion macros generate undocumented items")]
 
 use std::hint::black_box;
 
