@@ -1,8 +1,266 @@
 //! vfmesh: mesh ugly planar geometry the way Sandia's Sculpt does, and see and choose the
 //! topology of the mesh before it is built.
+//!
+//! The pipeline, one crate per stage (this facade only wires them):
+//!
+//! 1. [`winding`]: a segment soup (open chains, gaps, overlaps allowed) and its generalized
+//!    winding number, so "inside" is defined for broken geometry.
+//! 2. [`vfgrid`]: a background grid and the volume fraction of every cell, exact or sampled.
+//! 3. [`dualcomplex`]: the note's filtration of the grid by volume fraction.
+//! 4. [`phom`]: its persistent homology: births, deaths, Betti numbers at any threshold.
+//! 5. [`quadout`]: the quad mesh of the retained cells (`fraction >= threshold`), its defects
+//!    and quality, in VTK/VTU/Gmsh/Abaqus/OBJ/Exodus II, and pictures.
+//!
+//! # Example
+//! ```
+//! use vfmesh::{GridSpec, Pipeline};
+//!
+//! let text = "0 0 4 0 4 4 0 4 0 0\n1 1 1 3 3 3 3 1 1 1\n"; // a square with a square hole
+//! let polylines = vfmesh::parse_soup_text(text, "inline.txt")?;
+//! let run = Pipeline::new(polylines, GridSpec::Cells { nx: 8, ny: 8 }).run()?;
+//! assert_eq!(run.diagram.betti(0.5), [1, 1]);
+//! let mesh = run.mesh_at(0.5)?;
+//! assert_eq!(mesh.num_elements(), 64 - 16);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![deny(missing_docs)]
+
+use std::path::{Path, PathBuf};
+
+use bitvec::vec::BitVec;
+use glam::DVec2;
 
 pub use dualcomplex;
 pub use phom;
 pub use quadout;
 pub use vfgrid;
 pub use winding;
+
+/// An error of the pipeline: what failed, with the file and line where one is concerned.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// Occurs when an input file cannot be parsed.
+    #[error("{}:{line}: {message}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// Occurs when an input file cannot be read.
+    #[error("{}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// Occurs when the input has no segment.
+    #[error("{0}: no segments: the input is empty")]
+    EmptyInput(String),
+    /// Occurs when a threshold is not a finite number.
+    #[error("threshold {0} is not a finite number")]
+    BadThreshold(f64),
+    /// From `winding`.
+    #[error(transparent)]
+    Winding(#[from] winding::Error),
+    /// From `vfgrid`.
+    #[error(transparent)]
+    Grid(#[from] vfgrid::Error),
+    /// From `dualcomplex`.
+    #[error(transparent)]
+    Filtration(#[from] dualcomplex::Error),
+    /// From `quadout`.
+    #[error(transparent)]
+    Mesh(#[from] quadout::Error),
+}
+
+/// Parses the plain-text segment-soup format: one polyline per line, `x0 y0 x1 y1 …`
+/// separated by whitespace; a closed ring repeats its first point; blank lines and lines
+/// starting with `#` are skipped. `origin` names the source in errors.
+pub fn parse_soup_text(text: &str, origin: impl AsRef<Path>) -> Result<Vec<Vec<DVec2>>, Error> {
+    let origin = origin.as_ref();
+    let mut polylines = Vec::new();
+    for (number, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let parse_error = |message: String| Error::Parse {
+            path: origin.to_path_buf(),
+            line: number + 1,
+            message,
+        };
+        let mut values = Vec::new();
+        for (k, token) in line.split_whitespace().enumerate() {
+            let v: f64 = token
+                .parse()
+                .map_err(|_| parse_error(format!("value {} ({token:?}) is not a number", k + 1)))?;
+            if !v.is_finite() {
+                return Err(parse_error(format!(
+                    "value {} ({token}) is not finite",
+                    k + 1
+                )));
+            }
+            values.push(v);
+        }
+        if values.len() % 2 == 1 {
+            return Err(parse_error(format!(
+                "{} values: coordinates come in x y pairs",
+                values.len()
+            )));
+        }
+        polylines.push(
+            values
+                .chunks_exact(2)
+                .map(|c| DVec2::new(c[0], c[1]))
+                .collect(),
+        );
+    }
+    Ok(polylines)
+}
+
+/// Reads a segment-soup text file (see [`parse_soup_text`]).
+pub fn read_soup_text(path: impl AsRef<Path>) -> Result<Vec<Vec<DVec2>>, Error> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_soup_text(&text, path)
+}
+
+/// How the background grid is laid over the geometry's bounding box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GridSpec {
+    /// `nx × ny` cells over the box.
+    Cells {
+        /// Columns.
+        nx: usize,
+        /// Rows.
+        ny: usize,
+    },
+    /// Cells of this size, as many as cover the box.
+    CellSize(DVec2),
+}
+
+/// The pipeline's settings, builder style.
+#[derive(Clone, Debug)]
+pub struct Pipeline {
+    polylines: Vec<Vec<DVec2>>,
+    grid: GridSpec,
+    method: vfgrid::Method,
+    bbox_expand: f64,
+    offset: DVec2,
+    flip: bool,
+    name: String,
+}
+
+/// Everything the pipeline computed.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// The input curves (for pictures).
+    pub polylines: Vec<Vec<DVec2>>,
+    /// The soup and what building it repaired.
+    pub soup: winding::Soup,
+    /// Warnings from building the soup.
+    pub warnings: Vec<winding::Warning>,
+    /// Volume fractions on the grid.
+    pub fractions: vfgrid::VolumeFractions,
+    /// The persistence diagram in volume-fraction units.
+    pub diagram: dualcomplex::VfDiagram,
+}
+
+impl Pipeline {
+    /// A pipeline over `polylines` on the grid `grid`, with exact fractions, no box expansion.
+    pub fn new(polylines: Vec<Vec<DVec2>>, grid: GridSpec) -> Pipeline {
+        Pipeline {
+            polylines,
+            grid,
+            method: vfgrid::Method::Exact,
+            bbox_expand: 0.0,
+            offset: DVec2::ZERO,
+            flip: false,
+            name: "input".into(),
+        }
+    }
+
+    /// Volume-fraction method (exact by default).
+    pub fn method(mut self, method: vfgrid::Method) -> Pipeline {
+        self.method = method;
+        self
+    }
+
+    /// Grows the bounding box by this fraction of its extent on every side (Sculpt's
+    /// `bbox_expand`).
+    pub fn bbox_expand(mut self, fraction: f64) -> Pipeline {
+        self.bbox_expand = fraction;
+        self
+    }
+
+    /// Shifts the grid by `offset` (in input units).
+    pub fn offset(mut self, offset: DVec2) -> Pipeline {
+        self.offset = offset;
+        self
+    }
+
+    /// Reverses every segment (for inputs whose domain winds −1).
+    pub fn flip(mut self, flip: bool) -> Pipeline {
+        self.flip = flip;
+        self
+    }
+
+    /// Names the input in errors.
+    pub fn name(mut self, name: impl Into<String>) -> Pipeline {
+        self.name = name.into();
+        self
+    }
+
+    /// Runs soup → grid → fractions → diagram.
+    pub fn run(self) -> Result<Run, Error> {
+        let (mut soup, warnings) = winding::Soup::from_polylines(&self.polylines)?;
+        if soup.is_empty() {
+            return Err(Error::EmptyInput(self.name));
+        }
+        if self.flip {
+            soup = soup.flipped();
+        }
+        let bbox = soup.bbox().expanded_by_fraction(self.bbox_expand);
+        let grid = match self.grid {
+            GridSpec::Cells { nx, ny } => vfgrid::Grid::new(bbox, nx, ny)?,
+            GridSpec::CellSize(h) => vfgrid::Grid::from_cell_size(bbox, h)?,
+        }
+        .shifted(self.offset);
+        let fractions = vfgrid::VolumeFractions::compute(&soup, &grid, self.method)?;
+        let diagram = dualcomplex::persistence(&fractions)?;
+        Ok(Run {
+            polylines: self.polylines,
+            soup,
+            warnings,
+            fractions,
+            diagram,
+        })
+    }
+}
+
+impl Run {
+    /// The cells retained at threshold `t` (`fraction >= t`).
+    pub fn retained(&self, t: f64) -> Result<BitVec, Error> {
+        if !t.is_finite() {
+            return Err(Error::BadThreshold(t));
+        }
+        Ok(self.fractions.values().iter().map(|&v| v >= t).collect())
+    }
+
+    /// The quad mesh of the cells retained at `t`, with the volume fraction as cell data.
+    pub fn mesh_at(&self, t: f64) -> Result<quadout::QuadMesh, Error> {
+        let mask = self.retained(t)?;
+        let mut mesh =
+            quadout::QuadMesh::extract(self.fractions.grid(), &mask, quadout::PinchMode::Keep)?;
+        mesh.add_cell_field("volume_fraction", self.fractions.values())?;
+        Ok(mesh)
+    }
+}
