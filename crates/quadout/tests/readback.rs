@@ -83,6 +83,12 @@ fn write_all(dir: &Path, mesh: &QuadMesh) {
         "component": field("component"),
         "node_x": node_x,
         "node_sets": node_sets,
+        "set_names": mesh.side_sets().into_iter().map(|s| s.name).collect::<Vec<_>>(),
+        "side_set_edges": mesh.side_sets().iter().map(|s| s.sides.iter().map(|&side| {
+            let [a, b] = mesh.side_nodes(side).map(|v| mesh.nodes()[v as usize]);
+            [a.x, a.y, b.x, b.y]
+        }).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "side_set_sizes": mesh.side_sets().iter().map(|s| s.sides.len()).collect::<Vec<_>>(),
         "boundary_sides": mesh.loops().iter().map(|l| l.sides.len()).sum::<usize>(),
         "groups": groups,
         "files": FILES.iter().map(|(f, n)| (f.to_string(), serde_json::json!(n))).collect::<serde_json::Map<_, _>>(),
@@ -108,6 +114,35 @@ fn read_back(mesh: &QuadMesh) {
     assert_eq!(
         stdout.lines().filter(|l| l.starts_with("ok ")).count(),
         FILES.len()
+    );
+    vtk_read_back(dir.path());
+}
+
+/// VTK itself (ParaView's readers, and SEACAS libexodus inside VTK's Exodus reader), when
+/// the `vtk` Python package is installed. An optional peer: CI does not install it, so this
+/// never fails for its absence.
+fn vtk_read_back(dir: &Path) {
+    let probe = Command::new("python3").args(["-c", "import vtk"]).output();
+    if !probe.map(|o| o.status.success()).unwrap_or(false) {
+        eprintln!("note: python3 -c 'import vtk' failed; VTK read-back skipped (pip install vtk)");
+        return;
+    }
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/vtk_readback.py");
+    let out = Command::new("python3")
+        .arg(script)
+        .arg(dir)
+        .output()
+        .expect("run python3");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "VTK read-back failed\n--- stdout\n{stdout}\n--- stderr\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("ok ")).count(),
+        5,
+        "{stdout}"
     );
 }
 
