@@ -111,6 +111,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             threshold,
             output,
         } => {
+            mesh_format(&output)?;
             let run = pipeline(&input)?;
             write_mesh(&run, threshold, &output)
         }
@@ -172,10 +173,18 @@ fn write_fractions(run: &Run, output: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_mesh(run: &Run, threshold: f64, output: &Path) -> anyhow::Result<()> {
+fn mesh_format(output: &Path) -> anyhow::Result<quadout::Format> {
     let ext = output.extension().and_then(|e| e.to_str()).unwrap_or("");
-    let format = quadout::Format::from_extension(ext)
-        .with_context(|| format!("{}: unknown mesh format {ext:?}", output.display()))?;
+    quadout::Format::from_extension(ext).with_context(|| {
+        format!(
+            "{}: unknown mesh format {ext:?} (use .vtu, .vtk, .msh, .inp, .obj or .exo)",
+            output.display()
+        )
+    })
+}
+
+fn write_mesh(run: &Run, threshold: f64, output: &Path) -> anyhow::Result<()> {
+    let format = mesh_format(output)?;
     let mesh = run.mesh_at(threshold)?;
     quadout::write_atomically(output, |w| quadout::write_mesh(w, &mesh, format))?;
     let q = quadout::quality(&mesh);

@@ -1,1 +1,4 @@
-//! Integration tests of the `vfmesh` pipeline. One module per topic.
+//! Integration tests of the `vfmesh` binary and pipeline. One module per topic.
+
+// Running the CLI on fixtures and on bad input.
+mod cli;

@@ -1,24 +1,80 @@
-//! Project tasks, run as `cargo xtask TASK` (see matklad/cargo-xtask).
+//! Project tasks, run as `cargo xtask TASK` from any directory (see matklad/cargo-xtask).
 
 use std::path::PathBuf;
+use std::process::Command;
+
+use anyhow::{Context, bail};
+
+const HELP: &str = "\
+cargo xtask TASK
+
+tasks:
+  bench [CRATE...]   criterion benchmarks of the named crates (default: all), release build;
+                     medians land in target/criterion/ and on stdout
+  ci                 what CI runs: fmt check, clippy -D warnings, cargo test --workspace
+  help               this text
+";
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
-        None | Some("help") | Some("--help") => {
-            print_help();
+        None | Some("help") | Some("--help") | Some("-h") => {
+            print!("{HELP}");
             Ok(())
         }
-        Some(other) => anyhow::bail!("unknown task `{other}`; run `cargo xtask help`"),
+        Some("bench") => bench(&args[1..]),
+        Some("ci") => ci(),
+        Some(other) => bail!("unknown task `{other}`\n\n{HELP}"),
     }
 }
 
-fn print_help() {
-    println!("cargo xtask TASK\n\ntasks:\n  help   this text");
+const BENCHED: [&str; 5] = ["winding", "vfgrid", "phom", "dualcomplex", "quadout"];
+
+fn bench(crates: &[String]) -> anyhow::Result<()> {
+    let chosen: Vec<&str> = if crates.is_empty() {
+        BENCHED.to_vec()
+    } else {
+        crates.iter().map(String::as_str).collect()
+    };
+    for name in &chosen {
+        if !BENCHED.contains(name) {
+            bail!("no benchmarks for `{name}`; known: {}", BENCHED.join(", "));
+        }
+        run(cargo().args(["bench", "-p", name]))?;
+    }
+    Ok(())
+}
+
+fn ci() -> anyhow::Result<()> {
+    run(cargo().args(["fmt", "--all", "--", "--check"]))?;
+    run(cargo().args([
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ]))?;
+    run(cargo().args(["test", "--workspace"]))
+}
+
+fn cargo() -> Command {
+    let mut cmd = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    cmd.current_dir(project_root());
+    cmd
+}
+
+fn run(cmd: &mut Command) -> anyhow::Result<()> {
+    let status = cmd
+        .status()
+        .with_context(|| format!("cannot start {cmd:?}"))?;
+    if !status.success() {
+        bail!("{cmd:?} failed with {status}");
+    }
+    Ok(())
 }
 
 /// The workspace root, so tasks behave the same from any directory.
-#[allow(dead_code)]
 fn project_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .parent()

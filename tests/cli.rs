@@ -1,0 +1,110 @@
+//! The `vfmesh` binary on fixtures and on bad input: clear one-line errors, exit code 2.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn vfmesh() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_vfmesh"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vfmesh-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/real")
+        .join(name)
+}
+
+#[test]
+fn demo_writes_fractions_pictures_and_meshes() {
+    let out = scratch("demo");
+    let result = vfmesh()
+        .args(["demo", "--cells", "64", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(stdout.contains("fraction >= 0.5: b0 = "), "{stdout}");
+    for file in [
+        "fractions.npy",
+        "fractions.npy.json",
+        "fractions.svg",
+        "mesh.vtu",
+        "mesh.msh",
+    ] {
+        let meta = std::fs::metadata(out.join(file)).unwrap();
+        assert!(meta.len() > 100, "{file} is nearly empty");
+    }
+    // The .npy round-trips through our reader with its sidecar.
+    let sidecar = std::fs::read_to_string(out.join("fractions.npy.json")).unwrap();
+    let bytes = std::fs::read(out.join("fractions.npy")).unwrap();
+    let vf = vfmesh::vfgrid::npy::read_npy(&bytes[..], Some(&sidecar)).unwrap();
+    assert_eq!((vf.grid().nx(), vf.grid().ny()), (64, 64));
+}
+
+#[test]
+fn predicted_betti_numbers_match_the_written_mesh_components() {
+    let polylines = vfmesh::read_soup_text(fixture("glyphs_sans_clean.txt")).unwrap();
+    let run = vfmesh::Pipeline::new(polylines, vfmesh::GridSpec::Cells { nx: 96, ny: 24 })
+        .run()
+        .unwrap();
+    for t in [0.25, 0.5, 0.75] {
+        let mask = run.retained(t).unwrap();
+        let grid = run.fractions.grid();
+        let (_, components) = vfmesh::quadout::defects::component_labels(grid, &mask).unwrap();
+        assert_eq!(run.diagram.betti(t)[0], components, "b0 at {t}");
+    }
+}
+
+fn assert_clean_failure(args: &[&str], needle: &str) {
+    let result = vfmesh().args(args).output().unwrap();
+    assert_eq!(result.status.code(), Some(2), "{args:?}");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "one line: {stderr}");
+}
+
+#[test]
+fn bad_input_is_one_clear_line_and_exit_code_2() {
+    let dir = scratch("bad");
+    let missing = dir.join("missing.txt");
+    assert_clean_failure(&["persistence", missing.to_str().unwrap()], "missing.txt");
+    let nan = dir.join("nan.txt");
+    std::fs::write(&nan, "0 0 1 0 1 1\n0 0 NaN 1\n").unwrap();
+    assert_clean_failure(
+        &["persistence", nan.to_str().unwrap()],
+        "nan.txt:2: value 3",
+    );
+    let odd = dir.join("odd.txt");
+    std::fs::write(&odd, "0 0 1 0 1\n").unwrap();
+    assert_clean_failure(
+        &["persistence", odd.to_str().unwrap()],
+        "odd.txt:1: 5 values",
+    );
+    let empty = dir.join("empty.txt");
+    std::fs::write(&empty, "\n").unwrap();
+    assert_clean_failure(&["persistence", empty.to_str().unwrap()], "no segments");
+    let square = dir.join("square.txt");
+    std::fs::write(&square, "0 0 1 0 1 1 0 1 0 0\n").unwrap();
+    let s = square.to_str().unwrap();
+    assert_clean_failure(&["persistence", s, "--cells", "0"], "at least one cell");
+    assert_clean_failure(
+        &["persistence", s, "--cells", "100000x100000"],
+        "exceeds the limit",
+    );
+    let out = dir.join("mesh.xyz");
+    assert_clean_failure(
+        &["mesh", s, "-o", out.to_str().unwrap()],
+        "unknown mesh format",
+    );
+}
