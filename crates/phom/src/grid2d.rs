@@ -20,7 +20,8 @@
 //!   was born at `y` and dies at the last of its cells to be retained, its root.
 //!
 //! Ties are broken by cell index, as the total order `(value, index)`. Near `O(n α(n))` after
-//! the sort. Memory: about 24 bytes per cell besides the input and the diagram.
+//! the sort. Memory: 16 bytes per cell during the sort, then 20 bytes per cell (order and
+//! two `[parent, position]` arrays), besides the input and the diagram.
 
 use rayon::prelude::*;
 
@@ -133,6 +134,7 @@ pub fn persistence(nx: usize, ny: usize, values: &[f64]) -> Result<Diagram, Erro
 /// let d = grid2d::persistence(3, 3, &v)?;
 /// assert_eq!(d.essential(0), vec![0.0]);
 /// assert_eq!(d.finite(1), vec![(0.0, 5.0)]); // the hole is filled at 5
+/// assert_eq!(d.in_dim(1).next().unwrap().death_index(), Some(4)); // by the centre cell
 /// # Ok::<(), phom::Error>(())
 /// ```
 pub fn persistence_with(
@@ -152,19 +154,25 @@ pub fn persistence_with(
         keys.par_sort_unstable();
         keys.par_iter().map(|&k| k as u32).collect()
     };
-    let mut pos = vec![0u32; n];
+    // Per cell: [union-find parent, position in the order], interleaved so that reading a
+    // neighbour's position brings its parent along and a find that reaches a root reads its
+    // age from the same cache line. One array per pass, so the passes run in parallel.
+    let mut node0 = vec![[0u32; 2]; n];
     for (k, &c) in order.iter().enumerate() {
-        pos[c as usize] = k as u32;
+        node0[c as usize] = [c, k as u32];
     }
+    let mut node1 = Vec::with_capacity(n + 1);
+    node1.extend_from_slice(&node0);
+    node1.push([n as u32, u32::MAX]); // the outside: eldest of all
     let g = Ctx {
         nx,
         ny,
         values,
         dir,
         order: &order,
-        pos: &pos,
     };
-    let ((h0, z0), (h1, z1)) = rayon::join(|| g.h0(), || g.h1());
+    let ((h0, z0), (h1, z1)) = rayon::join(|| g.h0(&mut node0), || g.h1(&mut node1));
+    drop((node0, node1, order));
     let mut intervals = h0;
     intervals.extend(h1);
     Ok(Diagram::from_intervals(intervals, vec![z0, z1]))
@@ -176,17 +184,23 @@ struct Ctx<'a> {
     values: &'a [f64],
     dir: Direction,
     order: &'a [u32],
-    pos: &'a [u32],
 }
 
+/// How many cells ahead the sorted passes touch the memory they will need, so that cache
+/// misses overlap (the sorted order jumps around the grid).
+const LOOKAHEAD: usize = 16;
+
 #[inline]
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        let g = parent[parent[x as usize] as usize];
-        parent[x as usize] = g;
+fn find(node: &mut [[u32; 2]], mut x: u32) -> u32 {
+    loop {
+        let p = node[x as usize][0];
+        if p == x {
+            return x;
+        }
+        let g = node[p as usize][0];
+        node[x as usize][0] = g; // path halving
         x = g;
     }
-    x
 }
 
 impl Ctx<'_> {
@@ -195,15 +209,29 @@ impl Ctx<'_> {
         self.dir.signed(self.values[c as usize])
     }
 
-    fn h0(&self) -> (Vec<Interval>, usize) {
+    /// Touches the three rows of cells around `order[k]` (see [`LOOKAHEAD`]).
+    #[inline]
+    fn touch(&self, node: &[[u32; 2]], k: usize) -> u32 {
+        match self.order.get(k) {
+            Some(&c) => {
+                let c = c as usize;
+                let up = node.get(c + self.nx).map_or(0, |e| e[1]);
+                let down = node.get(c.wrapping_sub(self.nx)).map_or(0, |e| e[1]);
+                node[c][1] ^ up ^ down
+            }
+            None => 0,
+        }
+    }
+
+    fn h0(&self, node: &mut [[u32; 2]]) -> (Vec<Interval>, usize) {
         let (nx, ny) = (self.nx, self.ny);
         let n = nx * ny;
-        let mut parent = vec![0u32; n];
         let mut out = Vec::new();
         let mut zero = 0usize;
+        let mut sink = 0u32;
         for k in 0..n {
+            sink ^= self.touch(node, k + LOOKAHEAD);
             let x = self.order[k];
-            parent[x as usize] = x;
             let mut rx = x;
             let (i, j) = (x as usize % nx, x as usize / nx);
             let (i0, i1) = (i.saturating_sub(1), (i + 1).min(nx - 1));
@@ -211,19 +239,19 @@ impl Ctx<'_> {
             for jj in j0..=j1 {
                 for ii in i0..=i1 {
                     let y = (jj * nx + ii) as u32;
-                    if self.pos[y as usize] as usize >= k {
+                    if node[y as usize][1] as usize >= k {
                         continue; // not retained yet (or x itself)
                     }
-                    let ry = find(&mut parent, y);
+                    let ry = find(node, y);
                     if ry == rx {
                         continue;
                     }
-                    let (elder, younger) = if self.pos[ry as usize] < self.pos[rx as usize] {
+                    let (elder, younger) = if node[ry as usize][1] < node[rx as usize][1] {
                         (ry, rx)
                     } else {
                         (rx, ry)
                     };
-                    parent[younger as usize] = elder;
+                    node[younger as usize][0] = elder;
                     rx = elder;
                     let (b, d) = (self.s(younger), self.s(x));
                     if b == d {
@@ -234,62 +262,46 @@ impl Ctx<'_> {
                 }
             }
         }
+        std::hint::black_box(sink);
         let first = self.order[0];
         out.push(Interval::essential(0, self.s(first), first));
         (out, zero)
     }
 
-    fn h1(&self) -> (Vec<Interval>, usize) {
+    fn h1(&self, node: &mut [[u32; 2]]) -> (Vec<Interval>, usize) {
         let (nx, ny) = (self.nx, self.ny);
         let n = nx * ny;
         let outside = n as u32;
-        let mut parent = vec![0u32; n + 1];
-        parent[n] = outside;
-        let age = |c: u32| -> u32 {
-            if c == outside {
-                u32::MAX
-            } else {
-                self.pos[c as usize]
-            }
-        };
         let mut out = Vec::new();
         let mut zero = 0usize;
+        let mut sink = 0u32;
         for k in (0..n).rev() {
+            sink ^= self.touch(node, k.wrapping_sub(LOOKAHEAD));
             let y = self.order[k];
-            parent[y as usize] = y;
             let mut ry = y;
             let (i, j) = (y as usize % nx, y as usize / nx);
-            let border = i == 0 || j == 0 || i + 1 == nx || j + 1 == ny;
-            let mut nbrs = [u32::MAX; 5];
-            if i > 0 {
-                nbrs[0] = y - 1;
-            }
-            if i + 1 < nx {
-                nbrs[1] = y + 1;
-            }
-            if j > 0 {
-                nbrs[2] = y - nx as u32;
-            }
-            if j + 1 < ny {
-                nbrs[3] = y + nx as u32;
-            }
-            if border {
-                nbrs[4] = outside;
-            }
+            // 4-neighbours; the outside stands in for any that is off the grid.
+            let nbrs = [
+                if i > 0 { y - 1 } else { outside },
+                if i + 1 < nx { y + 1 } else { outside },
+                if j > 0 { y - nx as u32 } else { outside },
+                if j + 1 < ny { y + nx as u32 } else { outside },
+            ];
             for z in nbrs {
-                if z == u32::MAX || (z != outside && self.pos[z as usize] as usize <= k) {
-                    continue;
+                if z != outside && node[z as usize][1] as usize <= k {
+                    continue; // still retained
                 }
-                let rz = find(&mut parent, z);
+                let rz = find(node, z);
                 if rz == ry {
                     continue;
                 }
-                let (elder, younger) = if age(rz) > age(ry) {
+                // Elder = entered earlier in reverse = larger position; the outside is eldest.
+                let (elder, younger) = if node[rz as usize][1] > node[ry as usize][1] {
                     (rz, ry)
                 } else {
                     (ry, rz)
                 };
-                parent[younger as usize] = elder;
+                node[younger as usize][0] = elder;
                 ry = elder;
                 let (b, d) = (self.s(y), self.s(younger));
                 if b == d {
@@ -299,6 +311,7 @@ impl Ctx<'_> {
                 }
             }
         }
+        std::hint::black_box(sink);
         (out, zero)
     }
 }

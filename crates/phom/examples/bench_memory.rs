@@ -1,0 +1,83 @@
+//! Runs the union-find grid path once on one configuration and prints wall time and peak
+//! memory (VmHWM from /proc/self/status), for BENCHMARKS.md.
+//!
+//! ```text
+//! cargo run --release -p phom --example bench_memory -- <random|smooth> <side>
+//! ```
+
+use std::time::Instant;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let kind = args.first().map(String::as_str).unwrap_or("smooth");
+    let side: usize = args.get(1).map(|s| s.parse()).transpose()?.unwrap_or(1024);
+    let values = field(kind, side)?;
+    let before = peak_kib();
+    let cpu0 = cpu_secs();
+    let start = Instant::now();
+    let d = phom::grid2d::persistence(side, side, &values)?;
+    let secs = start.elapsed().as_secs_f64();
+    let cpu = cpu_secs() - cpu0;
+    let peak = peak_kib();
+    let cells = (side * side) as f64;
+    println!(
+        "grid2d {kind} {side}x{side}: {secs:.3} s wall, {cpu:.3} s CPU, {} H0 + {} H1 intervals, \
+         peak RSS {:.1} MiB = {:.1} bytes/cell (input alone {:.1} MiB before the run)",
+        d.in_dim(0).count(),
+        d.in_dim(1).count(),
+        peak as f64 / 1024.0,
+        peak as f64 * 1024.0 / cells,
+        before as f64 / 1024.0,
+    );
+    Ok(())
+}
+
+/// A test field: `random` (uniform noise) or `smooth` (a few waves plus 5 % noise).
+pub fn field(kind: &str, side: usize) -> Result<Vec<f64>, String> {
+    let mut s = 0x2545_F491_4F6C_DD1Du64;
+    let mut noise = move || {
+        s ^= s >> 12;
+        s ^= s << 25;
+        s ^= s >> 27;
+        (s.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let w = std::f64::consts::TAU / side as f64;
+    match kind {
+        "random" => Ok((0..side * side).map(|_| noise()).collect()),
+        "smooth" => Ok((0..side * side)
+            .map(|c| {
+                let (x, y) = ((c % side) as f64 * w, (c / side) as f64 * w);
+                0.5 + 0.2 * (3.0 * x).sin() * (2.0 * y).cos()
+                    + 0.15 * (7.0 * x + 5.0 * y).sin()
+                    + 0.1 * (13.0 * y - 11.0 * x).cos()
+                    + 0.002 * noise()
+            })
+            .collect()),
+        _ => Err(format!("unknown field {kind:?}: random or smooth")),
+    }
+}
+
+fn peak_kib() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+/// User + system CPU time of this process so far, from /proc/self/stat (clock ticks of
+/// 1/100 s), so that runs on a shared machine can be compared.
+fn cpu_secs() -> f64 {
+    std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|s| {
+            let rest = &s[s.rfind(')')? + 2..];
+            let f: Vec<&str> = rest.split_whitespace().collect();
+            let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+            Some(ticks / 100.0)
+        })
+        .unwrap_or(0.0)
+}
