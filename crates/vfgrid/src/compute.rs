@@ -1,12 +1,12 @@
 //! Computing volume fractions of a soup on a grid.
 
-use std::f64::consts::TAU;
-
 use glam::DVec2;
 use rayon::prelude::*;
+use winding::integrals::CellMoments;
 use winding::integrals::crossing_area;
-use winding::{BBox, ChordIntegrator, Segment, Soup};
+use winding::{BBox, Segment, Soup};
 
+use crate::chordterm::{ROOT, add_chord_term_to_band};
 use crate::{Error, ErrorKind, Grid, Method, VolumeFractions};
 
 impl VolumeFractions {
@@ -64,10 +64,9 @@ impl LocalLines {
 }
 
 fn exact(soup: &Soup, grid: &Grid) -> Vec<f64> {
-    let (nx, ny) = (grid.nx(), grid.ny());
+    let nx = grid.nx();
     let lines = LocalLines::new(soup, grid);
     let rows = segments_by_row(soup.local_closed_loops(), &lines.ys);
-    let chords = ChordIntegrator::new(soup, grid.cell_size());
     let mut values = vec![0.0; grid.len()];
     values.par_chunks_mut(nx).enumerate().for_each(|(j, row)| {
         let (y0, y1) = (lines.ys[j], lines.ys[j + 1]);
@@ -82,17 +81,21 @@ fn exact(soup: &Soup, grid: &Grid) -> Vec<f64> {
             height += full[i + 1];
             row[i] += height * (lines.xs[i + 1] - lines.xs[i]);
         }
-        if !chords.is_empty() {
-            for (i, v) in row.iter_mut().enumerate() {
-                *v += chords.integral(&lines.cell(i, j)) / TAU;
-            }
-        }
-        for (i, v) in row.iter_mut().enumerate() {
-            let cell = lines.cell(i, j);
-            *v /= cell.size().x * cell.size().y;
-        }
     });
-    debug_assert_eq!(values.len(), nx * ny);
+    let chords = soup.local_chords();
+    let moments = CellMoments::new(grid.cell_size());
+    values
+        .par_chunks_mut(nx * ROOT)
+        .enumerate()
+        .for_each(|(band, rows)| {
+            if !chords.is_empty() {
+                add_chord_term_to_band(chords, &lines.xs, &lines.ys, band * ROOT, rows, &moments);
+            }
+            for (k, v) in rows.iter_mut().enumerate() {
+                let cell = lines.cell(k % nx, band * ROOT + k / nx);
+                *v /= cell.size().x * cell.size().y;
+            }
+        });
     values
 }
 

@@ -29,6 +29,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod chordterm;
 mod compute;
 mod error;
 mod fractions;

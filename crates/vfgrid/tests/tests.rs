@@ -253,3 +253,34 @@ fn messy_chesapeake_runs_at_1024_squared_cells() {
         .count();
     assert!(near_integer > vf.values().len() / 2);
 }
+
+#[test]
+fn tiled_chord_expansions_match_per_cell_closed_forms() {
+    // Large enough for tiles far from every chord (local expansions), anisotropic cells.
+    let soup = open_soup();
+    let grid = Grid::new(
+        BBox::new(DVec2::new(-3.0, -2.0), DVec2::new(5.0, 4.0)),
+        200,
+        130,
+    )
+    .unwrap();
+    let vf = VolumeFractions::compute(&soup, &grid, Method::Exact).unwrap();
+    let integrator = winding::ChordIntegrator::new(&soup, grid.cell_size());
+    let o = soup.origin();
+    let mut worst: f64 = 0.0;
+    for j in 0..grid.ny() {
+        for i in 0..grid.nx() {
+            let b = grid.cell_bbox(i, j);
+            let local = BBox::new(b.min - o, b.max - o);
+            let crossing: f64 = soup
+                .local_closed_loops()
+                .iter()
+                .map(|s| winding::integrals::crossing_area(s, &local))
+                .sum();
+            let chord = integrator.integral(&local) / std::f64::consts::TAU;
+            let want = (crossing + chord) / (local.size().x * local.size().y);
+            worst = worst.max((vf.get(i, j) - want).abs());
+        }
+    }
+    assert!(worst < 1e-12, "largest difference {worst:e}");
+}

@@ -283,7 +283,7 @@ fn multipole_average(coeffs: &[C64], w0: C64, moments: &[f64]) -> f64 {
 
 /// `∫∫_rect ω(p) dp` for one chord: the Taylor-moment series when the chord is far from the
 /// rectangle, the closed form otherwise.
-fn chord_integral(
+pub(crate) fn chord_integral(
     c: &Segment,
     rect: &BBox,
     z0: DVec2,

@@ -10,7 +10,53 @@ use std::f64::consts::{PI, TAU};
 use glam::DVec2;
 
 use crate::BBox;
+use crate::chords;
 use crate::soup::Segment;
+
+/// The Taylor moments `avg((x + i y)^n)` of a rectangle of a given size, shared by every
+/// rectangle of that size (the cells of a grid).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellMoments {
+    size: DVec2,
+    moments: Vec<f64>,
+}
+
+impl CellMoments {
+    /// Moments of a `size.x × size.y` rectangle, orders 0 to 16 (odd ones are zero).
+    pub fn new(size: DVec2) -> CellMoments {
+        CellMoments {
+            size,
+            moments: chords::rect_moments(0.5 * size),
+        }
+    }
+
+    /// `avg((x + i y)^n)` over the rectangle centred at 0; zero for odd `n` and past order 16.
+    pub fn moment(&self, n: usize) -> f64 {
+        self.moments.get(n).copied().unwrap_or(0.0)
+    }
+
+    /// The rectangle size these moments describe.
+    pub fn size(&self) -> DVec2 {
+        self.size
+    }
+}
+
+/// `∫∫_rect ω(p) dp`, the angle subtended by chord `c` integrated over `rect` (radians ×
+/// area): a Taylor-moment series (error below 1e-13 rad) when the chord is at least five
+/// half-diagonals from the rectangle's centre, the closed form
+/// `angle_integral(b) − angle_integral(a) + 2π · crossing_area` otherwise.
+/// `moments` must be those of `rect`'s size.
+pub fn chord_angle_integral(c: &Segment, rect: &BBox, moments: &CellMoments) -> f64 {
+    let size = rect.size();
+    chords::chord_integral(
+        c,
+        rect,
+        rect.center(),
+        (0.5 * size).length(),
+        size.x * size.y,
+        &moments.moments,
+    )
+}
 
 /// Signed area of the points `p` of `rect` whose ray towards +x crosses segment `s`:
 /// `+area` for an upward segment, `−area` for a downward one.

@@ -1,0 +1,238 @@
+//! The chord term of exact fractions on a whole grid, by a quadtree of tiles with local
+//! (Taylor) expansions.
+//!
+//! The chord term `Ω(p) = Σ ω_i(p)` is the imaginary part of `F(z) = Σ log((b_i − z)/(a_i −
+//! z))`, analytic away from the chords. For a tile whose centre `z_t` is at least `FAR` tile
+//! half-diagonals from a chord, that chord enters the tile's local expansion
+//! `Σ_n c_n (z − z_t)^n`, `c_n = −(1/n)((b − z_t)^{−n} − (a − z_t)^{−n})`; expansions are
+//! shifted down the tree, and at the leaves averaged over each cell exactly with the cell's
+//! Taylor moments (`avg P = Σ_k μ_k/k! P^{(k)}`). Chords near a leaf are integrated per cell
+//! by [`winding::integrals::chord_angle_integral`].
+//!
+//! # Tolerance
+//! With `FAR = 5` and order 20, the truncation error is below `2·5^{−21}/(21·0.8) ≈ 3e-16`
+//! radians per chord and cell; shifting and averaging a polynomial are exact up to rounding.
+
+use std::f64::consts::TAU;
+
+use glam::DVec2;
+use num_complex::Complex64;
+use winding::integrals::{CellMoments, chord_angle_integral};
+use winding::{BBox, Segment};
+
+const ORDER: usize = 20;
+const FAR: f64 = 5.0;
+/// Tiles of at most this many cells per side are leaves.
+const LEAF: usize = 8;
+/// Rows of cells per parallel band, and the side of the root tiles.
+pub(crate) const ROOT: usize = 64;
+
+/// Adds `∫∫_cell Ω / 2π` to every cell of a band of rows `j0..j0 + band.len() / nx`.
+pub(crate) fn add_chord_term_to_band(
+    chords: &[Segment],
+    xs: &[f64],
+    ys: &[f64],
+    j0: usize,
+    band: &mut [f64],
+    moments: &CellMoments,
+) {
+    let nx = xs.len() - 1;
+    let rows = band.len() / nx;
+    let all: Vec<u32> = (0..chords.len() as u32).collect();
+    let mut i0 = 0;
+    while i0 < nx {
+        let tile = Tile {
+            i0,
+            i1: (i0 + ROOT).min(nx),
+            j0,
+            j1: j0 + rows,
+        };
+        let mut ctx = Context {
+            chords,
+            xs,
+            ys,
+            j0,
+            nx,
+            band: &mut *band,
+            moments,
+        };
+        ctx.visit(tile, &all, None);
+        i0 += ROOT;
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Tile {
+    i0: usize,
+    i1: usize,
+    j0: usize,
+    j1: usize,
+}
+
+struct Context<'a> {
+    chords: &'a [Segment],
+    xs: &'a [f64],
+    ys: &'a [f64],
+    j0: usize,
+    nx: usize,
+    band: &'a mut [f64],
+    moments: &'a CellMoments,
+}
+
+impl Context<'_> {
+    fn bounds(&self, t: Tile) -> BBox {
+        BBox::new(
+            DVec2::new(self.xs[t.i0], self.ys[t.j0]),
+            DVec2::new(self.xs[t.i1], self.ys[t.j1]),
+        )
+    }
+
+    fn visit(&mut self, tile: Tile, near: &[u32], parent: Option<(DVec2, &[Complex64])>) {
+        let b = self.bounds(tile);
+        let centre = b.center();
+        let radius = (0.5 * b.size()).length();
+        let mut poly: Option<Vec<Complex64>> = parent.map(|(from, coeffs)| {
+            let mut c = coeffs.to_vec();
+            taylor_shift(&mut c, to_complex(centre - from));
+            c
+        });
+        let mut still_near = Vec::new();
+        for &k in near {
+            let chord = &self.chords[k as usize];
+            if distance_to_segment(centre, chord) >= FAR * radius {
+                let coeffs = poly.get_or_insert_with(|| vec![Complex64::new(0.0, 0.0); ORDER + 1]);
+                add_local_expansion(coeffs, chord, centre);
+            } else {
+                still_near.push(k);
+            }
+        }
+        if still_near.is_empty() && poly.is_none() {
+            return;
+        }
+        let (w, h) = (tile.i1 - tile.i0, tile.j1 - tile.j0);
+        if w <= LEAF && h <= LEAF {
+            self.leaf(tile, centre, &still_near, poly.as_deref());
+            return;
+        }
+        let im = if w > LEAF { tile.i0 + w / 2 } else { tile.i1 };
+        let jm = if h > LEAF { tile.j0 + h / 2 } else { tile.j1 };
+        let parent = poly.as_deref().map(|c| (centre, c));
+        for (i0, i1) in [(tile.i0, im), (im, tile.i1)] {
+            for (j0, j1) in [(tile.j0, jm), (jm, tile.j1)] {
+                if i1 > i0 && j1 > j0 {
+                    self.visit(Tile { i0, i1, j0, j1 }, &still_near, parent);
+                }
+            }
+        }
+    }
+
+    fn leaf(&mut self, tile: Tile, centre: DVec2, near: &[u32], poly: Option<&[Complex64]>) {
+        let averaged = poly.map(|c| cell_average_operator(c, self.moments));
+        for j in tile.j0..tile.j1 {
+            for i in tile.i0..tile.i1 {
+                let cell = BBox::new(
+                    DVec2::new(self.xs[i], self.ys[j]),
+                    DVec2::new(self.xs[i + 1], self.ys[j + 1]),
+                );
+                let area = cell.size().x * cell.size().y;
+                let mut integral = 0.0;
+                if let Some(q) = &averaged {
+                    integral += area * horner(q, to_complex(cell.center() - centre)).im;
+                }
+                for &k in near {
+                    integral += chord_angle_integral(&self.chords[k as usize], &cell, self.moments);
+                }
+                self.band[(j - self.j0) * self.nx + i] += integral / TAU;
+            }
+        }
+    }
+}
+
+fn to_complex(v: DVec2) -> Complex64 {
+    Complex64::new(v.x, v.y)
+}
+
+fn distance_to_segment(p: DVec2, s: &Segment) -> f64 {
+    let d = s.p1 - s.p0;
+    let len_sq = d.length_squared();
+    let t = if len_sq > 0.0 {
+        ((p - s.p0).dot(d) / len_sq).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(s.p0 + t * d)
+}
+
+/// Adds the Taylor expansion of `log((b − z)/(a − z))` about `z_t` (imaginary constant term
+/// only: the real constant never reaches `Im`).
+fn add_local_expansion(coeffs: &mut [Complex64], chord: &Segment, zt: DVec2) {
+    let a = chord.p0 - zt;
+    let b = chord.p1 - zt;
+    coeffs[0] += Complex64::new(0.0, a.perp_dot(b).atan2(a.dot(b)));
+    let ia = to_complex(a).inv();
+    let ib = to_complex(b).inv();
+    let (mut pa, mut pb) = (ia, ib);
+    for (n, c) in coeffs.iter_mut().enumerate().skip(1) {
+        *c -= (pb - pa) / n as f64;
+        pa *= ia;
+        pb *= ib;
+    }
+}
+
+/// Rewrites `Σ c_n w^n` as a polynomial in `w' = w − delta` (classical Horner shift).
+fn taylor_shift(c: &mut [Complex64], delta: Complex64) {
+    let n = c.len() - 1;
+    for i in 0..n {
+        for j in (i..n).rev() {
+            let next = c[j + 1];
+            c[j] += delta * next;
+        }
+    }
+}
+
+/// `q_m = Σ_{k even} μ_k C(m+k, k) c_{m+k}`: the polynomial whose value at a cell centre is
+/// the cell average of `Σ c_n w^n`.
+fn cell_average_operator(c: &[Complex64], moments: &CellMoments) -> Vec<Complex64> {
+    let n = c.len() - 1;
+    (0..=n)
+        .map(|m| {
+            let mut q = c[m];
+            let mut binom = 1.0; // C(m + k, k), k = 0
+            let mut k = 2;
+            while m + k <= n {
+                binom *= ((m + k - 1) * (m + k)) as f64 / ((k - 1) * k) as f64;
+                q += c[m + k] * (moments.moment(k) * binom);
+                k += 2;
+            }
+            q
+        })
+        .collect()
+}
+
+fn horner(c: &[Complex64], w: Complex64) -> Complex64 {
+    c.iter()
+        .rev()
+        .fold(Complex64::new(0.0, 0.0), |acc, &x| acc * w + x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn taylor_shift_matches_re_expansion() {
+        let c = vec![
+            Complex64::new(1.0, 2.0),
+            Complex64::new(-0.5, 0.25),
+            Complex64::new(0.125, -1.0),
+        ];
+        let delta = Complex64::new(0.3, -0.7);
+        let mut shifted = c.clone();
+        taylor_shift(&mut shifted, delta);
+        for w in [Complex64::new(0.1, 0.2), Complex64::new(-1.0, 0.5)] {
+            let direct = horner(&c, w + delta);
+            let via = horner(&shifted, w);
+            assert!((direct - via).norm() < 1e-14);
+        }
+    }
+}
