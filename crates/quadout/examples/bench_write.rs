@@ -2,10 +2,12 @@
 //! written, MB/s and the process's peak RSS so far (VmHWM).
 //!
 //! ```text
-//! cargo run --release -p quadout --example bench_write -- 4096 /tmp/out [vtu,exodus,...]
+//! cargo run --release -p quadout --example bench_write -- 4096 /tmp/out [vtu,exodus,...] [nosync]
 //! ```
 //! Formats: `vtu`, `vtu_base64`, `exodus`, `vtk`, `vtk_ascii`, `msh`, `inp`, `obj`
-//! (default `vtu,exodus`). Extraction is timed separately.
+//! (default `vtu,exodus`). Extraction is timed separately. Files are written with
+//! `write_atomically` (temporary file, fsync, rename); with `nosync` through a plain
+//! `BufWriter<File>` instead, as meshio writes, for a like-for-like comparison.
 
 use std::time::Instant;
 
@@ -30,6 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n: usize = args.get(1).map_or(Ok(1024), |s| s.parse())?;
     let dir = std::path::PathBuf::from(args.get(2).map_or("/tmp", String::as_str));
     let formats = args.get(3).map_or("vtu,exodus", String::as_str);
+    let nosync = args.get(4).is_some_and(|a| a == "nosync");
     std::fs::create_dir_all(&dir)?;
 
     let t = Instant::now();
@@ -51,7 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         let path = dir.join(format!("bench_{n}_{f}.{ext}"));
         let t = Instant::now();
-        quadout::write_atomically(&path, |w| match f {
+        let write = |w: &mut std::io::BufWriter<std::fs::File>| match f {
             "vtu" => vtu::write(w, &mesh, vtu::Encoding::Appended),
             "vtu_base64" => vtu::write(w, &mesh, vtu::Encoding::Base64),
             "exodus" => exodus::write(w, &mesh, &exodus::Options::default()),
@@ -61,11 +64,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "inp" => quadout::abaqus::write(w, &mesh, &Default::default()),
             "obj" => quadout::obj::write(w, &mesh),
             _ => Err(std::io::Error::other(format!("unknown format {f}")).into()),
-        })?;
+        };
+        if nosync {
+            let mut w = std::io::BufWriter::new(std::fs::File::create(&path)?);
+            write(&mut w)?;
+            std::io::Write::flush(&mut w)?;
+        } else {
+            quadout::write_atomically(&path, write)?;
+        }
         let secs = t.elapsed().as_secs_f64();
         let mb = std::fs::metadata(&path)?.len() as f64 / 1e6;
         println!(
-            "write {f} n={n} time={secs:.3}s size={mb:.1}MB rate={:.0}MB/s peak_rss={:.0}MB",
+            "write {f}{} n={n} time={secs:.3}s size={mb:.1}MB rate={:.0}MB/s peak_rss={:.0}MB",
+            if nosync { " (nosync)" } else { "" },
             mb / secs,
             peak_rss_mb()
         );

@@ -14,7 +14,7 @@
 
 use std::io::Write;
 
-use super::Out;
+use super::{Out, write_values};
 use crate::error::{Error, ErrorKind};
 use crate::mesh::{Field, FieldData, QuadMesh};
 
@@ -43,42 +43,43 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh, encoding: Encoding) -> Result<(), 
     o.str(if bin { "BINARY\n" } else { "ASCII\n" })?;
     o.str("DATASET UNSTRUCTURED_GRID\n")?;
     o.fmt(format_args!("POINTS {n} double\n"))?;
-    for p in mesh.nodes() {
-        if bin {
-            o.bytes(&p.x.to_be_bytes())?;
-            o.bytes(&p.y.to_be_bytes())?;
-            o.bytes(&0f64.to_be_bytes())?;
-        } else {
+    if bin {
+        write_values(&mut o, mesh.nodes().iter(), |p| {
+            let mut b = [0u8; 24];
+            b[..8].copy_from_slice(&p.x.to_be_bytes());
+            b[8..16].copy_from_slice(&p.y.to_be_bytes());
+            b
+        })?;
+        o.str("\n")?;
+    } else {
+        for p in mesh.nodes() {
             o.fmt(format_args!("{} {} 0\n", p.x, p.y))?;
         }
     }
-    if bin {
-        o.str("\n")?;
-    }
     o.fmt(format_args!("CELLS {m} {}\n", 5 * m))?;
-    for q in mesh.quads() {
-        if bin {
-            o.bytes(&4i32.to_be_bytes())?;
-            for &v in q {
-                o.bytes(&(v as i32).to_be_bytes())?;
+    if bin {
+        write_values(&mut o, mesh.quads().iter(), |q| {
+            let mut b = [0u8; 20];
+            b[..4].copy_from_slice(&4i32.to_be_bytes());
+            for k in 0..4 {
+                b[4 + 4 * k..8 + 4 * k].copy_from_slice(&(q[k] as i32).to_be_bytes());
             }
-        } else {
+            b
+        })?;
+        o.str("\n")?;
+    } else {
+        for q in mesh.quads() {
             o.fmt(format_args!("4 {} {} {} {}\n", q[0], q[1], q[2], q[3]))?;
         }
     }
-    if bin {
-        o.str("\n")?;
-    }
     o.fmt(format_args!("CELL_TYPES {m}\n"))?;
-    for _ in 0..m {
-        if bin {
-            o.bytes(&9i32.to_be_bytes())?;
-        } else {
+    if bin {
+        write_values(&mut o, 0..m, |_| 9i32.to_be_bytes())?;
+        o.str("\n")?;
+    } else {
+        for _ in 0..m {
             o.str("9\n")?;
         }
-    }
-    if bin {
-        o.str("\n")?;
     }
     if !mesh.cell_fields().is_empty() {
         o.fmt(format_args!("CELL_DATA {m}\n"))?;
@@ -103,10 +104,10 @@ fn scalars<W: Write>(o: &mut Out<W>, f: &Field, bin: bool) -> std::io::Result<()
                 "SCALARS {} double 1\nLOOKUP_TABLE default\n",
                 f.name
             ))?;
-            for x in v {
-                if bin {
-                    o.bytes(&x.to_be_bytes())?;
-                } else {
+            if bin {
+                write_values(o, v.iter(), |x| x.to_be_bytes())?;
+            } else {
+                for x in v {
                     o.fmt(format_args!("{x}\n"))?;
                 }
             }
@@ -116,10 +117,10 @@ fn scalars<W: Write>(o: &mut Out<W>, f: &Field, bin: bool) -> std::io::Result<()
                 "SCALARS {} int 1\nLOOKUP_TABLE default\n",
                 f.name
             ))?;
-            for &x in v {
-                if bin {
-                    o.bytes(&(x as i32).to_be_bytes())?;
-                } else {
+            if bin {
+                write_values(o, v.iter(), |&x| (x as i32).to_be_bytes())?;
+            } else {
+                for x in v {
                     o.fmt(format_args!("{x}\n"))?;
                 }
             }
