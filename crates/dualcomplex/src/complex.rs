@@ -1,6 +1,7 @@
 //! The three filtered complexes of a grid, emitted as `phom` boundary matrices.
 
 use phom::BoundaryMatrix;
+use rayon::prelude::*;
 
 use crate::{Error, ErrorKind, Ordinals};
 
@@ -99,6 +100,8 @@ trait Simplices {
     fn key(&self, id: usize) -> (u32, u8, u32);
     /// Writes the faces of `id` (canonical ids) and returns how many.
     fn faces(&self, id: usize, out: &mut [u32; 4]) -> usize;
+    /// Number of faces of a simplex (or cube) of dimension `dim`.
+    fn face_count(&self, dim: u8) -> usize;
 }
 
 /// The later of two cells in the total order (ordinal, index).
@@ -169,6 +172,10 @@ impl Dual<'_> {
 }
 
 impl Simplices for Dual<'_> {
+    fn face_count(&self, dim: u8) -> usize {
+        [0, 2, 3][dim as usize]
+    }
+
     fn count(&self) -> usize {
         self.sizes()[6]
     }
@@ -277,6 +284,10 @@ impl Cubical<'_> {
 }
 
 impl Simplices for Cubical<'_> {
+    fn face_count(&self, dim: u8) -> usize {
+        [0, 2, 4][dim as usize]
+    }
+
     fn count(&self) -> usize {
         self.sizes()[3]
     }
@@ -330,8 +341,9 @@ impl Simplices for Cubical<'_> {
 }
 
 /// Sorts the simplices by (ordinal, dimension, id) with one counting sort and emits the
-/// boundary matrix in that order.
-fn emit(ord: &Ordinals, c: Construction, s: &impl Simplices) -> Result<Filtration, Error> {
+/// boundary matrix in that order. Keys and columns are computed in parallel; the result does
+/// not depend on the thread count.
+fn emit(ord: &Ordinals, c: Construction, s: &(impl Simplices + Sync)) -> Result<Filtration, Error> {
     let n = s.count();
     if n > phom::matrix::MAX_COLUMNS {
         return Err(ErrorKind::TooLarge {
@@ -341,45 +353,59 @@ fn emit(ord: &Ordinals, c: Construction, s: &impl Simplices) -> Result<Filtratio
         .into());
     }
     let levels = ord.levels().len();
-    let bucket = |ordinal: u32, dim: u8| (ordinal as usize - 1) * 3 + dim as usize;
+    // (bucket = 3 (ordinal - 1) + dim, entering cell) per canonical id.
+    let keys: Vec<(u32, u32)> = (0..n)
+        .into_par_iter()
+        .map(|id| {
+            let (o, d, cell) = s.key(id);
+            ((o - 1) * 3 + d as u32, cell)
+        })
+        .collect();
     let mut start = vec![0u32; 3 * levels + 1];
-    for id in 0..n {
-        let (o, d, _) = s.key(id);
-        start[bucket(o, d) + 1] += 1;
+    for &(b, _) in &keys {
+        start[b as usize + 1] += 1;
     }
     for b in 1..start.len() {
         start[b] += start[b - 1];
     }
     let mut pos = vec![0u32; n];
     let mut inv = vec![0u32; n];
-    for id in 0..n {
-        let (o, d, _) = s.key(id);
-        let b = bucket(o, d);
-        pos[id] = start[b];
-        inv[start[b] as usize] = id as u32;
-        start[b] += 1;
+    for (id, &(b, _)) in keys.iter().enumerate() {
+        let p = &mut start[b as usize];
+        pos[id] = *p;
+        inv[*p as usize] = id as u32;
+        *p += 1;
     }
     drop(start);
-    let mut dims = Vec::with_capacity(n);
-    let mut values = Vec::with_capacity(n);
-    let mut cells = Vec::with_capacity(n);
+    let dims: Vec<u8> = inv
+        .par_iter()
+        .map(|&id| (keys[id as usize].0 % 3) as u8)
+        .collect();
+    let values: Vec<f64> = inv
+        .par_iter()
+        .map(|&id| (keys[id as usize].0 / 3 + 1) as f64)
+        .collect();
+    let cells: Vec<u32> = inv.par_iter().map(|&id| keys[id as usize].1).collect();
+    drop(keys);
+    let rows: Vec<u32> = inv
+        .par_iter()
+        .flat_map_iter(|&id| {
+            let mut f = [0u32; 4];
+            let k = s.faces(id as usize, &mut f);
+            let faces = &mut f[..k];
+            for x in faces.iter_mut() {
+                *x = pos[*x as usize];
+            }
+            faces.sort_unstable();
+            f.into_iter().take(k)
+        })
+        .collect();
     let mut offsets = Vec::with_capacity(n + 1);
     offsets.push(0usize);
-    let mut rows = Vec::new();
-    let mut f = [0u32; 4];
-    for &id in &inv {
-        let (o, d, cell) = s.key(id as usize);
-        let k = s.faces(id as usize, &mut f);
-        let faces = &mut f[..k];
-        for x in faces.iter_mut() {
-            *x = pos[*x as usize];
-        }
-        faces.sort_unstable();
-        rows.extend_from_slice(faces);
-        offsets.push(rows.len());
-        dims.push(d);
-        values.push(o as f64);
-        cells.push(cell);
+    let mut total = 0usize;
+    for &d in &dims {
+        total += s.face_count(d);
+        offsets.push(total);
     }
     drop(pos);
     drop(inv);

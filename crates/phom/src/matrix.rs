@@ -1,5 +1,7 @@
 //! The filtered complex as `phom` sees it: boundary columns in filtration order.
 
+use rayon::prelude::*;
+
 use crate::{Error, ErrorKind};
 
 /// Largest number of columns (indices are `u32`; `u32::MAX` is reserved).
@@ -77,7 +79,11 @@ impl BoundaryMatrix {
             rows,
             values,
         };
-        for k in 0..n {
+        // Check in parallel; report the first bad column, whatever the thread count.
+        if let Some(k) = (0..n)
+            .into_par_iter()
+            .position_first(|k| m.check_column(k).is_err())
+        {
             m.check_column(k)?;
         }
         Ok(m)

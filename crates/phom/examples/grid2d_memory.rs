@@ -2,7 +2,7 @@
 //! memory (VmHWM from /proc/self/status), for BENCHMARKS.md.
 //!
 //! ```text
-//! cargo run --release -p phom --example bench_memory -- <random|smooth> <side>
+//! cargo run --release -p phom --example grid2d_memory -- <random|smooth> <side>
 //! ```
 
 use std::time::Instant;

@@ -1,0 +1,1 @@
+//! Tests of `phom`. A table of contents:
