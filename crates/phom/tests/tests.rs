@@ -1,1 +1,10 @@
 //! Tests of `phom`. A table of contents:
+
+// Every (reduction × column) combination agrees on random filtered complexes.
+mod differential;
+
+// Known spaces (sphere, torus, PHAT ASCII fixtures) have their known Betti numbers.
+mod spaces;
+
+// Bad matrices and grids are errors, never panics.
+mod errors;
