@@ -16,5 +16,9 @@ mod readback;
 /// SVG pictures: vector snapshot and raster for large grids.
 mod svg;
 
+/// Properties on random masks: loops count components and holes, split is manifold,
+/// resolution leaves no defect.
+mod invariants;
+
 /// Targeted behaviour: errors, fill iteration, quality after moving nodes, atomic writes.
 mod behaviour;

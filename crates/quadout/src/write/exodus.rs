@@ -1,8 +1,10 @@
 //! Exodus II files on netCDF-3 64-bit offset (CDF-2), the layout `ex_put_init` and friends
 //! write (Exodus II API 8.03, file version 8.03), so meshio (`netCDF4`) and SEACAS tools read
-//! them. Written by hand ([`netcdf3`](super::netcdf3)): the `netcdf3` crate (0.6) needs a
-//! seekable output it opens itself or a `Box<dyn SeekWrite>`, and every variable as one
-//! slice, so it can neither stream to an `impl Write` nor avoid copying the mesh.
+//! them (checked in the tests with meshio and with VTK's Exodus reader, which is SEACAS
+//! libexodus). The netCDF-3 layer is written by hand, per the NetCDF Classic Format
+//! Specification: the `netcdf3` crate (0.6) needs a seekable output it opens itself or a
+//! `Box<dyn SeekWrite>`, and every variable as one slice, so it can neither stream to an
+//! `impl Write` nor avoid copying the mesh.
 //!
 //! Contents:
 //! - Global attributes `api_version`, `version` (float 8.03), `floating_point_word_size` (8),
