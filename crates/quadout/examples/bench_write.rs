@@ -4,7 +4,8 @@
 //! ```text
 //! cargo run --release -p quadout --example bench_write -- 4096 /tmp/out [vtu,exodus,...] [nosync]
 //! ```
-//! Formats: `vtu`, `vtu_base64`, `exodus`, `vtk`, `vtk_ascii`, `msh`, `inp`, `obj`
+//! Formats: `vtu`, `vtu_base64`, `exodus`, `vtk`, `vtk_ascii`, `msh`, `inp`, `obj`, and
+//! `svg` (a picture of a disc-shaped fraction field on the same grid, with its mask)
 //! (default `vtu,exodus`). Extraction is timed separately. Files are written with
 //! `write_atomically` (temporary file, fsync, rename); with `nosync` through a plain
 //! `BufWriter<File>` instead, as meshio writes, for a like-for-like comparison.
@@ -63,6 +64,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "msh" => quadout::msh::write(w, &mesh),
             "inp" => quadout::abaqus::write(w, &mesh, &Default::default()),
             "obj" => quadout::obj::write(w, &mesh),
+            "svg" => {
+                let centre = DVec2::splat(0.5);
+                let values: Vec<f64> = (0..n * n)
+                    .map(|c| {
+                        let (i, j) = grid.cell_coords(c);
+                        let r = grid.cell_center(i, j).distance(centre);
+                        ((0.4 - r) * n as f64 / 8.0 + 0.5).clamp(0.0, 1.0)
+                    })
+                    .collect();
+                let mask: BitVec = values.iter().map(|&v| v >= 0.5).collect();
+                let circle: Vec<DVec2> = (0..=256)
+                    .map(|k| {
+                        centre + 0.4 * DVec2::from_angle(k as f64 / 256.0 * std::f64::consts::TAU)
+                    })
+                    .collect();
+                quadout::svg::write_cells(
+                    w,
+                    &grid,
+                    &mask,
+                    Some(&values),
+                    None,
+                    &[circle],
+                    &quadout::svg::SvgOptions::default(),
+                )
+            }
             _ => Err(std::io::Error::other(format!("unknown format {f}")).into()),
         };
         if nosync {

@@ -200,3 +200,24 @@ fn writers_are_streaming_into_any_write() {
         assert!(matches!(err.kind(), ErrorKind::Io(_)), "{f:?}");
     }
 }
+
+// The reports are the machine-readable record of a run (feature `serde`).
+#[cfg(feature = "serde")]
+#[test]
+fn reports_serialize() {
+    let f = util::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/ring_pinch.txt"
+    )));
+    let options = DefectOptions {
+        pinches: PinchResolution::Fill,
+        min_component_cells: 2,
+    };
+    let (mesh, report) = util::mesh(&f, &options);
+    insta::assert_yaml_snapshot!("ring_pinch_defect_report", report);
+    insta::assert_yaml_snapshot!("ring_pinch_quality", quadout::quality(&mesh), {
+        ".min_scaled_jacobian" => insta::rounded_redaction(6),
+        ".avg_scaled_jacobian" => insta::rounded_redaction(6),
+        ".min_edge_length" => insta::rounded_redaction(6),
+    });
+}
