@@ -19,7 +19,12 @@ fn peer_available(what: &str, probe: &mut Command) -> bool {
         if std::env::var("VFMESH_REQUIRE_PEERS").as_deref() == Ok("1") {
             panic!("{msg} and VFMESH_REQUIRE_PEERS=1");
         }
-        eprintln!("\n*** SKIPPED: {msg}; install it (see .ci/run) to run this test ***\n");
+        // Straight to the stderr handle: libtest captures `eprintln!` of passing tests.
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr(),
+            "\n*** SKIPPED: {msg}; install it (see .ci/run) to run this test ***\n"
+        );
     }
     ok
 }
