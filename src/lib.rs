@@ -30,6 +30,9 @@ use std::path::{Path, PathBuf};
 use bitvec::vec::BitVec;
 use glam::DVec2;
 
+pub mod input;
+pub mod report;
+
 pub use dualcomplex;
 pub use phom;
 pub use quadout;
@@ -50,6 +53,14 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// Occurs when an input file is malformed as a whole (no line to name).
+    #[error("{}: {message}", path.display())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// Occurs when an input file cannot be read.
     #[error("{}: {source}", path.display())]
     Read {
@@ -61,6 +72,26 @@ pub enum Error {
     /// Occurs when the input has no segment.
     #[error("{0}: no segments: the input is empty")]
     EmptyInput(String),
+    /// Occurs when a grid would exceed the cell limit.
+    #[error("a grid of {nx} x {ny} cells exceeds the limit of {limit} cells (see --max-cells)")]
+    TooManyCells {
+        /// Columns.
+        nx: usize,
+        /// Rows.
+        ny: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// Occurs when no threshold gives the requested Betti numbers.
+    #[error("no threshold gives b0 = {b0}, b1 = {b1}; achievable (b0, b1): {achievable}")]
+    Unachievable {
+        /// Requested b0.
+        b0: usize,
+        /// Requested b1.
+        b1: usize,
+        /// The pairs some threshold gives.
+        achievable: String,
+    },
     /// Occurs when a threshold is not a finite number.
     #[error("threshold {0} is not a finite number")]
     BadThreshold(f64),
@@ -150,6 +181,8 @@ pub enum GridSpec {
 /// The pipeline's settings, builder style.
 #[derive(Clone, Debug)]
 pub struct Pipeline {
+    fractions: Option<vfgrid::VolumeFractions>,
+    bbox: Option<vfgrid::BBox>,
     polylines: Vec<Vec<DVec2>>,
     grid: GridSpec,
     method: vfgrid::Method,
@@ -157,15 +190,19 @@ pub struct Pipeline {
     offset: DVec2,
     flip: bool,
     name: String,
+    max_cells: usize,
 }
+
+/// Default limit on grid cells (`Pipeline::max_cells`): 2^28 cells, about 2 GiB of fractions.
+pub const DEFAULT_MAX_CELLS: usize = 1 << 28;
 
 /// Everything the pipeline computed.
 #[derive(Clone, Debug)]
 pub struct Run {
-    /// The input curves (for pictures).
+    /// The input curves (for pictures; empty when the input was a fraction grid).
     pub polylines: Vec<Vec<DVec2>>,
-    /// The soup and what building it repaired.
-    pub soup: winding::Soup,
+    /// The soup (`None` when the input was a fraction grid).
+    pub soup: Option<winding::Soup>,
     /// Warnings from building the soup.
     pub warnings: Vec<winding::Warning>,
     /// Volume fractions on the grid.
@@ -178,6 +215,8 @@ impl Pipeline {
     /// A pipeline over `polylines` on the grid `grid`, with exact fractions, no box expansion.
     pub fn new(polylines: Vec<Vec<DVec2>>, grid: GridSpec) -> Pipeline {
         Pipeline {
+            fractions: None,
+            bbox: None,
             polylines,
             grid,
             method: vfgrid::Method::Exact,
@@ -185,7 +224,29 @@ impl Pipeline {
             offset: DVec2::ZERO,
             flip: false,
             name: "input".into(),
+            max_cells: DEFAULT_MAX_CELLS,
         }
+    }
+
+    /// A pipeline over fractions computed elsewhere (an `.npy` grid): no geometry, no grid
+    /// options; the diagram and meshes come from these values.
+    pub fn from_fractions(fractions: vfgrid::VolumeFractions) -> Pipeline {
+        let grid = fractions.grid();
+        let mut p = Pipeline::new(
+            Vec::new(),
+            GridSpec::Cells {
+                nx: grid.nx(),
+                ny: grid.ny(),
+            },
+        );
+        p.fractions = Some(fractions);
+        p
+    }
+
+    /// Lays the grid over this box instead of the geometry's bounding box.
+    pub fn bbox(mut self, bbox: Option<vfgrid::BBox>) -> Pipeline {
+        self.bbox = bbox;
+        self
     }
 
     /// Volume-fraction method (exact by default).
@@ -213,6 +274,12 @@ impl Pipeline {
         self
     }
 
+    /// Refuses grids of more cells than this, before allocating anything.
+    pub fn max_cells(mut self, max_cells: usize) -> Pipeline {
+        self.max_cells = max_cells;
+        self
+    }
+
     /// Names the input in errors.
     pub fn name(mut self, name: impl Into<String>) -> Pipeline {
         self.name = name.into();
@@ -221,6 +288,16 @@ impl Pipeline {
 
     /// Runs soup → grid → fractions → diagram.
     pub fn run(self) -> Result<Run, Error> {
+        if let Some(fractions) = self.fractions {
+            let diagram = dualcomplex::persistence(&fractions)?;
+            return Ok(Run {
+                polylines: Vec::new(),
+                soup: None,
+                warnings: Vec::new(),
+                fractions,
+                diagram,
+            });
+        }
         let (mut soup, warnings) = winding::Soup::from_polylines(&self.polylines)?;
         if soup.is_empty() {
             return Err(Error::EmptyInput(self.name));
@@ -228,17 +305,27 @@ impl Pipeline {
         if self.flip {
             soup = soup.flipped();
         }
-        let bbox = soup.bbox().expanded_by_fraction(self.bbox_expand);
+        let bbox = self
+            .bbox
+            .unwrap_or_else(|| soup.bbox())
+            .expanded_by_fraction(self.bbox_expand);
         let grid = match self.grid {
             GridSpec::Cells { nx, ny } => vfgrid::Grid::new(bbox, nx, ny)?,
             GridSpec::CellSize(h) => vfgrid::Grid::from_cell_size(bbox, h)?,
         }
         .shifted(self.offset);
+        if grid.nx().saturating_mul(grid.ny()) > self.max_cells {
+            return Err(Error::TooManyCells {
+                nx: grid.nx(),
+                ny: grid.ny(),
+                limit: self.max_cells,
+            });
+        }
         let fractions = vfgrid::VolumeFractions::compute(&soup, &grid, self.method)?;
         let diagram = dualcomplex::persistence(&fractions)?;
         Ok(Run {
             polylines: self.polylines,
-            soup,
+            soup: Some(soup),
             warnings,
             fractions,
             diagram,

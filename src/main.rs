@@ -1,4 +1,7 @@
 //! The `vfmesh` command line: geometry in, volume fractions, persistence and meshes out.
+//!
+//! Every command prints a short human summary, or JSON with `--json`. Errors are one line
+//! on stderr naming the file and what is wrong, with exit code 2.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -8,6 +11,9 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
 use glam::DVec2;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+use vfmesh::input::{self, Input, InputFormat};
 use vfmesh::{GridSpec, Pipeline, Run, quadout, vfgrid};
 
 /// The bundled default input: the messy Chesapeake Bay (GSHHG, LGPL-3.0; see fixtures/).
@@ -20,6 +26,12 @@ const DEMO_INPUT: &str = include_str!("../fixtures/real/chesapeake_lite_messy.tx
     about = "Volume-fraction meshing of ugly planar geometry, with the topology chosen by persistent homology"
 )]
 struct Cli {
+    /// No progress output on stderr.
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    /// Print machine-readable JSON instead of the human summary.
+    #[arg(long, global = true)]
+    json: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -35,6 +47,11 @@ enum Command {
         #[arg(long, default_value_t = 256)]
         cells: usize,
     },
+    /// Describes the geometry: segments, chains, open ends, box, area, orientation.
+    Inspect {
+        #[command(flatten)]
+        source: SourceArgs,
+    },
     /// Computes volume fractions and writes them as .npy (+ .npy.json sidecar).
     Fractions {
         #[command(flatten)]
@@ -42,11 +59,20 @@ enum Command {
         /// Output .npy file.
         #[arg(short, long)]
         output: PathBuf,
+        /// Also write a picture of the fractions (SVG).
+        #[arg(long)]
+        svg: Option<PathBuf>,
     },
-    /// Prints the persistence diagram and Betti numbers at thresholds.
+    /// The persistence diagram, Betti curve and threshold ranges of constant topology.
     Persistence {
         #[command(flatten)]
         input: InputArgs,
+        /// Write the diagram JSON here.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Write a picture of the diagram (parameter 1 − fraction) and barcode here.
+        #[arg(long)]
+        svg: Option<PathBuf>,
         /// Thresholds at which to report Betti numbers.
         #[arg(long, value_delimiter = ',', default_values_t = [0.5, 0.15])]
         at: Vec<f64>,
@@ -56,34 +82,92 @@ enum Command {
         #[command(flatten)]
         input: InputArgs,
         /// Retain cells with fraction >= this.
-        #[arg(long, default_value_t = 0.5)]
-        threshold: f64,
+        #[arg(long)]
+        threshold: Option<f64>,
+        /// Choose the widest threshold range with these Betti numbers "B0,B1".
+        #[arg(long, conflicts_with = "keep")]
+        betti: Option<String>,
+        /// With --threshold: keep only the B0 most persistent components and B1 most
+        /// persistent holes ("B0,B1"), removing the others.
+        #[arg(long, requires = "threshold")]
+        keep: Option<String>,
         /// Output mesh: .vtu, .vtk, .msh, .inp, .obj or .exo.
         #[arg(short, long)]
         output: PathBuf,
+        /// Also write a picture of the retained cells (SVG).
+        #[arg(long)]
+        svg: Option<PathBuf>,
+    },
+    /// Betti numbers at a threshold over grid sizes and shifts (the note's section 4.2).
+    Sweep {
+        #[command(flatten)]
+        source: SourceArgs,
+        /// Cell sizes to try (square cells), e.g. 2,1,0.5.
+        #[arg(long, value_delimiter = ',', required = true)]
+        cell_sizes: Vec<f64>,
+        /// Grid shifts per cell size: offsets k/N of a cell in x and y, k = 0..N.
+        #[arg(long, default_value_t = 4)]
+        offsets: usize,
+        /// Threshold.
+        #[arg(long, default_value_t = 0.5)]
+        threshold: f64,
+        /// Exact fractions unless K samples per axis.
+        #[arg(long)]
+        samples: Option<usize>,
+        /// Write the table as an SVG plot here.
+        #[arg(long)]
+        svg: Option<PathBuf>,
     },
 }
 
-#[derive(Args)]
-struct InputArgs {
-    /// Segment-soup text file (one polyline per line: x0 y0 x1 y1 ...).
+#[derive(Args, Clone)]
+struct SourceArgs {
+    /// Input: .txt segment soup, .geojson/.json, .svg, or .npy fractions.
     input: PathBuf,
-    /// Grid cells as NXxNY (or N for N x N).
-    #[arg(long, default_value = "256")]
-    cells: String,
-    /// Mean of K x K samples per cell instead of exact fractions.
+    /// Input format, if the extension does not tell (txt, geojson, svg, npy).
     #[arg(long)]
-    samples: Option<usize>,
-    /// Grid shift "DX,DY" in input units.
-    #[arg(long)]
-    offset: Option<String>,
-    /// Reverse every segment.
+    format: Option<String>,
+    /// SVG curve flattening tolerance, in SVG user units.
+    #[arg(long, default_value_t = input::DEFAULT_SVG_TOLERANCE)]
+    svg_tolerance: f64,
+    /// Reverse every segment (for inputs whose domain winds −1).
     #[arg(long)]
     flip: bool,
 }
 
+#[derive(Args, Clone)]
+struct InputArgs {
+    #[command(flatten)]
+    source: SourceArgs,
+    /// Grid cells as NXxNY (or N for N x N); default 256 unless --cell-size.
+    #[arg(long, conflicts_with = "cell_size")]
+    cells: Option<String>,
+    /// Cell size "H" or "HX,HY" in input units.
+    #[arg(long)]
+    cell_size: Option<String>,
+    /// Grid box "XMIN,YMIN,XMAX,YMAX" instead of the geometry's bounding box.
+    #[arg(long)]
+    bbox: Option<String>,
+    /// Grow the box by this fraction of its extent on every side (Sculpt's bbox_expand).
+    #[arg(long, default_value_t = 0.0)]
+    bbox_expand: f64,
+    /// Grid shift "DX,DY" in input units.
+    #[arg(long)]
+    offset: Option<String>,
+    /// Exact fractions (the default).
+    #[arg(long, conflicts_with = "samples")]
+    exact: bool,
+    /// Mean of K x K samples per cell instead of exact fractions (the note's method).
+    #[arg(long)]
+    samples: Option<usize>,
+    /// Refuse grids of more cells than this.
+    #[arg(long, default_value_t = vfmesh::DEFAULT_MAX_CELLS)]
+    max_cells: usize,
+}
+
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    let cli = Cli::parse();
+    match run(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("vfmesh: error: {err:#}");
@@ -92,30 +176,175 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {
-        Command::Demo { out, cells } => demo(&out, cells),
-        Command::Fractions { input, output } => {
-            let run = pipeline(&input)?;
-            write_fractions(&run, &output)?;
-            println!("wrote {}", output.display());
+/// Progress on stderr for stages that take more than a moment (hidden when not a terminal).
+struct Progress(Option<ProgressBar>);
+
+impl Progress {
+    fn new(quiet: bool) -> Progress {
+        if quiet {
+            return Progress(None);
+        }
+        let bar = ProgressBar::new_spinner();
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} {msg} ({elapsed})").expect("valid template"),
+        );
+        bar.enable_steady_tick(std::time::Duration::from_millis(120));
+        Progress(Some(bar))
+    }
+
+    fn clear(&self) {
+        if let Some(bar) = &self.0 {
+            bar.finish_and_clear();
+        }
+    }
+
+    fn stage(&self, msg: &str) {
+        if let Some(bar) = &self.0 {
+            bar.set_message(msg.to_string());
+        }
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        self.clear();
+    }
+}
+
+fn run(cli: &Cli) -> anyhow::Result<()> {
+    let progress = Progress::new(cli.quiet);
+    match &cli.command {
+        Command::Demo { out, cells } => demo(out, *cells, &progress),
+        Command::Inspect { source } => inspect(source, cli.json),
+        Command::Fractions { input, output, svg } => {
+            let run = pipeline(input, &progress)?;
+            progress.stage("writing");
+            write_fractions(&run, output)?;
+            if let Some(svg) = svg {
+                write_fraction_picture(&run, svg, "volume fractions")?;
+            }
+            if cli.json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(
+                        &json!({"grid": run.grid_info(), "output": output})
+                    )?
+                );
+            } else {
+                let g = run.grid_info();
+                println!(
+                    "wrote {} ({} x {} cells, {})",
+                    output.display(),
+                    g.cells[0],
+                    g.cells[1],
+                    g.method
+                );
+            }
             Ok(())
         }
-        Command::Persistence { input, at } => {
-            let run = pipeline(&input)?;
-            print_diagram(&run, &at);
+        Command::Persistence {
+            input,
+            output,
+            svg,
+            at,
+        } => {
+            let run = pipeline(input, &progress)?;
+            let report = run.diagram_report();
+            if let Some(path) = output {
+                quadout::write_atomically(path, |w| {
+                    serde_json::to_writer_pretty(&mut *w, &report)
+                        .map_err(std::io::Error::other)?;
+                    Ok(())
+                })?;
+            }
+            if let Some(path) = svg {
+                quadout::write_atomically(path, |w| {
+                    w.write_all(diagram_svg(&run).as_bytes())?;
+                    Ok(())
+                })?;
+            }
+            if cli.json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                print_diagram(&run, at);
+            }
             Ok(())
         }
         Command::Mesh {
             input,
             threshold,
+            betti,
+            keep,
             output,
+            svg,
         } => {
-            mesh_format(&output)?;
-            let run = pipeline(&input)?;
-            write_mesh(&run, threshold, &output)
+            mesh_format(output)?;
+            let (b0b1, keep) = (
+                betti.as_deref().map(parse_pair).transpose()?,
+                keep.as_deref().map(parse_pair).transpose()?,
+            );
+            if threshold.is_none() && b0b1.is_none() {
+                bail!("mesh needs --threshold T or --betti B0,B1");
+            }
+            let run = pipeline(input, &progress)?;
+            progress.stage("meshing");
+            mesh(
+                &run,
+                *threshold,
+                b0b1,
+                keep,
+                output,
+                svg.as_deref(),
+                cli.json,
+            )
         }
+        Command::Sweep {
+            source,
+            cell_sizes,
+            offsets,
+            threshold,
+            samples,
+            svg,
+        } => sweep(
+            source,
+            cell_sizes,
+            *offsets,
+            *threshold,
+            *samples,
+            svg.as_deref(),
+            cli.json,
+            &progress,
+        ),
     }
+}
+
+fn parse_pair(text: &str) -> anyhow::Result<(usize, usize)> {
+    let (a, b) = text
+        .split_once(',')
+        .with_context(|| format!("{text:?}: expected B0,B1"))?;
+    Ok((
+        a.trim()
+            .parse()
+            .with_context(|| format!("{a:?} is not a count"))?,
+        b.trim()
+            .parse()
+            .with_context(|| format!("{b:?} is not a count"))?,
+    ))
+}
+
+fn parse_numbers<const N: usize>(text: &str, what: &str) -> anyhow::Result<[f64; N]> {
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|s| s.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("{what} {text:?}: not numbers"))?;
+    let array: [f64; N] = values.try_into().map_err(|v: Vec<f64>| {
+        anyhow::anyhow!("{what} {text:?}: expected {N} numbers, got {}", v.len())
+    })?;
+    if array.iter().any(|v| !v.is_finite()) {
+        bail!("{what} {text:?}: numbers must be finite");
+    }
+    Ok(array)
 }
 
 fn parse_cells(text: &str) -> anyhow::Result<(usize, usize)> {
@@ -138,26 +367,133 @@ fn parse_cells(text: &str) -> anyhow::Result<(usize, usize)> {
     }
 }
 
-/// Grids above this many cells are refused before any allocation.
-const MAX_CELLS: usize = 1 << 28;
+fn read_source(source: &SourceArgs) -> anyhow::Result<Input> {
+    let format = match &source.format {
+        Some(name) => Some(
+            InputFormat::from_name(name)
+                .with_context(|| format!("--format {name:?}: use txt, geojson, svg or npy"))?,
+        ),
+        None => None,
+    };
+    Ok(input::read_input(
+        &source.input,
+        format,
+        source.svg_tolerance,
+    )?)
+}
 
-fn pipeline(args: &InputArgs) -> anyhow::Result<Run> {
-    let (nx, ny) = parse_cells(&args.cells)?;
-    if nx.saturating_mul(ny) > MAX_CELLS {
-        bail!("a grid of {nx} x {ny} cells exceeds the limit of {MAX_CELLS} cells");
+fn pipeline(args: &InputArgs, progress: &Progress) -> anyhow::Result<Run> {
+    progress.stage("reading input");
+    let name = args.source.input.display().to_string();
+    let p = match read_source(&args.source)? {
+        Input::Fractions(vf) => Pipeline::from_fractions(vf),
+        Input::Geometry(polylines) => {
+            let spec = match (&args.cells, &args.cell_size) {
+                (_, Some(h)) => {
+                    let h: Vec<f64> = h
+                        .split(',')
+                        .map(|s| s.trim().parse())
+                        .collect::<Result<_, _>>()
+                        .with_context(|| format!("--cell-size {h:?}: not numbers"))?;
+                    match h.as_slice() {
+                        [h] => GridSpec::CellSize(DVec2::splat(*h)),
+                        [hx, hy] => GridSpec::CellSize(DVec2::new(*hx, *hy)),
+                        _ => bail!("--cell-size takes H or HX,HY"),
+                    }
+                }
+                (Some(c), None) => {
+                    let (nx, ny) = parse_cells(c)?;
+                    if nx.saturating_mul(ny) > args.max_cells {
+                        bail!(
+                            "a grid of {nx} x {ny} cells exceeds the limit of {} cells (see --max-cells)",
+                            args.max_cells
+                        );
+                    }
+                    GridSpec::Cells { nx, ny }
+                }
+                (None, None) => GridSpec::Cells { nx: 256, ny: 256 },
+            };
+            let mut p = Pipeline::new(polylines, spec)
+                .name(name.clone())
+                .flip(args.source.flip)
+                .bbox_expand(args.bbox_expand)
+                .max_cells(args.max_cells);
+            if let Some(k) = args.samples {
+                p = p.method(vfgrid::Method::Sampled { k });
+            }
+            if let Some(offset) = &args.offset {
+                let [dx, dy] = parse_numbers::<2>(offset, "--offset")?;
+                p = p.offset(DVec2::new(dx, dy));
+            }
+            if let Some(b) = &args.bbox {
+                let [x0, y0, x1, y1] = parse_numbers::<4>(b, "--bbox")?;
+                p = p.bbox(Some(vfgrid::BBox::new(
+                    DVec2::new(x0, y0),
+                    DVec2::new(x1, y1),
+                )));
+            }
+            p
+        }
+    };
+    progress.stage("volume fractions and persistence");
+    let run = p.run()?;
+    if let Some(soup) = &run.soup {
+        if input::orientation_verdict(soup) == input::Orientation::Negative && !args.source.flip {
+            eprintln!(
+                "vfmesh: warning: {name}: most of the domain winds -1 (reversed orientation?); try --flip"
+            );
+        }
     }
-    let polylines = vfmesh::read_soup_text(&args.input)?;
-    let mut p = Pipeline::new(polylines, GridSpec::Cells { nx, ny })
-        .name(args.input.display().to_string())
-        .flip(args.flip);
-    if let Some(k) = args.samples {
-        p = p.method(vfgrid::Method::Sampled { k });
+    Ok(run)
+}
+
+fn inspect(source: &SourceArgs, as_json: bool) -> anyhow::Result<()> {
+    let polylines = match read_source(source)? {
+        Input::Geometry(p) => p,
+        Input::Fractions(_) => bail!(
+            "{}: inspect describes geometry; this is a fraction grid",
+            source.input.display()
+        ),
+    };
+    let (soup, warnings) = vfmesh::winding::Soup::from_polylines(&polylines)?;
+    let soup = if source.flip { soup.flipped() } else { soup };
+    let s = soup.stats();
+    let b = soup.bbox();
+    let verdict = input::orientation_verdict(&soup);
+    if as_json {
+        let value = json!({
+            "polylines": s.polylines, "closed_polylines": s.closed_polylines, "segments": s.segments,
+            "zero_length_dropped": s.zero_length_dropped, "open_ends_before_weld": s.open_ends_before_weld,
+            "open_ends": s.open_ends, "ends_welded": s.ends_welded, "weld_tolerance": s.weld_tolerance,
+            "bbox": [b.min.x, b.min.y, b.max.x, b.max.y], "signed_area": s.signed_area,
+            "orientation": verdict, "warnings": warnings.len(),
+        });
+        println!("{}", serde_json::to_string_pretty(&value)?);
+        return Ok(());
     }
-    if let Some(offset) = &args.offset {
-        let (a, b) = offset.split_once(',').context("--offset takes DX,DY")?;
-        p = p.offset(DVec2::new(a.trim().parse()?, b.trim().parse()?));
-    }
-    Ok(p.run()?)
+    println!("{}", source.input.display());
+    println!(
+        "  polylines {} ({} closed), segments {}, zero-length dropped {}",
+        s.polylines, s.closed_polylines, s.segments, s.zero_length_dropped
+    );
+    println!(
+        "  open ends {} before welding, {} after (tolerance {:e}, {} ends moved)",
+        s.open_ends_before_weld, s.open_ends, s.weld_tolerance, s.ends_welded
+    );
+    println!(
+        "  bounding box [{}, {}] x [{}, {}]",
+        b.min.x, b.max.x, b.min.y, b.max.y
+    );
+    println!("  signed area {:.6}", s.signed_area);
+    println!(
+        "  orientation: {}",
+        match verdict {
+            input::Orientation::Positive => "positive (domain winds +1)",
+            input::Orientation::Negative => "NEGATIVE: most of the domain winds -1; use --flip",
+            input::Orientation::Undetermined => "undetermined (no enclosed area)",
+        }
+    );
+    Ok(())
 }
 
 fn write_fractions(run: &Run, output: &Path) -> anyhow::Result<()> {
@@ -173,6 +509,17 @@ fn write_fractions(run: &Run, output: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+fn write_fraction_picture(run: &Run, path: &Path, title: &str) -> anyhow::Result<()> {
+    let options = quadout::svg::SvgOptions {
+        title: Some(title.into()),
+        ..Default::default()
+    };
+    quadout::write_atomically(path, |w| {
+        quadout::svg::write_fractions(w, &run.fractions, &run.polylines, &options)
+    })?;
+    Ok(())
+}
+
 fn mesh_format(output: &Path) -> anyhow::Result<quadout::Format> {
     let ext = output.extension().and_then(|e| e.to_str()).unwrap_or("");
     quadout::Format::from_extension(ext).with_context(|| {
@@ -183,18 +530,115 @@ fn mesh_format(output: &Path) -> anyhow::Result<quadout::Format> {
     })
 }
 
-fn write_mesh(run: &Run, threshold: f64, output: &Path) -> anyhow::Result<()> {
+fn mesh(
+    run: &Run,
+    threshold: Option<f64>,
+    betti: Option<(usize, usize)>,
+    keep: Option<(usize, usize)>,
+    output: &Path,
+    svg: Option<&Path>,
+    as_json: bool,
+) -> anyhow::Result<()> {
     let format = mesh_format(output)?;
-    let mesh = run.mesh_at(threshold)?;
+    let mut notes = Vec::new();
+    let mut chosen = None;
+    let t = match (threshold, betti) {
+        (Some(t), _) => t,
+        (None, Some((b0, b1))) => {
+            let interval = run.interval_for_betti(b0, b1)?;
+            let t = interval.representative_threshold();
+            notes.push(format!(
+                "chose threshold {t} from the widest range with b0 = {b0}, b1 = {b1}: ({}, {}]",
+                interval.above.map_or("-inf".to_string(), |a| a.to_string()),
+                interval.at_most
+            ));
+            chosen = Some(interval);
+            t
+        }
+        (None, None) => bail!("mesh needs --threshold T or --betti B0,B1"),
+    };
+    if !t.is_finite() {
+        bail!("threshold {t} is not a finite number");
+    }
+    let predicted = run.diagram.betti(t);
+    let (mask, keep_report) = match keep {
+        Some((b0, b1)) => {
+            let (mask, report) = run.keep(b0, b1, t)?;
+            (mask, Some(report))
+        }
+        None => (run.retained(t)?, None),
+    };
+    let grid = run.fractions.grid();
+    let mut mesh = quadout::QuadMesh::extract(grid, &mask, quadout::PinchMode::Keep)?;
+    mesh.add_cell_field("volume_fraction", run.fractions.values())?;
+    if mesh.is_empty() {
+        bail!("no cell has fraction >= {t}: the mesh would be empty");
+    }
     quadout::write_atomically(output, |w| quadout::write_mesh(w, &mesh, format))?;
-    let q = quadout::quality(&mesh);
-    println!(
-        "wrote {} ({} nodes, {} elements, min scaled Jacobian {:.3})",
-        output.display(),
-        mesh.num_nodes(),
-        mesh.num_elements(),
-        q.min_scaled_jacobian.unwrap_or(f64::NAN)
-    );
+    if let Some(svg) = svg {
+        let options = quadout::svg::SvgOptions {
+            title: Some(format!("cells retained at {t}")),
+            ..Default::default()
+        };
+        quadout::write_atomically(svg, |w| {
+            quadout::svg::write_cells(
+                w,
+                grid,
+                &mask,
+                Some(run.fractions.values()),
+                None,
+                &run.polylines,
+                &options,
+            )
+        })?;
+    }
+    let written = vfmesh::report::betti_of_mesh(&mesh);
+    let quality = quadout::quality(&mesh);
+    if let Some((b0, b1)) = keep {
+        if written != [b0, b1] {
+            notes.push(format!(
+                "could not reach b0 = {b0}, b1 = {b1} exactly: the mesh has {written:?}"
+            ));
+        }
+    }
+    if as_json {
+        let value = json!({
+            "output": output, "threshold": t, "threshold_convention": ">=", "chosen_interval": chosen,
+            "predicted_betti": predicted, "mesh_betti": written, "keep": keep_report,
+            "quality": quality, "notes": notes,
+        });
+        println!("{}", serde_json::to_string_pretty(&value)?);
+    } else {
+        for n in &notes {
+            println!("{n}");
+        }
+        if let Some(k) = &keep_report {
+            println!(
+                "kept {} of {} components and {} of {} holes ({} cells removed, {} filled)",
+                k.components[1],
+                k.components[0],
+                k.holes[1],
+                k.holes[0],
+                k.cells_removed,
+                k.cells_filled
+            );
+        }
+        println!(
+            "wrote {}: {} nodes, {} elements; predicted b0 = {}, b1 = {} at fraction >= {t}; mesh has b0 = {}, b1 = {}",
+            output.display(),
+            mesh.num_nodes(),
+            mesh.num_elements(),
+            predicted[0],
+            predicted[1],
+            written[0],
+            written[1]
+        );
+        println!(
+            "  min scaled Jacobian {:.3}, min edge length {:.4}",
+            quality.min_scaled_jacobian.unwrap_or(f64::NAN),
+            quality.min_edge_length.unwrap_or(f64::NAN)
+        );
+    }
     Ok(())
 }
 
@@ -202,14 +646,16 @@ fn print_diagram(run: &Run, at: &[f64]) {
     let intervals = run.diagram.intervals();
     let h0 = intervals.iter().filter(|i| i.dim == 0).count();
     let h1 = intervals.len() - h0;
-    println!("persistence: {h0} components and {h1} holes with nonzero persistence");
+    println!(
+        "persistence: {h0} components and {h1} holes with nonzero persistence ({} + {} zero-length pairs left out)",
+        run.diagram.zero_persistence(0),
+        run.diagram.zero_persistence(1)
+    );
     let mut top: Vec<_> = intervals.iter().collect();
-    top.sort_by(|a, b| {
-        let pa = a.birth - a.death.unwrap_or(f64::NEG_INFINITY);
-        let pb = b.birth - b.death.unwrap_or(f64::NEG_INFINITY);
-        pb.total_cmp(&pa)
-    });
-    println!("  most persistent (dim, born at fraction, dies at fraction, birth cell):");
+    let persistence =
+        |i: &&vfmesh::dualcomplex::VfInterval| i.birth - i.death.unwrap_or(f64::NEG_INFINITY);
+    top.sort_by(|a, b| persistence(b).total_cmp(&persistence(a)));
+    println!("  most persistent (dim, born at fraction -> dies at fraction, birth cell):");
     for i in top.iter().take(8) {
         let death = i.death.map_or("never".to_string(), |d| format!("{d:.4}"));
         println!(
@@ -221,19 +667,214 @@ fn print_diagram(run: &Run, at: &[f64]) {
         let [b0, b1] = run.diagram.betti(t);
         println!("  fraction >= {t}: b0 = {b0}, b1 = {b1}");
     }
-    let min = run
-        .fractions
-        .values()
-        .iter()
-        .copied()
-        .fold(f64::INFINITY, f64::min);
-    let [b0, b1] = run.diagram.betti(min);
+    let [b0, b1] = run.diagram.betti(run.lowest_fraction());
     println!("  all cells: b0 = {b0}, b1 = {b1}");
+    let intervals = run.betti_intervals();
+    let lowest = run.lowest_fraction();
+    let mut widest = intervals.clone();
+    widest.sort_by(|a, b| b.width(lowest).total_cmp(&a.width(lowest)));
+    println!("  widest threshold ranges of constant (b0, b1):");
+    for i in widest.iter().take(5) {
+        println!(
+            "    ({}, {}]  b0 = {}, b1 = {}",
+            i.above.map_or("-inf".to_string(), |a| format!("{a:.4}")),
+            format_args!("{:.4}", i.at_most),
+            i.b0,
+            i.b1
+        );
+    }
 }
 
-fn demo(out: &Path, cells: usize) -> anyhow::Result<()> {
+/// The persistence diagram (parameter 1 − fraction, as the note's figure 3) and a barcode.
+fn diagram_svg(run: &Run) -> String {
+    let intervals = run.diagram.intervals();
+    let (w, h, pad) = (420.0, 420.0, 40.0);
+    let map = |v: f64| pad + v.clamp(0.0, 1.0) * (w - 2.0 * pad);
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
+        2.0 * w
+    );
+    s += &format!(
+        "<text x=\"{pad}\" y=\"20\">persistence diagram (1 − volume fraction); blue H0, red H1, on the top edge: never dies</text>\n"
+    );
+    s += &format!(
+        "<rect x=\"{pad}\" y=\"{pad}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#888\"/>\n<line x1=\"{pad}\" y1=\"{}\" x2=\"{}\" y2=\"{pad}\" stroke=\"#bbb\"/>\n",
+        w - 2.0 * pad,
+        h - 2.0 * pad,
+        h - pad,
+        w - pad
+    );
+    for i in &intervals {
+        let bx = 1.0 - i.birth;
+        let dy = i.death.map_or(1.0, |d| 1.0 - d);
+        let colour = if i.dim == 0 { "#1f77b4" } else { "#d62728" };
+        s += &format!(
+            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"2.5\" fill=\"{colour}\" fill-opacity=\"0.7\"/>\n",
+            map(bx),
+            h - map(dy)
+        );
+    }
+    // Barcode of the 60 most persistent features.
+    let mut top: Vec<_> = intervals.iter().collect();
+    top.sort_by(|a, b| {
+        (b.birth - b.death.unwrap_or(0.0)).total_cmp(&(a.birth - a.death.unwrap_or(0.0)))
+    });
+    s += &format!(
+        "<text x=\"{}\" y=\"20\">barcode, 60 most persistent (1 − fraction from 0 to 1)</text>\n",
+        w + pad
+    );
+    for (k, i) in top.iter().take(60).enumerate() {
+        let y = pad + 5.0 * k as f64;
+        let x0 = w + map(1.0 - i.birth) - pad + pad;
+        let x1 = w + map(i.death.map_or(1.0, |d| 1.0 - d)) - pad + pad;
+        let colour = if i.dim == 0 { "#1f77b4" } else { "#d62728" };
+        s += &format!(
+            "<line x1=\"{x0:.2}\" y1=\"{y:.1}\" x2=\"{x1:.2}\" y2=\"{y:.1}\" stroke=\"{colour}\" stroke-width=\"3\"/>\n"
+        );
+    }
+    s += "</svg>\n";
+    s
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    source: &SourceArgs,
+    cell_sizes: &[f64],
+    offsets: usize,
+    threshold: f64,
+    samples: Option<usize>,
+    svg: Option<&Path>,
+    as_json: bool,
+    progress: &Progress,
+) -> anyhow::Result<()> {
+    let polylines = match read_source(source)? {
+        Input::Geometry(p) => p,
+        Input::Fractions(_) => bail!(
+            "{}: sweep needs geometry to lay grids over",
+            source.input.display()
+        ),
+    };
+    if cell_sizes.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
+        bail!("--cell-sizes must be positive numbers");
+    }
+    let offsets = offsets.max(1);
+    let mut rows = Vec::new();
+    for &h in cell_sizes {
+        let mut per_offset = Vec::new();
+        for k in 0..offsets {
+            progress.stage(&format!("cell size {h}, offset {k}/{offsets}"));
+            let shift = h * k as f64 / offsets as f64;
+            let mut p = Pipeline::new(polylines.clone(), GridSpec::CellSize(DVec2::splat(h)))
+                .name(source.input.display().to_string())
+                .flip(source.flip)
+                .bbox_expand(0.05)
+                .offset(DVec2::splat(-shift));
+            if let Some(k) = samples {
+                p = p.method(vfgrid::Method::Sampled { k });
+            }
+            let run = p.run()?;
+            per_offset.push(run.diagram.betti(threshold));
+        }
+        let varies = per_offset.windows(2).any(|w| w[0] != w[1]);
+        rows.push((h, per_offset, varies));
+    }
+    // Non-monotone under refinement: b0 or b1 at offset 0 goes up and down as h shrinks.
+    let mut sorted: Vec<&(f64, Vec<[usize; 2]>, bool)> = rows.iter().collect();
+    sorted.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let series: Vec<[usize; 2]> = sorted.iter().map(|r| r.1[0]).collect();
+    let non_monotone = (0..2).any(|d| {
+        let v: Vec<usize> = series.iter().map(|b| b[d]).collect();
+        let up = v.windows(2).any(|w| w[1] > w[0]);
+        let down = v.windows(2).any(|w| w[1] < w[0]);
+        up && down
+    });
+    if let Some(path) = svg {
+        quadout::write_atomically(path, |w| {
+            w.write_all(sweep_svg(&sorted, threshold).as_bytes())?;
+            Ok(())
+        })?;
+    }
+    if as_json {
+        let table: Vec<_> = rows
+            .iter()
+            .map(|(h, b, varies)| json!({"cell_size": h, "betti_by_offset": b, "offset_dependent": varies}))
+            .collect();
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &json!({"threshold": threshold, "rows": table, "non_monotone_under_refinement": non_monotone})
+            )?
+        );
+    } else {
+        println!(
+            "Betti numbers (b0, b1) at fraction >= {threshold}, grid shifted by k/{offsets} of a cell:"
+        );
+        for (h, b, varies) in &rows {
+            let cells: Vec<String> = b.iter().map(|x| format!("({}, {})", x[0], x[1])).collect();
+            println!(
+                "  h = {h:<10} {}{}",
+                cells.join(" "),
+                if *varies {
+                    "   <- depends on the shift"
+                } else {
+                    ""
+                }
+            );
+        }
+        if non_monotone {
+            println!("  non-monotone under refinement: the topology goes up and down as h shrinks");
+        }
+    }
+    Ok(())
+}
+
+fn sweep_svg(rows: &[&(f64, Vec<[usize; 2]>, bool)], threshold: f64) -> String {
+    let (w, h, pad) = (640.0, 360.0, 50.0);
+    let max_b = rows
+        .iter()
+        .flat_map(|r| r.1.iter().map(|b| b[0].max(b[1])))
+        .max()
+        .unwrap_or(1)
+        .max(1) as f64;
+    let n = rows.len().max(2) as f64 - 1.0;
+    let x = |k: usize| pad + k as f64 / n * (w - 2.0 * pad);
+    let y = |b: usize| h - pad - b as f64 / max_b * (h - 2.0 * pad);
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{pad}\" y=\"20\">b0 (blue) and b1 (red) at fraction &gt;= {threshold}, cell size decreasing to the right; one dot per grid shift</text>\n"
+    );
+    for (k, r) in rows.iter().enumerate() {
+        s += &format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>\n",
+            x(k),
+            h - pad + 16.0,
+            r.0
+        );
+        for b in &r.1 {
+            s += &format!(
+                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"#1f77b4\" fill-opacity=\"0.6\"/>\n",
+                x(k) - 3.0,
+                y(b[0])
+            );
+            s += &format!(
+                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"#d62728\" fill-opacity=\"0.6\"/>\n",
+                x(k) + 3.0,
+                y(b[1])
+            );
+        }
+    }
+    s += &format!(
+        "<text x=\"10\" y=\"{:.1}\">{}</text><text x=\"10\" y=\"{:.1}\">0</text>\n</svg>\n",
+        pad,
+        max_b,
+        h - pad
+    );
+    s
+}
+
+fn demo(out: &Path, cells: usize, progress: &Progress) -> anyhow::Result<()> {
     let start = Instant::now();
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+    progress.stage("volume fractions and persistence");
     let polylines = vfmesh::parse_soup_text(DEMO_INPUT, "chesapeake_lite_messy.txt")?;
     let run = Pipeline::new(
         polylines,
@@ -244,7 +885,8 @@ fn demo(out: &Path, cells: usize) -> anyhow::Result<()> {
     )
     .name("chesapeake_lite_messy.txt")
     .run()?;
-    let stats = run.soup.stats();
+    let soup = run.soup.as_ref().context("the demo input is geometry")?;
+    let stats = soup.stats();
     let grid = run.fractions.grid();
     println!(
         "messy Chesapeake Bay: {} polylines, {} segments, {} open ends after welding ({} before)",
@@ -257,26 +899,32 @@ fn demo(out: &Path, cells: usize) -> anyhow::Result<()> {
         grid.cell_size().x,
         grid.cell_size().y
     );
-    let npy = out.join("fractions.npy");
-    write_fractions(&run, &npy)?;
-    let picture = out.join("fractions.svg");
-    let options = quadout::svg::SvgOptions {
-        title: Some("Chesapeake Bay (messy): exact volume fractions".into()),
-        ..Default::default()
-    };
-    quadout::write_atomically(&picture, |w| {
-        quadout::svg::write_fractions(w, &run.fractions, &run.polylines, &options)
+    progress.stage("writing");
+    write_fractions(&run, &out.join("fractions.npy"))?;
+    write_fraction_picture(
+        &run,
+        &out.join("fractions.svg"),
+        "Chesapeake Bay (messy): exact volume fractions",
+    )?;
+    quadout::write_atomically(out.join("diagram.json"), |w| {
+        serde_json::to_writer_pretty(&mut *w, &run.diagram_report())
+            .map_err(std::io::Error::other)?;
+        Ok(())
+    })?;
+    quadout::write_atomically(out.join("diagram.svg"), |w| {
+        w.write_all(diagram_svg(&run).as_bytes())?;
+        Ok(())
     })?;
     print_diagram(&run, &[0.5, 0.15]);
-    write_mesh(&run, 0.5, &out.join("mesh.vtu"))?;
-    write_mesh(&run, 0.5, &out.join("mesh.msh"))?;
+    for name in ["mesh.vtu", "mesh.msh"] {
+        mesh(&run, Some(0.5), None, None, &out.join(name), None, false)?;
+    }
     let mask = run.retained(0.5)?;
-    let cells_picture = out.join("mesh_0.5.svg");
     let options = quadout::svg::SvgOptions {
         title: Some("cells with volume fraction >= 0.5".into()),
         ..Default::default()
     };
-    quadout::write_atomically(&cells_picture, |w| {
+    quadout::write_atomically(out.join("mesh_0.5.svg"), |w| {
         quadout::svg::write_cells(
             w,
             grid,
@@ -287,14 +935,9 @@ fn demo(out: &Path, cells: usize) -> anyhow::Result<()> {
             &options,
         )
     })?;
+    progress.clear();
     println!(
-        "wrote {}, {}, {} in {}/ ({:.2} s)",
-        npy.file_name().unwrap_or_default().to_string_lossy(),
-        picture.file_name().unwrap_or_default().to_string_lossy(),
-        cells_picture
-            .file_name()
-            .unwrap_or_default()
-            .to_string_lossy(),
+        "wrote fractions.npy, fractions.svg, diagram.json, diagram.svg, mesh.vtu, mesh.msh, mesh_0.5.svg in {}/ ({:.2} s)",
         out.display(),
         start.elapsed().as_secs_f64()
     );

@@ -108,3 +108,45 @@ fn bad_input_is_one_clear_line_and_exit_code_2() {
         "unknown mesh format",
     );
 }
+
+#[test]
+fn malformed_files_of_each_format_are_clear_errors() {
+    let dir = scratch("malformed");
+    let cases = [
+        ("bad.svg", "<svg", "not valid SVG"),
+        ("bad.geojson", "{\"type\": \"Feature\"", "not valid GeoJSON"),
+        ("bad.npy", "NUMPY?", "not a readable .npy file"),
+        ("bad.xyz", "", "unknown input format"),
+    ];
+    for (name, content, needle) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, content).unwrap();
+        assert_clean_failure(&["persistence", path.to_str().unwrap()], needle);
+    }
+    let square = dir.join("sq.txt");
+    std::fs::write(&square, "0 0 1 0 1 1 0 1 0 0\n").unwrap();
+    let out = dir.join("m.vtu");
+    assert_clean_failure(
+        &[
+            "mesh",
+            square.to_str().unwrap(),
+            "--threshold",
+            "2",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        "empty",
+    );
+    assert_clean_failure(
+        &[
+            "mesh",
+            square.to_str().unwrap(),
+            "--threshold",
+            "NaN",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        "not a finite",
+    );
+    assert!(!out.exists(), "a failed run must not leave a mesh");
+}

@@ -2,3 +2,5 @@
 
 // Running the CLI on fixtures and on bad input.
 mod cli;
+// Predictions from the diagram against meshes, --betti and --keep, on every input format.
+mod pipeline;
