@@ -253,6 +253,10 @@ impl Ctx<'_> {
                     };
                     node[younger as usize][0] = elder;
                     rx = elder;
+                    if younger == x {
+                        zero += 1; // the new cell's own class: born and killed by x
+                        continue;
+                    }
                     let (b, d) = (self.s(younger), self.s(x));
                     if b == d {
                         zero += 1;
@@ -303,6 +307,10 @@ impl Ctx<'_> {
                 };
                 node[younger as usize][0] = elder;
                 ry = elder;
+                if younger == y {
+                    zero += 1; // the new void cell's own region: born and merged at y
+                    continue;
+                }
                 let (b, d) = (self.s(y), self.s(younger));
                 if b == d {
                     zero += 1;
