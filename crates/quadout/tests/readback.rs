@@ -203,11 +203,22 @@ fn gmsh_opens_the_msh() {
     if !peer_available("gmsh", Command::new("gmsh").arg("--version")) {
         return;
     }
-    let f = blobs();
-    let (mesh, _) = util::mesh(&f, &DefectOptions::default());
+    let ring = util::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/ring_pinch.txt"
+    )));
+    for f in [ring, blobs()] {
+        let (mesh, _) = util::mesh(&f, &DefectOptions::default());
+        gmsh_resave(&mesh);
+    }
+}
+
+/// Gmsh opens the `.msh` and re-saves it (`gmsh in.msh -save -format msh41 -o out.msh`
+/// works headless) with every quad and physical group.
+fn gmsh_resave(mesh: &QuadMesh) {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("mesh.msh");
-    quadout::write_atomically(&path, |w| quadout::msh::write(w, &mesh)).unwrap();
+    quadout::write_atomically(&path, |w| quadout::msh::write(w, mesh)).unwrap();
     let out_path = dir.path().join("resaved.msh");
     let out = Command::new("gmsh")
         .arg(&path)
@@ -235,6 +246,15 @@ fn gmsh_opens_the_msh() {
         })
         .sum();
     assert_eq!(quads, mesh.num_elements(), "{resaved}");
+    // And kept the physical groups.
+    let mut names = vec!["block_1".to_string()];
+    names.extend(mesh.side_sets().into_iter().map(|s| s.name));
+    for name in names {
+        assert!(
+            resaved.contains(&format!("\"{name}\"")),
+            "{name} missing after gmsh re-save"
+        );
+    }
 }
 
 #[test]
