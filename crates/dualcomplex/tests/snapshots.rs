@@ -1,4 +1,4 @@
-use dualcomplex::{Construction, Method, VfDiagram};
+use dualcomplex::{Construction, Method, Representative, VfDiagram};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -9,6 +9,9 @@ struct Row {
     birth_cell: [usize; 2],
     death_cell: Option<[usize; 2]>,
 }
+
+/// (dimension, threshold, component cells or hole interior, hole boundary).
+type Rep = (u8, f64, Vec<[usize; 2]>, Vec<[usize; 2]>);
 
 #[derive(Serialize)]
 struct Snapshot {
@@ -21,6 +24,9 @@ struct Snapshot {
     zero_persistence: [usize; 2],
     betti_curve: Vec<(f64, [usize; 2])>,
     v_construction: Vec<(u8, f64, Option<f64>)>,
+    /// Each feature's cells at the threshold where it is born: a component's cells, or a
+    /// hole's interior and boundary.
+    representatives: Vec<Rep>,
     /// Columns of the T-construction.
     t_matrix_columns: usize,
 }
@@ -49,7 +55,30 @@ fn check(text: &str) -> Snapshot {
     let v = dualcomplex::persistence_with(nx, ny, &f, Method::Reduction(Construction::V)).unwrap();
     let ord = dualcomplex::Ordinals::new(nx, ny, &f).unwrap();
     let t = dualcomplex::Filtration::new(&ord, Construction::T).unwrap();
+    let grid = vfgrid::Grid::from_origin(glam::DVec2::ZERO, glam::DVec2::ONE, nx, ny).unwrap();
+    let vf = vfgrid::VolumeFractions::from_values(grid, vfgrid::Method::Given, f.clone()).unwrap();
+    let mut representatives = Vec::new();
+    for iv in uf.intervals() {
+        let t = iv.birth;
+        match dualcomplex::representative(&vf, &iv, t).unwrap() {
+            Some(Representative::Component(cells)) => {
+                assert!(cells.contains(&iv.birth_cell));
+                representatives.push((iv.dim, t, cells, vec![]));
+            }
+            Some(Representative::Hole(h)) => {
+                assert!(h.boundary.contains(&iv.birth_cell));
+                assert!(h.interior.contains(&iv.death_cell.unwrap()));
+                representatives.push((iv.dim, t, h.interior, h.boundary));
+            }
+            other => panic!("{iv:?} has no representative at its birth: {other:?}"),
+        }
+        // Dead features have none.
+        if let Some(d) = iv.death {
+            assert_eq!(dualcomplex::representative(&vf, &iv, d).unwrap(), None);
+        }
+    }
     Snapshot {
+        representatives,
         nx,
         ny,
         diagram: rows(&uf),
@@ -73,6 +102,7 @@ fn fixture_diagrams() {
             ".betti_curve[][0]" => insta::rounded_redaction(6),
             ".v_construction[][1]" => insta::rounded_redaction(6),
             ".v_construction[][2]" => insta::rounded_redaction(6),
+            ".representatives[][1]" => insta::rounded_redaction(6),
         });
     });
 }

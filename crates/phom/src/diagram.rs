@@ -1,5 +1,7 @@
 //! Persistence diagrams: intervals in filtration units, Betti numbers, Betti curves.
 
+use rayon::prelude::*;
+
 use crate::BoundaryMatrix;
 use crate::reduce::Pairing;
 
@@ -144,7 +146,7 @@ impl Diagram {
 
     /// A diagram from intervals (sorted here) and zero-persistence counts per dimension.
     pub fn from_intervals(mut intervals: Vec<Interval>, mut zero_persistence: Vec<usize>) -> Self {
-        intervals.sort_unstable_by(Interval::sort_key);
+        intervals.par_sort_unstable_by(Interval::sort_key);
         if let Some(top) = intervals.iter().map(|i| i.dim as usize + 1).max() {
             if zero_persistence.len() < top {
                 zero_persistence.resize(top, 0);

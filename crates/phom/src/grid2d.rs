@@ -145,15 +145,7 @@ pub fn persistence_with(
 ) -> Result<Diagram, Error> {
     check(nx, ny, values)?;
     let n = values.len();
-    let order: Vec<u32> = {
-        let mut keys: Vec<u128> = values
-            .par_iter()
-            .enumerate()
-            .map(|(i, &v)| ((ordered_bits(dir.signed(v)) as u128) << 32) | i as u128)
-            .collect();
-        keys.par_sort_unstable();
-        keys.par_iter().map(|&k| k as u32).collect()
-    };
+    let order = sorted_cells(values, dir);
     // Per cell: [union-find parent, position in the order], interleaved so that reading a
     // neighbour's position brings its parent along and a find that reaches a root reads its
     // age from the same cache line. One array per pass, so the passes run in parallel.
@@ -176,6 +168,29 @@ pub fn persistence_with(
     let mut intervals = h0;
     intervals.extend(h1);
     Ok(Diagram::from_intervals(intervals, vec![z0, z1]))
+}
+
+/// Cells sorted by (signed value, index).
+///
+/// Sorts `u64` keys (high 32 bits of the order-preserving value bits, cell index), then
+/// re-sorts each run of equal high bits by the full value: half the memory and time of
+/// sorting 96-bit keys, and exact.
+fn sorted_cells(values: &[f64], dir: Direction) -> Vec<u32> {
+    let full = |i: u32| ordered_bits(dir.signed(values[i as usize]));
+    let mut keys: Vec<u64> = values
+        .par_iter()
+        .enumerate()
+        .map(|(i, &v)| (ordered_bits(dir.signed(v)) >> 32) << 32 | i as u64)
+        .collect();
+    keys.par_sort_unstable();
+    keys.par_chunk_by_mut(|a, b| a >> 32 == b >> 32)
+        .for_each(|run| {
+            if run.len() > 1 {
+                // Indices are increasing within the run, so ties stay in index order.
+                run.sort_by_cached_key(|&k| (full(k as u32), k as u32));
+            }
+        });
+    keys.into_par_iter().map(|k| k as u32).collect()
 }
 
 struct Ctx<'a> {
