@@ -63,14 +63,8 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh, options: &Options) -> Result<(), E
     };
     o.fmt(format_args!("*ELEMENT, TYPE={ty}, ELSET=block_1\n"))?;
     for (e, q) in mesh.quads().iter().enumerate() {
-        o.fmt(format_args!(
-            "{}, {}, {}, {}, {}\n",
-            e + 1,
-            q[0] + 1,
-            q[1] + 1,
-            q[2] + 1,
-            q[3] + 1
-        ))?;
+        let [a, b, c, d] = q.map(|v| v as u64 + 1);
+        o.ints(&[e as u64 + 1, a, b, c, d], b", ", b"\n")?;
     }
     for (side_set, node_set) in mesh.side_sets().iter().zip(mesh.node_sets()) {
         o.fmt(format_args!("*NSET, NSET={}\n", node_set.name))?;

@@ -61,6 +61,34 @@ impl<W: Write> Out<W> {
         self.buf.write_fmt(args)
     }
 
+    /// Integers separated by `sep` and ended by `end`, formatted without `fmt` (the hot path
+    /// of the text formats' connectivity).
+    #[inline]
+    pub(crate) fn ints(&mut self, values: &[u64], sep: &[u8], end: &[u8]) -> std::io::Result<()> {
+        if self.buf.len() > CHUNK {
+            self.drain()?;
+        }
+        for (k, &v) in values.iter().enumerate() {
+            if k > 0 {
+                self.buf.extend_from_slice(sep);
+            }
+            let mut tmp = [0u8; 20];
+            let mut at = tmp.len();
+            let mut v = v;
+            loop {
+                at -= 1;
+                tmp[at] = b'0' + (v % 10) as u8;
+                v /= 10;
+                if v == 0 {
+                    break;
+                }
+            }
+            self.buf.extend_from_slice(&tmp[at..]);
+        }
+        self.buf.extend_from_slice(end);
+        Ok(())
+    }
+
     fn drain(&mut self) -> std::io::Result<()> {
         self.written += self.buf.len() as u64;
         self.w.write_all(&self.buf)?;

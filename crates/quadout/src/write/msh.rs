@@ -94,7 +94,7 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
     o.fmt(format_args!("1 {n} {} {n}\n", n.min(1)))?;
     o.fmt(format_args!("2 1 0 {n}\n"))?;
     for k in 1..=n {
-        o.fmt(format_args!("{k}\n"))?;
+        o.ints(&[k as u64], b"", b"\n")?;
     }
     for p in mesh.nodes() {
         o.fmt(format_args!("{} {} 0\n", p.x, p.y))?;
@@ -111,14 +111,8 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
     ))?;
     o.fmt(format_args!("2 1 3 {m}\n"))?;
     for (e, q) in mesh.quads().iter().enumerate() {
-        o.fmt(format_args!(
-            "{} {} {} {} {}\n",
-            e + 1,
-            q[0] + 1,
-            q[1] + 1,
-            q[2] + 1,
-            q[3] + 1
-        ))?;
+        let [a, b, c, d] = q.map(|v| v as u64 + 1);
+        o.ints(&[e as u64 + 1, a, b, c, d], b" ", b"\n")?;
     }
     let mut tag = m;
     for (k, l) in loops.iter().enumerate() {

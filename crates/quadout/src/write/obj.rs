@@ -21,13 +21,8 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
         o.fmt(format_args!("v {} {} 0\n", p.x, p.y))?;
     }
     for q in mesh.quads() {
-        o.fmt(format_args!(
-            "f {} {} {} {}\n",
-            q[0] + 1,
-            q[1] + 1,
-            q[2] + 1,
-            q[3] + 1
-        ))?;
+        o.str("f ")?;
+        o.ints(&q.map(|v| v as u64 + 1), b" ", b"\n")?;
     }
     o.finish()?;
     Ok(())

@@ -69,7 +69,11 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh, encoding: Encoding) -> Result<(), 
         o.str("\n")?;
     } else {
         for q in mesh.quads() {
-            o.fmt(format_args!("4 {} {} {} {}\n", q[0], q[1], q[2], q[3]))?;
+            o.ints(
+                &[4, q[0] as u64, q[1] as u64, q[2] as u64, q[3] as u64],
+                b" ",
+                b"\n",
+            )?;
         }
     }
     o.fmt(format_args!("CELL_TYPES {m}\n"))?;
