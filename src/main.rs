@@ -685,51 +685,100 @@ fn print_diagram(run: &Run, at: &[f64]) {
     }
 }
 
-/// The persistence diagram (parameter 1 − fraction, as the note's figure 3) and a barcode.
+/// The persistence diagram (parameter 1 − fraction, as the note's figure 3) and a barcode,
+/// on axes spanning the data (raw fractions may leave [0, 1]).
 fn diagram_svg(run: &Run) -> String {
     let intervals = run.diagram.intervals();
-    let (w, h, pad) = (420.0, 420.0, 40.0);
-    let map = |v: f64| pad + v.clamp(0.0, 1.0) * (w - 2.0 * pad);
+    let values = run.fractions.values();
+    let (fmin, fmax) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    // Parameter p = 1 − fraction, from 1 − fmax (first cell in) to 1 − fmin (every cell in).
+    let (p0, p1) = (1.0 - fmax.max(1.0), 1.0 - fmin.min(0.0));
+    let span = (p1 - p0).max(1e-12);
+    let (size, pad, top) = (380.0, 50.0, 40.0);
+    let to_x = |p: f64| pad + (p - p0) / span * size;
+    let to_y = |p: f64| top + size - (p - p0) / span * size;
+    let colour = |dim: u8| if dim == 0 { "#1f77b4" } else { "#d62728" };
+    let width = 2.0 * (size + 2.0 * pad);
+    let height = size + top + 60.0;
     let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
-        2.0 * w
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
     );
     s += &format!(
-        "<text x=\"{pad}\" y=\"20\">persistence diagram (1 − volume fraction); blue H0, red H1, on the top edge: never dies</text>\n"
+        "<text x=\"{pad}\" y=\"22\">persistence diagram, parameter 1 − volume fraction</text>\n"
     );
     s += &format!(
-        "<rect x=\"{pad}\" y=\"{pad}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#888\"/>\n<line x1=\"{pad}\" y1=\"{}\" x2=\"{}\" y2=\"{pad}\" stroke=\"#bbb\"/>\n",
-        w - 2.0 * pad,
-        h - 2.0 * pad,
-        h - pad,
-        w - pad
+        "<rect x=\"{pad}\" y=\"{top}\" width=\"{size}\" height=\"{size}\" fill=\"none\" stroke=\"#888\"/>\n<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#bbb\"/>\n",
+        to_x(p0),
+        to_y(p0),
+        to_x(p1),
+        to_y(p1)
     );
-    for i in &intervals {
-        let bx = 1.0 - i.birth;
-        let dy = i.death.map_or(1.0, |d| 1.0 - d);
-        let colour = if i.dim == 0 { "#1f77b4" } else { "#d62728" };
+    for k in 0..=4 {
+        let p = p0 + span * k as f64 / 4.0;
         s += &format!(
-            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"2.5\" fill=\"{colour}\" fill-opacity=\"0.7\"/>\n",
-            map(bx),
-            h - map(dy)
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" fill=\"#555\">{p:.2}</text>\n",
+            to_x(p),
+            top + size + 16.0
+        );
+        s += &format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"#555\">{p:.2}</text>\n",
+            pad - 4.0,
+            to_y(p) + 4.0
         );
     }
-    // Barcode of the 60 most persistent features.
-    let mut top: Vec<_> = intervals.iter().collect();
-    top.sort_by(|a, b| {
-        (b.birth - b.death.unwrap_or(0.0)).total_cmp(&(a.birth - a.death.unwrap_or(0.0)))
-    });
     s += &format!(
-        "<text x=\"{}\" y=\"20\">barcode, 60 most persistent (1 − fraction from 0 to 1)</text>\n",
-        w + pad
+        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">birth</text>\n",
+        pad + size / 2.0,
+        top + size + 34.0
     );
-    for (k, i) in top.iter().take(60).enumerate() {
-        let y = pad + 5.0 * k as f64;
-        let x0 = w + map(1.0 - i.birth) - pad + pad;
-        let x1 = w + map(i.death.map_or(1.0, |d| 1.0 - d)) - pad + pad;
-        let colour = if i.dim == 0 { "#1f77b4" } else { "#d62728" };
+    s += &format!(
+        "<text x=\"12\" y=\"{:.1}\" transform=\"rotate(-90 12 {:.1})\" text-anchor=\"middle\">death</text>\n",
+        top + size / 2.0,
+        top + size / 2.0
+    );
+    for i in &intervals {
+        let b = 1.0 - i.birth;
+        let d = i.death.map_or(p1, |d| 1.0 - d);
         s += &format!(
-            "<line x1=\"{x0:.2}\" y1=\"{y:.1}\" x2=\"{x1:.2}\" y2=\"{y:.1}\" stroke=\"{colour}\" stroke-width=\"3\"/>\n"
+            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"2.5\" fill=\"{}\" fill-opacity=\"0.7\"/>\n",
+            to_x(b),
+            to_y(d),
+            colour(i.dim)
+        );
+    }
+    s += &format!(
+        "<text x=\"{pad}\" y=\"{:.1}\"><tspan fill=\"#1f77b4\">● H0 components</tspan>   <tspan fill=\"#d62728\">● H1 holes</tspan>   (top edge: never dies)</text>\n",
+        top + size + 52.0
+    );
+    let mut ranked: Vec<_> = intervals.iter().collect();
+    ranked.sort_by(|a, b| {
+        let pa = a.death.map_or(f64::INFINITY, |d| a.birth - d);
+        let pb = b.death.map_or(f64::INFINITY, |d| b.birth - d);
+        pb.total_cmp(&pa)
+    });
+    let x0 = size + 3.0 * pad;
+    let bar = |p: f64| x0 + (p - p0) / span * size;
+    s += &format!("<text x=\"{x0}\" y=\"22\">barcode: the 60 most persistent features</text>\n");
+    for (k, i) in ranked.iter().take(60).enumerate() {
+        let y = top + 6.0 * k as f64 + 3.0;
+        let (a, b) = (1.0 - i.birth, i.death.map_or(p1, |d| 1.0 - d));
+        s += &format!(
+            "<line x1=\"{:.2}\" y1=\"{y:.1}\" x2=\"{:.2}\" y2=\"{y:.1}\" stroke=\"{}\" stroke-width=\"4\"/>\n",
+            bar(a),
+            bar(b),
+            colour(i.dim)
+        );
+    }
+    for k in 0..=4 {
+        let p = p0 + span * k as f64 / 4.0;
+        s += &format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" fill=\"#555\">{p:.2}</text>\n",
+            bar(p),
+            top + size + 16.0
         );
     }
     s += "</svg>\n";

@@ -150,3 +150,86 @@ fn malformed_files_of_each_format_are_clear_errors() {
     );
     assert!(!out.exists(), "a failed run must not leave a mesh");
 }
+
+/// True when the peer runs; with `VFMESH_REQUIRE_PEERS=1` (CI) a missing peer fails.
+fn peer_available(what: &str, probe: &mut Command) -> bool {
+    let ok = probe.output().map(|o| o.status.success()).unwrap_or(false);
+    if !ok {
+        assert!(
+            std::env::var("VFMESH_REQUIRE_PEERS").as_deref() != Ok("1"),
+            "{what} is missing and VFMESH_REQUIRE_PEERS=1"
+        );
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr(),
+            "\n*** SKIPPED: {what} missing; see .ci/run ***\n"
+        );
+    }
+    ok
+}
+
+#[test]
+fn demo_meshes_are_read_by_meshio_and_gmsh() {
+    let out = scratch("demo-readers");
+    let result = vfmesh()
+        .args(["demo", "--cells", "96", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    let line = stdout
+        .lines()
+        .find(|l| l.contains("mesh.vtu:"))
+        .expect("the demo reports the mesh");
+    let counts: Vec<usize> = line
+        .split([' ', ','])
+        .filter_map(|t| t.parse().ok())
+        .take(2)
+        .collect();
+    if peer_available(
+        "python3 with meshio",
+        Command::new("python3").args(["-c", "import meshio"]),
+    ) {
+        for name in ["mesh.vtu", "mesh.msh"] {
+            let script = "import sys, meshio; m = meshio.read(sys.argv[1]); \
+                          print(len(m.points), sum(len(c.data) for c in m.cells if c.type == 'quad'))";
+            let r = Command::new("python3")
+                .args(["-c", script])
+                .arg(out.join(name))
+                .output()
+                .unwrap();
+            assert!(
+                r.status.success(),
+                "meshio on {name}: {}",
+                String::from_utf8_lossy(&r.stderr)
+            );
+            let read: Vec<usize> = String::from_utf8_lossy(&r.stdout)
+                .split_whitespace()
+                .filter_map(|t| t.parse().ok())
+                .collect();
+            assert_eq!(read, counts, "{name}: meshio counts vs the CLI's");
+        }
+    }
+    if peer_available("gmsh", Command::new("gmsh").arg("--version")) {
+        let r = Command::new("gmsh")
+            .arg(out.join("mesh.msh"))
+            .args(["-save", "-format", "msh41", "-o"])
+            .arg(out.join("resaved.msh"))
+            .output()
+            .unwrap();
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&r.stdout),
+            String::from_utf8_lossy(&r.stderr)
+        );
+        assert!(
+            r.status.success() && !text.contains("Error"),
+            "gmsh: {text}"
+        );
+    }
+}
