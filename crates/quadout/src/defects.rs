@@ -82,7 +82,8 @@ pub struct DefectOptions {
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct DefectReport {
-    /// Pinch points of the input mask, in row-major node order.
+    /// Pinch points of the input mask, in row-major node order. Those inside dropped small
+    /// components are listed here only, so `pinches_found` can exceed filled + split + kept.
     pub pinches_found: Vec<Pinch>,
     /// Components of the input mask smaller than the limit, in order of their first cell.
     pub small_components_found: Vec<SmallComponent>,

@@ -138,8 +138,13 @@ pub fn write_cells<W: Write>(
 }
 
 impl Scene<'_> {
+    /// The fraction shown: without fractions, 1 for retained cells and 0 for the others.
     fn value(&self, cell: usize) -> f64 {
-        self.fractions.map_or(1.0, |f| f[cell])
+        match (self.fractions, self.mask) {
+            (Some(f), _) => f[cell],
+            (None, Some(m)) => f64::from(u8::from(m[cell])),
+            (None, None) => 1.0,
+        }
     }
 
     fn colour(&self, cell: usize, levels: Option<u32>) -> [u8; 3] {
