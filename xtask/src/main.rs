@@ -5,6 +5,8 @@ use std::process::Command;
 
 use anyhow::{Context, bail};
 
+mod repro;
+
 const HELP: &str = "\
 cargo xtask TASK
 
@@ -12,6 +14,9 @@ tasks:
   bench [CRATE...]   criterion benchmarks of the named crates (default: all), release build;
                      medians land in target/criterion/ and on stdout
   ci                 what CI runs: fmt check, clippy -D warnings, cargo test --workspace
+  repro-counterexamples [--out DIR] [--samples K]
+                     the note's figures 4-7 (section 4.2) measured on the real pipeline:
+                     target/repro/REPORT.md, summary.json, SVGs; fails if a claim fails
   help               this text
 ";
 
@@ -24,6 +29,7 @@ fn main() -> anyhow::Result<()> {
         }
         Some("bench") => bench(&args[1..]),
         Some("ci") => ci(),
+        Some("repro-counterexamples") => repro::run(&args[1..], &project_root()),
         Some(other) => bail!("unknown task `{other}`\n\n{HELP}"),
     }
 }

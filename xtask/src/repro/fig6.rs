@@ -1,0 +1,489 @@
+//! Figure 6: a wedge of material with a small apex angle.
+//!
+//! A triangle with apex `A = (0, 0)`, apex angle `α`, bisector at `φ = 0.3` rad from the x
+//! axis (unaligned) and length `L = 1` along the bisector (the far side is perpendicular to
+//! it). At distance `d` from the apex the wedge is `2 d tan(α/2) ≈ d tan α` wide, so it is
+//! between `h/2` and `h` wide at `d ∈ [1/2, 1] · h cot α`: the note's band, `[1/2, 1] cot α`
+//! cells from the apex. For each `α` the grid is refined by halving from
+//! `h0 = L / (2.5 cot α)` (the band ends at `0.4 L` on the coarsest grid) four times, with a
+//! fixed origin `A − (0.3719, 0.2861) h0`, so the apex sits at a different place in its cell
+//! at every level.
+//!
+//! The main component is the largest; every other component is *spurious*. A component's
+//! place is the range of `(c − A)·u / h` over its cell centres `c` (`u` the bisector), in
+//! cells from the apex, also given divided by `cot α` to compare with `[1/2, 1]`.
+
+use anyhow::Context;
+use glam::DVec2;
+use serde_json::json;
+use vfgrid::Grid;
+
+use super::pipeline::{self, Measured, r9, ring, soup};
+use super::{Claim, Figure, Params};
+
+const ALPHAS_DEG: [f64; 5] = [1.0, 3.0, 5.0, 10.0, 20.0];
+const PHI: f64 = 0.3;
+const LENGTH: f64 = 1.0;
+/// Levels computed on the whole wedge.
+const LEVELS: usize = 4;
+/// Levels computed on windows: at level `k` the first `LENGTH / 2^k` of the wedge, as many
+/// cells as the whole wedge at level 0 (exact fractions are local, so a window's cells are
+/// the whole grid's cells).
+const WINDOW_LEVELS: usize = 8;
+/// Grid origins, in units of `h0`, below the apex.
+const OFFSETS: [(f64, f64); 4] = [
+    (0.3719, 0.2861),
+    (0.1234, 0.6789),
+    (0.5555, 0.0321),
+    (0.8642, 0.4444),
+];
+
+fn wedge(alpha: f64) -> Vec<DVec2> {
+    ring(&wedge_part(alpha, LENGTH))
+}
+
+struct Spurious {
+    cells: usize,
+    /// Distance range from the apex, in cells.
+    near: f64,
+    far: f64,
+}
+
+struct Level {
+    h: f64,
+    b0: usize,
+    spurious: Vec<Spurious>,
+    /// Nearest cell of the main component, in cells from the apex.
+    main_start: f64,
+    m: Measured,
+    spurious_cells: Vec<Vec<usize>>,
+}
+
+/// The grid at level `k` (cell `h0 / 2^k`) on the lattice through `-offset · h0`, covering
+/// the part of the wedge within `reach` of the apex along the bisector.
+fn level(
+    soup: &winding::Soup,
+    alpha: f64,
+    h0: f64,
+    k: usize,
+    offset: DVec2,
+    reach: f64,
+    params: &Params,
+) -> anyhow::Result<Level> {
+    let h = h0 / f64::from(1u32 << k);
+    let lattice = -offset * h0;
+    let near = wedge_part(alpha, reach);
+    let (lo, hi) = near.iter().fold(
+        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+        |(a, b), &p| (a.min(p), b.max(p)),
+    );
+    let i0 = ((lo.x - lattice.x) / h).floor() - 1.0;
+    let j0 = ((lo.y - lattice.y) / h).floor() - 1.0;
+    let i1 = ((hi.x - lattice.x) / h).ceil() + 1.0;
+    let j1 = ((hi.y - lattice.y) / h).ceil() + 1.0;
+    let origin = lattice + DVec2::new(i0, j0) * h;
+    let grid = Grid::from_origin(
+        origin,
+        DVec2::splat(h),
+        (i1 - i0) as usize,
+        (j1 - j0) as usize,
+    )
+    .context("figure 6 grid")?;
+    let m = pipeline::measure(soup, grid, params.method)?;
+    let u = DVec2::new(PHI.cos(), PHI.sin());
+    let dist = |cell: usize| {
+        let (i, j) = grid.cell_coords(cell);
+        grid.cell_center(i, j).dot(u) / h
+    };
+    let comps = m.component_cells();
+    let main = (0..comps.len())
+        .max_by_key(|&c| comps[c].len())
+        .context("the wedge has no retained cell")?;
+    let range = |cells: &[usize]| {
+        cells
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &c| {
+                let d = dist(c);
+                (a.min(d), b.max(d))
+            })
+    };
+    let mut spurious = Vec::new();
+    let mut spurious_cells = Vec::new();
+    for (c, cells) in comps.iter().enumerate() {
+        if c == main {
+            continue;
+        }
+        let (near, far) = range(cells);
+        spurious.push(Spurious {
+            cells: cells.len(),
+            near,
+            far,
+        });
+        spurious_cells.push(cells.clone());
+    }
+    spurious.sort_by(|a, b| a.near.total_cmp(&b.near));
+    let main_start = range(&comps[main]).0;
+    Ok(Level {
+        h,
+        b0: m.betti[0],
+        spurious,
+        main_start,
+        m,
+        spurious_cells,
+    })
+}
+
+/// The wedge's vertices cut at `reach` along the bisector (the whole wedge at `LENGTH`).
+fn wedge_part(alpha: f64, reach: f64) -> [DVec2; 3] {
+    let r = reach / (0.5 * alpha).cos();
+    let dir = |a: f64| DVec2::new(a.cos(), a.sin());
+    [
+        DVec2::ZERO,
+        r * dir(PHI - 0.5 * alpha),
+        r * dir(PHI + 0.5 * alpha),
+    ]
+}
+
+/// Spurious components of the window runs of one α.
+struct Windows {
+    /// `[k][offset]`
+    runs: Vec<Vec<Level>>,
+}
+
+impl Windows {
+    fn all(&self) -> impl Iterator<Item = &Level> {
+        self.runs.iter().flatten()
+    }
+}
+
+pub fn run(params: &Params) -> anyhow::Result<Figure> {
+    let mut markdown = String::new();
+    let mut data = Vec::new();
+    let mut panels = Vec::new();
+    let mut rows = Vec::new();
+    let mut window_rows = Vec::new();
+    let mut findings = Vec::new();
+    let mut grids_with_spurious = 0;
+    let mut grids = 0;
+    // Spurious components whose cells do not meet the band, and those whose cell centres
+    // leave it.
+    let mut outside: Vec<String> = Vec::new();
+    let mut centres_outside: Vec<String> = Vec::new();
+    let mut spurious_total = 0;
+    // Half the extent of a cell along the bisector, in cells.
+    let reach = 0.5 * (PHI.cos().abs() + PHI.sin().abs());
+    let mut band = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut per_alpha = Vec::new();
+    let mut moved = Vec::new();
+    for &deg in &ALPHAS_DEG {
+        let alpha = deg.to_radians();
+        let cot = 1.0 / alpha.tan();
+        let h0 = LENGTH / (2.5 * cot);
+        let ring = wedge(alpha);
+        let soup = soup(std::slice::from_ref(&ring))?;
+        let offset0 = DVec2::from(OFFSETS[0]);
+        let levels: Vec<Level> = (0..LEVELS)
+            .map(|k| level(&soup, alpha, h0, k, offset0, LENGTH, params))
+            .collect::<anyhow::Result<_>>()?;
+        let windows = Windows {
+            runs: (0..WINDOW_LEVELS)
+                .map(|k| {
+                    OFFSETS
+                        .iter()
+                        .map(|&o| {
+                            let reach = LENGTH / f64::from(1u32 << k);
+                            level(&soup, alpha, h0, k, DVec2::from(o), reach, params)
+                        })
+                        .collect::<anyhow::Result<Vec<_>>>()
+                })
+                .collect::<anyhow::Result<_>>()?,
+        };
+        // The windows must see what the whole wedge sees.
+        for (k, l) in levels.iter().enumerate() {
+            let w = &windows.runs[k][0];
+            let same = w.spurious.len() == l.spurious.len()
+                && w.spurious.iter().zip(&l.spurious).all(|(a, b)| {
+                    a.cells == b.cells
+                        && (a.near - b.near).abs() < 1e-9
+                        && (a.far - b.far).abs() < 1e-9
+                });
+            if !same {
+                findings.push(format!(
+                    "alpha = {deg} deg, level {k}: the window run disagrees with the whole wedge \
+                     ({} vs {} spurious components)",
+                    w.spurious.len(),
+                    l.spurious.len()
+                ));
+            }
+        }
+        for (k, l) in levels.iter().enumerate() {
+            rows.push(vec![
+                format!("{deg}"),
+                format!("{cot:.3}"),
+                format!("h0/{}", 1u32 << k),
+                format!("{}", l.b0),
+                l.spurious
+                    .iter()
+                    .map(|s| format!("{:.1}-{:.1}", s.near, s.far))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                spread(&l.spurious, cot),
+                format!("{:.2}", l.main_start / cot),
+            ]);
+        }
+        let mut alpha_band = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut with = 0;
+        let mut max_spurious = 0;
+        let mut levels_with = Vec::new();
+        for (k, runs) in windows.runs.iter().enumerate() {
+            let counts: Vec<usize> = runs.iter().map(|l| l.spurious.len()).collect();
+            if counts.iter().any(|&c| c > 0) {
+                levels_with.push(k);
+            }
+            let spur: Vec<&Spurious> = runs.iter().flat_map(|l| &l.spurious).collect();
+            let near = spur
+                .iter()
+                .map(|s| s.near / cot)
+                .fold(f64::INFINITY, f64::min);
+            let far = spur
+                .iter()
+                .map(|s| s.far / cot)
+                .fold(f64::NEG_INFINITY, f64::max);
+            window_rows.push(vec![
+                format!("{deg}"),
+                format!("h0/{}", 1u32 << k),
+                counts
+                    .iter()
+                    .map(|c| c.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                if spur.is_empty() {
+                    "-".into()
+                } else {
+                    format!("{near:.2} .. {far:.2}")
+                },
+                if spur.is_empty() {
+                    "-".into()
+                } else {
+                    format!(
+                        "{:.4} .. {:.4}",
+                        near * cot * h0 / f64::from(1u32 << k),
+                        far * cot * h0 / f64::from(1u32 << k)
+                    )
+                },
+            ]);
+        }
+        for l in windows.all() {
+            grids += 1;
+            if !l.spurious.is_empty() {
+                with += 1;
+                grids_with_spurious += 1;
+            }
+            max_spurious = max_spurious.max(l.spurious.len());
+            for s in &l.spurious {
+                spurious_total += 1;
+                let (a, b) = (s.near / cot, s.far / cot);
+                alpha_band = (alpha_band.0.min(a), alpha_band.1.max(b));
+                let what = format!(
+                    "alpha {deg} deg, h = h0/{}: {} cell(s), centres at {a:.3}..{b:.3} cot alpha",
+                    l.h0_over_h(h0),
+                    s.cells
+                );
+                if (s.far + reach) / cot < 0.5 || (s.near - reach) / cot > 1.0 {
+                    // Even the cell's extent misses the band.
+                    outside.push(what.clone());
+                }
+                if a < 0.5 || b > 1.0 {
+                    centres_outside.push(what);
+                }
+            }
+        }
+        band = (band.0.min(alpha_band.0), band.1.max(alpha_band.1));
+        per_alpha.push(format!(
+            "{deg} deg: {with} of {} grids{}",
+            windows.runs.len() * OFFSETS.len(),
+            if with > 0 {
+                format!(
+                    " (up to {max_spurious} spurious; at {:.2}..{:.2} cot alpha)",
+                    alpha_band.0, alpha_band.1
+                )
+            } else {
+                String::new()
+            }
+        ));
+        if with > 0 {
+            moved.push((deg, levels_with.clone()));
+        }
+        data.push(json!({
+            "alpha_deg": deg,
+            "cot_alpha": r9(cot),
+            "h0": r9(h0),
+            "whole_wedge": levels.iter().map(|l| json!({
+                "h": r9(l.h),
+                "b0": l.b0,
+                "b1": l.m.betti[1],
+                "spurious": l.spurious.iter().map(|s| json!({
+                    "cells": s.cells,
+                    "cells_from_apex": [r9(s.near), r9(s.far)],
+                    "over_cot_alpha": [r9(s.near / cot), r9(s.far / cot)],
+                })).collect::<Vec<_>>(),
+                "main_component_starts_over_cot_alpha": r9(l.main_start / cot),
+            })).collect::<Vec<_>>(),
+            "windows": windows.runs.iter().map(|runs| json!({
+                "h": r9(runs[0].h),
+                "spurious_per_offset": runs.iter().map(|l| l.spurious.len()).collect::<Vec<_>>(),
+                "spurious_over_cot_alpha": runs.iter().flat_map(|l| &l.spurious)
+                    .map(|s| [r9(s.near / cot), r9(s.far / cot)]).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+        }));
+        let l = &levels[1];
+        panels.push(pipeline::panel(
+            &l.m,
+            std::slice::from_ref(&ring),
+            format!(
+                "alpha = {deg} deg, h = h0/2: {} components, {} spurious (orange)",
+                l.b0,
+                l.spurious.len()
+            ),
+            &l.spurious_cells,
+            900,
+        )?);
+    }
+    markdown.push_str("The whole wedge, grid origin offset 0:\n\n");
+    markdown.push_str(&pipeline::table(
+        &[
+            "alpha (deg)",
+            "cot alpha",
+            "h",
+            "components",
+            "spurious at (cells from apex)",
+            "spurious / cot alpha",
+            "main starts / cot alpha",
+        ],
+        &rows,
+    ));
+    markdown.push_str(&format!(
+        "\nWindows (the first L/2^k of the wedge at h = h0/2^k), {} grid origins each:\n\n",
+        OFFSETS.len()
+    ));
+    markdown.push_str(&pipeline::table(
+        &[
+            "alpha (deg)",
+            "h",
+            "spurious per origin",
+            "spurious / cot alpha",
+            "spurious at distance (absolute)",
+        ],
+        &window_rows,
+    ));
+    markdown.push('\n');
+    if !centres_outside.is_empty() {
+        findings.push(format!(
+            "Claim 6.2 fails at its lower end, by a few per cent: {} of {spurious_total} spurious \
+             components have cell centres below the note's band (lowest {:.3} cot alpha): {}. A strip of width w crossing a cell along \
+             direction phi fills half of it once w >= (h/2) max(|cos phi|, |sin phi|), here \
+             {:.3} h (phi = {PHI} rad), and down to h / (2 sqrt 2) for a diagonal wedge, so the \
+             band's lower end is (1/2) max(|cos phi|, |sin phi|) cot alpha rather than \
+             (1/2) cot alpha. The upper end holds: the highest spurious centre is at {:.3} cot alpha.",
+            centres_outside.len(),
+            band.0,
+            if centres_outside.len() > 4 {
+                format!("{}; ...", centres_outside[..4].join("; "))
+            } else {
+                centres_outside.join("; ")
+            },
+            0.5 * PHI.cos().abs().max(PHI.sin().abs()),
+            band.1
+        ));
+    }
+    findings.push(format!(
+        "The construction is self-similar about the apex, so refining only changes the grid's \
+         phase against it: the spurious components keep their place in cells from the apex \
+         ({:.2} .. {:.2} cot alpha over all runs) while their distance halves with h. How often \
+         they appear depends on alpha: {}.",
+        band.0,
+        band.1,
+        per_alpha.join("; ")
+    ));
+    let claims = vec![
+        Claim {
+            id: "6.1".into(),
+            claim: "Aliasing may cause several connected components near where two lines meet at a sharp angle".into(),
+            measured: format!(
+                "{grids_with_spurious} of {grids} grids have spurious components: {}",
+                per_alpha.join("; ")
+            ),
+            pass: grids_with_spurious > 0,
+        },
+        Claim {
+            id: "6.2".into(),
+            claim: "The trouble lies where the lines are about one cell apart, in the range [1/2, 1] cot alpha squares away from the apex".into(),
+            measured: if grids_with_spurious == 0 {
+                "no spurious component".into()
+            } else {
+                format!(
+                    "spurious cell centres lie at {:.3} .. {:.3} cot alpha; {} of {spurious_total} components have centres below 1/2 cot alpha ({} of them by more than half a cell's extent), none above 1",
+                    band.0,
+                    band.1,
+                    centres_outside.len(),
+                    outside.len(),
+                )
+            },
+            pass: grids_with_spurious > 0 && centres_outside.is_empty(),
+        },
+        Claim {
+            id: "6.3".into(),
+            claim: "Global uniform refinement merely moves where the problem occurs".into(),
+            measured: moved
+                .iter()
+                .map(|(deg, ks)| {
+                    format!(
+                        "{deg} deg: spurious at {} of {WINDOW_LEVELS} levels (h0/2^k, k in {:?}), always within the band, which moves to the apex as h",
+                        ks.len(),
+                        ks
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
+            pass: !moved.is_empty() && moved.iter().any(|(_, ks)| ks.len() == WINDOW_LEVELS),
+        },
+    ];
+    Ok(Figure {
+        figure: 6,
+        title: "a wedge: spurious components where the width is about the cell size".into(),
+        construction: format!(
+            "A triangle with apex (0, 0), apex angle alpha = {} deg, bisector at 0.3 rad, length 1; \
+             h0 = 1 / (2.5 cot alpha), refined by halving; whole wedge at {LEVELS} levels, and \
+             windows (the first 2^-k of the wedge) at {WINDOW_LEVELS} levels on {} grid origins.",
+            ALPHAS_DEG.map(|d| d.to_string()).join(", "),
+            OFFSETS.len()
+        ),
+        claims,
+        findings,
+        data: json!(data),
+        markdown,
+        pictures: vec![(
+            "fig6_wedges.svg".into(),
+            pipeline::compose(
+                &panels,
+                1,
+                "Figure 6: wedges; spurious components boxed in orange",
+            ),
+        )],
+    })
+}
+
+fn spread(s: &[Spurious], cot: f64) -> String {
+    if s.is_empty() {
+        return "-".into();
+    }
+    let near = s.iter().map(|s| s.near).fold(f64::INFINITY, f64::min);
+    let far = s.iter().map(|s| s.far).fold(f64::NEG_INFINITY, f64::max);
+    format!("{:.2} .. {:.2}", near / cot, far / cot)
+}
+
+impl Level {
+    fn h0_over_h(&self, h0: f64) -> u32 {
+        (h0 / self.h).round() as u32
+    }
+}

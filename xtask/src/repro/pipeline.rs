@@ -1,0 +1,238 @@
+//! The real pipeline on exact geometry, and the pictures: every figure goes through here.
+//!
+//! `winding::Soup` of closed rings → `vfgrid::VolumeFractions` (exact or sampled) →
+//! `dualcomplex::persistence` (Betti numbers at [`THRESHOLD`]) and, as a cross-check,
+//! `quadout::defects::component_labels` of the retained cells. The two component counts
+//! must agree, or the run is an error: the repro measures the pipeline, it does not
+//! re-implement it.
+
+use anyhow::{Context, bail, ensure};
+use bitvec::prelude::{BitSlice, BitVec};
+use dualcomplex::VfDiagram;
+use glam::DVec2;
+use quadout::defects::{DefectReport, SmallComponent};
+use quadout::svg::SvgOptions;
+use vfgrid::{Grid, Method, VolumeFractions};
+use winding::Soup;
+
+/// A cell is retained when its fraction is `>=` this (the note's one-half).
+pub const THRESHOLD: f64 = 0.5;
+
+/// Counter-clockwise closed ring through `points` (the first point is repeated at the end).
+///
+/// # Panics
+/// When the points are not counter-clockwise: constructions are written CCW (material on
+/// the left), and a clockwise one would be a bug in the construction, not in the data.
+pub fn ring(points: &[DVec2]) -> Vec<DVec2> {
+    let n = points.len();
+    let twice_area: f64 = (0..n)
+        .map(|k| points[k].perp_dot(points[(k + 1) % n]))
+        .sum();
+    assert!(
+        twice_area > 0.0,
+        "construction rings are counter-clockwise (material on the left)"
+    );
+    let mut r = points.to_vec();
+    r.push(points[0]);
+    r
+}
+
+/// A soup of closed rings; any warning is an error (the constructions are clean).
+pub fn soup(rings: &[Vec<DVec2>]) -> anyhow::Result<Soup> {
+    let (soup, warnings) = Soup::from_polylines(rings).context("building the soup")?;
+    ensure!(
+        warnings.is_empty(),
+        "construction soup has warnings: {warnings:?}"
+    );
+    Ok(soup)
+}
+
+/// What the pipeline says about one grid.
+pub struct Measured {
+    /// The grid.
+    pub grid: Grid,
+    /// Volume fraction per cell, row-major.
+    pub values: Vec<f64>,
+    /// Retained cells (fraction `>=` [`THRESHOLD`]).
+    pub mask: BitVec,
+    /// `[b0, b1]` of the retained cells, from the persistence diagram.
+    pub betti: [usize; 2],
+    /// Component of each retained cell (`u32::MAX` for the others), from `quadout`.
+    pub labels: Vec<u32>,
+    /// The persistence diagram.
+    pub diagram: VfDiagram,
+}
+
+impl Measured {
+    /// The fraction of cell `(i, j)`.
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        self.values[self.grid.cell_index(i, j)]
+    }
+
+    /// Cells of each component, by label.
+    pub fn component_cells(&self) -> Vec<Vec<usize>> {
+        let mut out = vec![Vec::new(); self.betti[0]];
+        for (cell, &l) in self.labels.iter().enumerate() {
+            if l != u32::MAX {
+                out[l as usize].push(cell);
+            }
+        }
+        out
+    }
+}
+
+/// Volume fractions of `soup` on `grid` by `method`, then the topology of the retained cells.
+pub fn measure(soup: &Soup, grid: Grid, method: Method) -> anyhow::Result<Measured> {
+    let vf = VolumeFractions::compute(soup, &grid, method).context("volume fractions")?;
+    analyse(vf)
+}
+
+/// The topology of the retained cells of `vf`, by persistence and by component labels.
+pub fn analyse(vf: VolumeFractions) -> anyhow::Result<Measured> {
+    let grid = *vf.grid();
+    let diagram = dualcomplex::persistence(&vf).context("persistence")?;
+    let betti = diagram.betti(THRESHOLD);
+    let values = vf.into_values();
+    let mask: BitVec = values.iter().map(|&f| f >= THRESHOLD).collect();
+    let (labels, count) =
+        quadout::defects::component_labels(&grid, &mask).context("component labels")?;
+    if count != betti[0] {
+        bail!(
+            "pipeline disagreement on a {} x {} grid: persistence says b0 = {}, component labels say {count}",
+            grid.nx(),
+            grid.ny(),
+            betti[0]
+        );
+    }
+    Ok(Measured {
+        grid,
+        values,
+        mask,
+        betti,
+        labels,
+        diagram,
+    })
+}
+
+/// One SVG picture, with its pixel size.
+pub struct Panel {
+    /// The SVG document.
+    pub svg: String,
+    /// Width in pixels.
+    pub width: f64,
+    /// Height in pixels.
+    pub height: f64,
+}
+
+/// A picture of `m` like the note's: retained cells shaded (outlined in black), open cells
+/// faded, `curves` in red, and the cells of `marked` components boxed in orange.
+pub fn panel(
+    m: &Measured,
+    curves: &[Vec<DVec2>],
+    title: String,
+    marked: &[Vec<usize>],
+    width: u32,
+) -> anyhow::Result<Panel> {
+    panel_cells(&m.grid, &m.mask, &m.values, curves, title, marked, width)
+}
+
+/// [`panel`] for any grid, mask and shading values.
+pub fn panel_cells(
+    grid: &Grid,
+    mask: &BitSlice,
+    values: &[f64],
+    curves: &[Vec<DVec2>],
+    title: String,
+    marked: &[Vec<usize>],
+    width: u32,
+) -> anyhow::Result<Panel> {
+    let report = DefectReport {
+        small_components_found: marked
+            .iter()
+            .map(|c| SmallComponent { cells: c.clone() })
+            .collect(),
+        ..DefectReport::default()
+    };
+    let options = SvgOptions {
+        width,
+        title: Some(title),
+        ..SvgOptions::default()
+    };
+    let mut bytes = Vec::new();
+    quadout::svg::write_cells(
+        &mut bytes,
+        grid,
+        mask,
+        Some(values),
+        (!marked.is_empty()).then_some(&report),
+        curves,
+        &options,
+    )
+    .context("drawing the svg")?;
+    let svg = String::from_utf8(bytes).context("svg is utf-8")?;
+    let size = grid.bbox().size();
+    let w = f64::from(width.max(16));
+    Ok(Panel {
+        svg,
+        width: w,
+        height: (w * size.y / size.x).max(1.0).round(),
+    })
+}
+
+/// Panels side by side, `columns` per row, under a caption.
+pub fn compose(panels: &[Panel], columns: usize, caption: &str) -> String {
+    const GAP: f64 = 12.0;
+    const HEAD: f64 = 28.0;
+    let columns = columns.max(1);
+    let col_width = panels.iter().map(|p| p.width).fold(0.0, f64::max);
+    let mut row_heights = Vec::new();
+    for row in panels.chunks(columns) {
+        row_heights.push(row.iter().map(|p| p.height).fold(0.0, f64::max));
+    }
+    let total_w = GAP + columns.min(panels.len()) as f64 * (col_width + GAP);
+    let total_h = HEAD + row_heights.iter().map(|h| h + GAP).sum::<f64>();
+    let mut out = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" width=\"{total_w}\" height=\"{total_h}\" viewBox=\"0 0 {total_w} {total_h}\">\n<rect width=\"{total_w}\" height=\"{total_h}\" fill=\"#ffffff\"/>\n<text x=\"{GAP}\" y=\"20\" font-family=\"sans-serif\" font-size=\"16\">{}</text>\n",
+        escape(caption)
+    );
+    let mut y = HEAD;
+    for (r, row) in panels.chunks(columns).enumerate() {
+        for (c, p) in row.iter().enumerate() {
+            let x = GAP + c as f64 * (col_width + GAP);
+            // Nested <svg> elements clip to their own viewport.
+            let body = p
+                .svg
+                .replacen("<svg ", &format!("<svg x=\"{x}\" y=\"{y}\" "), 1);
+            out.push_str(&body);
+        }
+        y += row_heights[r] + GAP;
+    }
+    out.push_str("</svg>\n");
+    out
+}
+
+fn escape(t: &str) -> String {
+    t.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// `x` rounded to 9 decimals, so that summary.json does not depend on the last bits of a
+/// platform's libm.
+pub fn r9(x: f64) -> f64 {
+    let r = (x * 1e9).round() / 1e9;
+    if r == 0.0 { 0.0 } else { r }
+}
+
+/// A markdown table.
+pub fn table(headers: &[&str], rows: &[Vec<String>]) -> String {
+    let mut s = format!("| {} |\n|", headers.join(" | "));
+    for _ in headers {
+        s.push_str("---|");
+    }
+    s.push('\n');
+    for row in rows {
+        s.push_str(&format!("| {} |\n", row.join(" | ")));
+    }
+    s
+}
