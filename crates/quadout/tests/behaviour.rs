@@ -221,3 +221,14 @@ fn reports_serialize() {
         ".min_edge_length" => insta::rounded_redaction(6),
     });
 }
+
+#[test]
+fn integer_fields_beyond_32_bits_are_refused_by_vtk_legacy() {
+    let g = grid(1, 1);
+    let mut mesh = QuadMesh::extract(&g, &bitvec![1; 1], PinchMode::Keep).unwrap();
+    mesh.add_cell_field_i64("label", &[1 << 40]).unwrap();
+    let err = quadout::write_mesh(Vec::new(), &mesh, Format::VtkBinary).unwrap_err();
+    assert!(matches!(err.kind(), ErrorKind::ValueOutOfRange { value, .. } if *value == 1 << 40));
+    // VTU stores Int64 and takes it.
+    quadout::write_mesh(Vec::new(), &mesh, Format::Vtu).unwrap();
+}
