@@ -520,6 +520,31 @@ fn write_fraction_picture(run: &Run, path: &Path, title: &str) -> anyhow::Result
     Ok(())
 }
 
+fn write_cells_picture(
+    run: &Run,
+    mask: &bitvec::slice::BitSlice,
+    path: &Path,
+    title: &str,
+) -> anyhow::Result<()> {
+    let options = quadout::svg::SvgOptions {
+        title: Some(title.into()),
+        ..Default::default()
+    };
+    let grid = run.fractions.grid();
+    quadout::write_atomically(path, |w| {
+        quadout::svg::write_cells(
+            w,
+            grid,
+            mask,
+            Some(run.fractions.values()),
+            None,
+            &run.polylines,
+            &options,
+        )
+    })?;
+    Ok(())
+}
+
 fn mesh_format(output: &Path) -> anyhow::Result<quadout::Format> {
     let ext = output.extension().and_then(|e| e.to_str()).unwrap_or("");
     quadout::Format::from_extension(ext).with_context(|| {
@@ -576,21 +601,7 @@ fn mesh(
     }
     quadout::write_atomically(output, |w| quadout::write_mesh(w, &mesh, format))?;
     if let Some(svg) = svg {
-        let options = quadout::svg::SvgOptions {
-            title: Some(format!("cells retained at {t}")),
-            ..Default::default()
-        };
-        quadout::write_atomically(svg, |w| {
-            quadout::svg::write_cells(
-                w,
-                grid,
-                &mask,
-                Some(run.fractions.values()),
-                None,
-                &run.polylines,
-                &options,
-            )
-        })?;
+        write_cells_picture(run, &mask, svg, &format!("cells retained at {t}"))?;
     }
     let written = vfmesh::report::betti_of_mesh(&mesh);
     let quality = quadout::quality(&mesh);
@@ -969,21 +980,12 @@ fn demo(out: &Path, cells: usize, progress: &Progress) -> anyhow::Result<()> {
         mesh(&run, Some(0.5), None, None, &out.join(name), None, false)?;
     }
     let mask = run.retained(0.5)?;
-    let options = quadout::svg::SvgOptions {
-        title: Some("cells with volume fraction >= 0.5".into()),
-        ..Default::default()
-    };
-    quadout::write_atomically(out.join("mesh_0.5.svg"), |w| {
-        quadout::svg::write_cells(
-            w,
-            grid,
-            &mask,
-            Some(run.fractions.values()),
-            None,
-            &run.polylines,
-            &options,
-        )
-    })?;
+    write_cells_picture(
+        &run,
+        &mask,
+        &out.join("mesh_0.5.svg"),
+        "cells with volume fraction >= 0.5",
+    )?;
     progress.clear();
     println!(
         "wrote fractions.npy, fractions.svg, diagram.json, diagram.svg, mesh.vtu, mesh.msh, mesh_0.5.svg in {}/ ({:.2} s)",

@@ -19,11 +19,11 @@ fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
-#[test]
-fn demo_writes_fractions_pictures_and_meshes() {
-    let out = scratch("demo");
+/// Runs `vfmesh demo` into a fresh directory; returns it and what the demo printed.
+fn run_demo(name: &str, cells: usize) -> (PathBuf, String) {
+    let out = scratch(name);
     let result = vfmesh()
-        .args(["demo", "--cells", "64", "--out"])
+        .args(["demo", "--cells", &cells.to_string(), "--out"])
         .arg(&out)
         .output()
         .unwrap();
@@ -32,7 +32,12 @@ fn demo_writes_fractions_pictures_and_meshes() {
         "{}",
         String::from_utf8_lossy(&result.stderr)
     );
-    let stdout = String::from_utf8_lossy(&result.stdout);
+    (out, String::from_utf8_lossy(&result.stdout).into_owned())
+}
+
+#[test]
+fn demo_writes_fractions_pictures_and_meshes() {
+    let (out, stdout) = run_demo("demo", 64);
     assert!(stdout.contains("fraction >= 0.5: b0 = "), "{stdout}");
     for file in [
         "fractions.npy",
@@ -170,18 +175,7 @@ fn peer_available(what: &str, probe: &mut Command) -> bool {
 
 #[test]
 fn demo_meshes_are_read_by_meshio_and_gmsh() {
-    let out = scratch("demo-readers");
-    let result = vfmesh()
-        .args(["demo", "--cells", "96", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        result.status.success(),
-        "{}",
-        String::from_utf8_lossy(&result.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&result.stdout);
+    let (out, stdout) = run_demo("demo-readers", 96);
     let line = stdout
         .lines()
         .find(|l| l.contains("mesh.vtu:"))

@@ -99,7 +99,7 @@ impl Context<'_> {
         let mut still_near = Vec::new();
         for &k in near {
             let chord = &self.chords[k as usize];
-            if distance_to_segment(centre, chord) >= FAR * radius {
+            if chord.distance_to(centre) >= FAR * radius {
                 let coeffs = poly.get_or_insert_with(|| vec![Complex64::new(0.0, 0.0); ORDER + 1]);
                 add_local_expansion(coeffs, chord, centre);
             } else {
@@ -150,17 +150,6 @@ impl Context<'_> {
 
 fn to_complex(v: DVec2) -> Complex64 {
     Complex64::new(v.x, v.y)
-}
-
-fn distance_to_segment(p: DVec2, s: &Segment) -> f64 {
-    let d = s.p1 - s.p0;
-    let len_sq = d.length_squared();
-    let t = if len_sq > 0.0 {
-        ((p - s.p0).dot(d) / len_sq).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(s.p0 + t * d)
 }
 
 /// Adds the Taylor expansion of `log((b − z)/(a − z))` about `z_t` (imaginary constant term

@@ -143,16 +143,7 @@ fn add_segment_to_row(
     if ya >= yb {
         return;
     }
-    let x_at = |y: f64| {
-        if y == lo.y {
-            lo.x
-        } else if y == hi.y {
-            hi.x
-        } else {
-            lo.x + (y - lo.y) * (hi.x - lo.x) / (hi.y - lo.y)
-        }
-    };
-    let (xa, xb) = (x_at(ya), x_at(yb));
+    let (xa, xb) = (s.x_at_y(ya), s.x_at_y(yb));
     let (x_min, x_max) = (xa.min(xb), xa.max(xb));
     let xs = &lines.xs;
     // Cells whose right edge is at or left of the piece are fully covered over [ya, yb].

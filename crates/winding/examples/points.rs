@@ -18,7 +18,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (number, line) in text.lines().enumerate() {
         let values: Result<Vec<f64>, _> = line.split_whitespace().map(str::parse).collect();
         let values = values.map_err(|e| format!("{path}:{}: {e}", number + 1))?;
-        lines.push(values.chunks_exact(2).map(|c| DVec2::new(c[0], c[1])).collect::<Vec<_>>());
+        lines.push(
+            values
+                .chunks_exact(2)
+                .map(|c| DVec2::new(c[0], c[1]))
+                .collect::<Vec<_>>(),
+        );
     }
     let (soup, _) = Soup::from_polylines(&lines)?;
     let b = soup.bbox();
@@ -29,7 +34,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let start = Instant::now();
     let w = soup.winding_numbers(&points);
     let seconds = start.elapsed().as_secs_f64();
-    println!("{} points x {} segments: {seconds:.4} s", points.len(), soup.stats().segments);
+    println!(
+        "{} points x {} segments: {seconds:.4} s",
+        points.len(),
+        soup.stats().segments
+    );
     if let Some(out) = out {
         let bytes: Vec<u8> = w.iter().flat_map(|v| v.to_le_bytes()).collect();
         std::fs::write(out, bytes)?;

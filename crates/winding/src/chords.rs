@@ -291,7 +291,7 @@ pub(crate) fn chord_integral(
     area: f64,
     moments: &[f64],
 ) -> f64 {
-    if point_segment_distance(z0, c) >= FAR_CELLS * rho {
+    if c.distance_to(z0) >= FAR_CELLS * rho {
         // avg ω = ω(z0) − Im Σ_{n even ≥ 2} (μ_n / n) ((z0 − b)^{−n} − (z0 − a)^{−n}),
         // terms dropped once below SERIES_CUTOFF of the leading magnitude.
         let zb = C64::from(z0 - c.p1).inv();
@@ -344,17 +344,6 @@ fn far_subtended_angle(c: &Segment, z: DVec2) -> f64 {
 /// angle of `q − p` in `[0, 2π)` with its cut along the ray from `p` towards +x.
 pub(crate) fn exact_chord_integral(c: &Segment, rect: &BBox) -> f64 {
     angle_integral(c.p1, rect) - angle_integral(c.p0, rect) + TAU * crossing_area(c, rect)
-}
-
-fn point_segment_distance(p: DVec2, s: &Segment) -> f64 {
-    let d = s.p1 - s.p0;
-    let len_sq = d.length_squared();
-    let t = if len_sq > 0.0 {
-        ((p - s.p0).dot(d) / len_sq).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(s.p0 + t * d)
 }
 
 #[cfg(test)]

@@ -80,16 +80,7 @@ pub fn crossing_area(s: &Segment, rect: &BBox) -> f64 {
     if ya >= yb {
         return 0.0;
     }
-    let slope = (hi.x - lo.x) / (hi.y - lo.y);
-    let x_at = |y: f64| {
-        if y == lo.y {
-            lo.x
-        } else if y == hi.y {
-            hi.x
-        } else {
-            lo.x + (y - lo.y) * slope
-        }
-    };
+    let x_at = |y: f64| s.x_at_y(y);
     let width = rect.max.x - rect.min.x;
     sign * clamped_linear_integral(x_at(ya) - rect.min.x, x_at(yb) - rect.min.x, yb - ya, width)
 }

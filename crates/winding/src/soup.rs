@@ -35,6 +35,30 @@ impl Segment {
     pub fn length(&self) -> f64 {
         (self.p1 - self.p0).length()
     }
+
+    /// The x where the segment's line meets height `y`: exactly an endpoint's x when `y` is
+    /// that endpoint's y, interpolated otherwise. Meaningless for horizontal segments.
+    pub fn x_at_y(&self, y: f64) -> f64 {
+        if y == self.p0.y {
+            self.p0.x
+        } else if y == self.p1.y {
+            self.p1.x
+        } else {
+            self.p0.x + (y - self.p0.y) * (self.p1.x - self.p0.x) / (self.p1.y - self.p0.y)
+        }
+    }
+
+    /// Euclidean distance from `p` to the closed segment (to `p0` for a zero-length one).
+    pub fn distance_to(&self, p: DVec2) -> f64 {
+        let d = self.p1 - self.p0;
+        let len_sq = d.length_squared();
+        let t = if len_sq > 0.0 {
+            ((p - self.p0).dot(d) / len_sq).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        p.distance(self.p0 + t * d)
+    }
 }
 
 /// How chain ends that nearly coincide are joined before evaluation.
