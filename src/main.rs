@@ -603,7 +603,7 @@ fn mesh(
     if let Some(svg) = svg {
         write_cells_picture(run, &mask, svg, &format!("cells retained at {t}"))?;
     }
-    let written = vfmesh::report::betti_of_mesh(&mesh);
+    let written = mesh.betti();
     let quality = quadout::quality(&mesh);
     if let Some((b0, b1)) = keep {
         if written != [b0, b1] {

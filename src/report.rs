@@ -256,33 +256,3 @@ pub fn betti_of_mask(
     let diagram = dualcomplex::persistence_of(grid.nx(), grid.ny(), &values)?;
     Ok(diagram.betti(0.5))
 }
-
-/// `[b0, b1]` of a written quad mesh, from the mesh itself: components of its node graph
-/// and `b1 = b0 − χ` with the Euler characteristic `χ = V − E + F` of its cell complex.
-/// Independent of the persistence computation, so it checks the prediction.
-pub fn betti_of_mesh(mesh: &quadout::QuadMesh) -> [usize; 2] {
-    let n = mesh.num_nodes();
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            parent[x as usize] = parent[parent[x as usize] as usize];
-            x = parent[x as usize];
-        }
-        x
-    }
-    let mut edges = std::collections::HashSet::with_capacity(2 * mesh.num_elements());
-    for q in mesh.quads() {
-        for k in 0..4 {
-            let (a, b) = (q[k], q[(k + 1) % 4]);
-            edges.insert((a.min(b), a.max(b)));
-            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-            if ra != rb {
-                parent[ra as usize] = rb;
-            }
-        }
-    }
-    let used: std::collections::HashSet<u32> = mesh.quads().iter().flatten().copied().collect();
-    let b0 = used.iter().filter(|&&v| find(&mut parent, v) == v).count();
-    let euler = used.len() as i64 - edges.len() as i64 + mesh.num_elements() as i64;
-    [b0, (b0 as i64 - euler).max(0) as usize]
-}

@@ -513,6 +513,40 @@ impl QuadMesh {
         check_len(format!("{what} {name}"), expected, found)
     }
 
+    /// `[b0, b1]` of the mesh as a cell complex, from the mesh alone: `b0` the components of
+    /// its node graph, `b1 = b0 − χ` with the Euler characteristic `χ = V − E + F` of the
+    /// used nodes, distinct edges and quads. A kept pinch node joins its two cells; a split
+    /// one does not. Independent of any persistence computation, so it checks predictions.
+    pub fn betti(&self) -> [usize; 2] {
+        fn find(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                parent[x as usize] = parent[parent[x as usize] as usize];
+                x = parent[x as usize];
+            }
+            x
+        }
+        let mut parent: Vec<u32> = (0..self.num_nodes() as u32).collect();
+        let mut used = vec![false; self.num_nodes()];
+        let mut edges = std::collections::HashSet::with_capacity(2 * self.num_elements());
+        for q in self.quads() {
+            for k in 0..4 {
+                let (a, b) = (q[k], q[(k + 1) % 4]);
+                used[a as usize] = true;
+                edges.insert((a.min(b), a.max(b)));
+                let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+                if ra != rb {
+                    parent[ra as usize] = rb;
+                }
+            }
+        }
+        let vertices = used.iter().filter(|&&u| u).count();
+        let b0 = (0..self.num_nodes() as u32)
+            .filter(|&v| used[v as usize] && find(&mut parent, v) == v)
+            .count();
+        let euler = vertices as i64 - edges.len() as i64 + self.num_elements() as i64;
+        [b0, (b0 as i64 - euler).max(0) as usize]
+    }
+
     /// The smallest box holding every node, `None` for an empty mesh.
     pub fn bounds(&self) -> Option<(DVec2, DVec2)> {
         let first = *self.nodes.first()?;

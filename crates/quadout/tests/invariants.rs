@@ -91,6 +91,8 @@ proptest! {
         let outer = mesh.loops().iter().filter(|l| l.kind == LoopKind::Outer).count();
         let holes = mesh.loops().len() - outer;
         prop_assert_eq!((outer, holes), (components, count_holes(nx, ny, &mask)));
+        // The Betti numbers from the mesh alone (node graph and Euler characteristic) agree.
+        prop_assert_eq!(mesh.betti(), [components, count_holes(nx, ny, &mask)]);
         // Quads are counter-clockwise unit squares.
         let q = quadout::quality(&mesh);
         if !mesh.is_empty() {
