@@ -20,8 +20,9 @@
 //!   was born at `y` and dies at the last of its cells to be retained, its root.
 //!
 //! Ties are broken by cell index, as the total order `(value, index)`. Near `O(n α(n))` after
-//! the sort. Memory: 16 bytes per cell during the sort, then 20 bytes per cell (order and
-//! two `[parent, position]` arrays), besides the input and the diagram.
+//! the sort. Memory: 8 bytes per cell during the sort, then 20 bytes per cell (order and
+//! two `[parent, position]` arrays with a frame of sentinel cells), besides the input and
+//! the diagram.
 
 use rayon::prelude::*;
 
@@ -145,29 +146,68 @@ pub fn persistence_with(
 ) -> Result<Diagram, Error> {
     check(nx, ny, values)?;
     let n = values.len();
-    let order = sorted_cells(values, dir);
+    // The union-find arrays have a frame of sentinel cells around the grid, so that the
+    // passes need no border tests: never retained in H0, part of the outside in H1.
+    let w = nx + 2;
+    let padded = w * (ny + 2);
+    if padded >= u32::MAX as usize - 1 {
+        return Err(ErrorKind::TooLarge {
+            len: padded,
+            limit: u32::MAX as usize - 2,
+        }
+        .into());
+    }
+    let order: Vec<u32> = sorted_cells(values, dir)
+        .into_par_iter()
+        .map(|c| ((c as usize / nx + 1) * w + c as usize % nx + 1) as u32)
+        .collect();
     // Per cell: [union-find parent, position in the order], interleaved so that reading a
     // neighbour's position brings its parent along and a find that reaches a root reads its
     // age from the same cache line. One array per pass, so the passes run in parallel.
-    let mut node0 = vec![[0u32; 2]; n];
-    for (k, &c) in order.iter().enumerate() {
-        node0[c as usize] = [c, k as u32];
+    let outside = padded as u32;
+    let mut node0: Vec<[u32; 2]> = (0..padded as u32).map(|p| [p, u32::MAX]).collect();
+    for (k, &p) in order.iter().enumerate() {
+        node0[p as usize][1] = k as u32;
     }
-    let mut node1 = Vec::with_capacity(n + 1);
-    node1.extend_from_slice(&node0);
-    node1.push([n as u32, u32::MAX]); // the outside: eldest of all
+    let mut node1: Vec<[u32; 2]> = node0
+        .par_iter()
+        .map(|&[p, k]| if k == u32::MAX { [outside, k] } else { [p, k] })
+        .collect();
+    node1.push([outside, u32::MAX]); // the outside: eldest of all
     let g = Ctx {
         nx,
-        ny,
+        w,
+        n,
         values,
         dir,
         order: &order,
     };
     let ((h0, z0), (h1, z1)) = rayon::join(|| g.h0(&mut node0), || g.h1(&mut node1));
-    drop((node0, node1, order));
-    let mut intervals = h0;
-    intervals.extend(h1);
-    Ok(Diagram::from_intervals(intervals, vec![z0, z1]))
+    drop((node0, node1));
+    let first = order[0];
+    // Pairs were kept as compact (birth, death) framed indices; read their values now, with
+    // the union-find arrays gone, and count the zero-persistence ones (ties).
+    let g = &g;
+    let intervals: Vec<Option<Interval>> = [(0u8, &h0), (1, &h1)]
+        .into_par_iter()
+        .flat_map(|(dim, pairs)| {
+            pairs.par_iter().map(move |&[b, d]| {
+                let (vb, vd) = (g.s(b), g.s(d));
+                (vb != vd).then(|| Interval::finite(dim, vb, vd, g.cell(b), g.cell(d)))
+            })
+        })
+        .collect();
+    let kept = intervals.iter().flatten().count();
+    let ties0 = h0.len() - intervals[..h0.len()].iter().flatten().count();
+    let ties1 = h1.len() - (kept - (h0.len() - ties0));
+    drop((h0, h1));
+    let mut intervals: Vec<Interval> = intervals.into_iter().flatten().collect();
+    intervals.push(Interval::essential(0, g.s(first), g.cell(first)));
+    drop(order);
+    Ok(Diagram::from_intervals(
+        intervals,
+        vec![z0 + ties0, z1 + ties1],
+    ))
 }
 
 /// Cells sorted by (signed value, index).
@@ -195,9 +235,12 @@ fn sorted_cells(values: &[f64], dir: Direction) -> Vec<u32> {
 
 struct Ctx<'a> {
     nx: usize,
-    ny: usize,
+    /// Width of the framed arrays, `nx + 2`.
+    w: usize,
+    n: usize,
     values: &'a [f64],
     dir: Direction,
+    /// Framed indices of the cells, in filtration order.
     order: &'a [u32],
 }
 
@@ -219,96 +262,85 @@ fn find(node: &mut [[u32; 2]], mut x: u32) -> u32 {
 }
 
 impl Ctx<'_> {
+    /// Cell index of framed index `p`.
     #[inline]
-    fn s(&self, c: u32) -> f64 {
-        self.dir.signed(self.values[c as usize])
+    fn cell(&self, p: u32) -> u32 {
+        let p = p as usize;
+        ((p / self.w - 1) * self.nx + p % self.w - 1) as u32
+    }
+
+    /// Signed value of the cell at framed index `p`.
+    #[inline]
+    fn s(&self, p: u32) -> f64 {
+        self.dir.signed(self.values[self.cell(p) as usize])
     }
 
     /// Touches the three rows of cells around `order[k]` (see [`LOOKAHEAD`]).
     #[inline]
     fn touch(&self, node: &[[u32; 2]], k: usize) -> u32 {
         match self.order.get(k) {
-            Some(&c) => {
-                let c = c as usize;
-                let up = node.get(c + self.nx).map_or(0, |e| e[1]);
-                let down = node.get(c.wrapping_sub(self.nx)).map_or(0, |e| e[1]);
-                node[c][1] ^ up ^ down
+            Some(&p) => {
+                let p = p as usize;
+                node[p][1] ^ node[p + self.w][1] ^ node[p - self.w][1]
             }
             None => 0,
         }
     }
 
-    fn h0(&self, node: &mut [[u32; 2]]) -> (Vec<Interval>, usize) {
-        let (nx, ny) = (self.nx, self.ny);
-        let n = nx * ny;
+    /// H0 pairs `[birth, death]` (framed indices) and the count of the new cells' own
+    /// zero-persistence classes.
+    fn h0(&self, node: &mut [[u32; 2]]) -> (Vec<[u32; 2]>, usize) {
+        let w = self.w as isize;
+        let around = [-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1];
         let mut out = Vec::new();
         let mut zero = 0usize;
         let mut sink = 0u32;
-        for k in 0..n {
+        for k in 0..self.n {
             sink ^= self.touch(node, k + LOOKAHEAD);
             let x = self.order[k];
             let mut rx = x;
-            let (i, j) = (x as usize % nx, x as usize / nx);
-            let (i0, i1) = (i.saturating_sub(1), (i + 1).min(nx - 1));
-            let (j0, j1) = (j.saturating_sub(1), (j + 1).min(ny - 1));
-            for jj in j0..=j1 {
-                for ii in i0..=i1 {
-                    let y = (jj * nx + ii) as u32;
-                    if node[y as usize][1] as usize >= k {
-                        continue; // not retained yet (or x itself)
-                    }
-                    let ry = find(node, y);
-                    if ry == rx {
-                        continue;
-                    }
-                    let (elder, younger) = if node[ry as usize][1] < node[rx as usize][1] {
-                        (ry, rx)
-                    } else {
-                        (rx, ry)
-                    };
-                    node[younger as usize][0] = elder;
-                    rx = elder;
-                    if younger == x {
-                        zero += 1; // the new cell's own class: born and killed by x
-                        continue;
-                    }
-                    let (b, d) = (self.s(younger), self.s(x));
-                    if b == d {
-                        zero += 1;
-                    } else {
-                        out.push(Interval::finite(0, b, d, younger, x));
-                    }
+            for o in around {
+                let y = (x as isize + o) as u32;
+                if node[y as usize][1] as usize >= k {
+                    continue; // not retained yet, or a frame cell
+                }
+                let ry = find(node, y);
+                if ry == rx {
+                    continue;
+                }
+                let (elder, younger) = if node[ry as usize][1] < node[rx as usize][1] {
+                    (ry, rx)
+                } else {
+                    (rx, ry)
+                };
+                node[younger as usize][0] = elder;
+                rx = elder;
+                if younger == x {
+                    zero += 1; // the new cell's own class: born and killed by x
+                } else {
+                    out.push([younger, x]);
                 }
             }
         }
         std::hint::black_box(sink);
-        let first = self.order[0];
-        out.push(Interval::essential(0, self.s(first), first));
         (out, zero)
     }
 
-    fn h1(&self, node: &mut [[u32; 2]]) -> (Vec<Interval>, usize) {
-        let (nx, ny) = (self.nx, self.ny);
-        let n = nx * ny;
-        let outside = n as u32;
+    /// H1 pairs `[birth, death]` (framed indices), as [`Ctx::h0`].
+    fn h1(&self, node: &mut [[u32; 2]]) -> (Vec<[u32; 2]>, usize) {
+        let w = self.w as isize;
+        let edges = [-1, 1, -w, w];
         let mut out = Vec::new();
         let mut zero = 0usize;
         let mut sink = 0u32;
-        for k in (0..n).rev() {
+        for k in (0..self.n).rev() {
             sink ^= self.touch(node, k.wrapping_sub(LOOKAHEAD));
             let y = self.order[k];
             let mut ry = y;
-            let (i, j) = (y as usize % nx, y as usize / nx);
-            // 4-neighbours; the outside stands in for any that is off the grid.
-            let nbrs = [
-                if i > 0 { y - 1 } else { outside },
-                if i + 1 < nx { y + 1 } else { outside },
-                if j > 0 { y - nx as u32 } else { outside },
-                if j + 1 < ny { y + nx as u32 } else { outside },
-            ];
-            for z in nbrs {
-                if z != outside && node[z as usize][1] as usize <= k {
-                    continue; // still retained
+            for o in edges {
+                let z = (y as isize + o) as u32;
+                if node[z as usize][1] as usize <= k {
+                    continue; // still retained (frame cells are void: the outside)
                 }
                 let rz = find(node, z);
                 if rz == ry {
@@ -324,13 +356,8 @@ impl Ctx<'_> {
                 ry = elder;
                 if younger == y {
                     zero += 1; // the new void cell's own region: born and merged at y
-                    continue;
-                }
-                let (b, d) = (self.s(y), self.s(younger));
-                if b == d {
-                    zero += 1;
                 } else {
-                    out.push(Interval::finite(1, b, d, y, younger));
+                    out.push([y, younger]);
                 }
             }
         }
