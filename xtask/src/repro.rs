@@ -148,6 +148,15 @@ pub fn report_markdown(s: &Summary, elapsed: Option<f64>) -> String {
         "**{passed} of {total} claims pass.** Claims are the note's; *findings* are what we \
          measured beyond or against them, and do not affect the exit status.\n\n"
     ));
+    if s.method != "exact" {
+        md.push_str(
+            "**Sampled fractions.** Each cell's fraction is the mean winding number at k x k \
+             points, so it differs from the exact one by up to about 1/k of a cell's share: \
+             claims whose boundary is an exact fraction (4.1 and 4.2 at g = h/2 and g = h, the \
+             exact 1/2, 5/9 and 7/18 of 7.3) can fail by sampling error alone, and ties at 1/2 \
+             are broken by where the samples fall. Compare with the exact run (no `--samples`).\n\n",
+        );
+    }
     if let Some(t) = elapsed {
         md.push_str(&format!("Run time: {t:.1} s.\n\n"));
     }

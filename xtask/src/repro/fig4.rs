@@ -301,14 +301,14 @@ fn phase_svg(phase: &[Vec<Cell>]) -> anyhow::Result<String> {
         &mask,
         &shade,
         &curves,
-        "fig 4 phase: x = shift s/h (0..1), y = gap g/h (0..1.5); outlined = closed".into(),
+        "x: grid shift s/h (0 .. 1), y: gap g/h (0 .. 1.5); outlined = closed".into(),
         &[],
         640,
     )?;
     Ok(pipeline::compose(
         &[p],
         1,
-        "Figure 4 phase diagram (red: predicted boundaries g = h/2, g = h, s = g - h/2, s = h/2)",
+        "Figure 4 phase diagram; red: g = h/2, g = h, s = g - h/2, s = h/2",
     ))
 }
 

@@ -336,18 +336,37 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
                     .map(|s| [r9(s.near / cot), r9(s.far / cot)]).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
         }));
-        let l = &levels[1];
-        panels.push(pipeline::panel(
-            &l.m,
-            std::slice::from_ref(&ring),
-            format!(
-                "alpha = {deg} deg, h = h0/2: {} components, {} spurious (orange)",
-                l.b0,
-                l.spurious.len()
-            ),
-            &l.spurious_cells,
-            900,
-        )?);
+        // Pictures: the first 1.3 cot alpha cells of the wedge at two levels, the band's
+        // ends drawn across it.
+        if deg <= 10.0 {
+            for k in [1, 3] {
+                let hk = h0 / f64::from(1u32 << k);
+                let l = level(&soup, alpha, h0, k, offset0, 1.3 * cot * hk, params)?;
+                let u = DVec2::new(PHI.cos(), PHI.sin());
+                let across = DVec2::new(-PHI.sin(), PHI.cos()) * 2.0 * hk;
+                let mut curves = vec![ring.clone()];
+                for f in [0.5, 1.0] {
+                    let c = u * f * cot * hk;
+                    curves.push(vec![c - across, c + across]);
+                }
+                panels.push(pipeline::panel(
+                    &l.m,
+                    &curves,
+                    format!(
+                        "α = {deg}°, h = h0/{}: {} spurious {}",
+                        1u32 << k,
+                        l.spurious.len(),
+                        if l.spurious.is_empty() {
+                            "-".to_string()
+                        } else {
+                            format!("at {} cot α", spread(&l.spurious, cot))
+                        }
+                    ),
+                    &l.spurious_cells,
+                    560,
+                )?);
+            }
+        }
     }
     markdown.push_str("The whole wedge, grid origin offset 0:\n\n");
     markdown.push_str(&pipeline::table(
@@ -466,8 +485,8 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
             "fig6_wedges.svg".into(),
             pipeline::compose(
                 &panels,
-                1,
-                "Figure 6: wedges; spurious components boxed in orange",
+                2,
+                "Figure 6: first 1.3 cot α cells of each wedge; spurious components orange, band [1/2, 1] cot α red",
             ),
         )],
     })

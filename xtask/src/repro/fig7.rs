@@ -359,6 +359,9 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
         b != tp && b == even(t.m)
     });
     let disk = twos.iter().all(|t| t.implied() == [1, 0]);
+    let alternating_joint = twos
+        .windows(2)
+        .all(|w| w[0].connected() != w[1].connected());
     let fulls: Vec<(u32, &FullTwo)> = twos
         .iter()
         .filter_map(|t| t.full.as_ref().map(|f| (t.m, f)))
@@ -418,7 +421,7 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
             id: "7.3".into(),
             claim: "A blue square is exactly half filled by the left triangle and more than half with the right one; a red square is less than half filled".into(),
             measured: format!(
-                "blue: left share 1/2 (max deviation {left_dev:.1e}), total 5/9 = 1/2 + 1/18 (max deviation {blue_dev:.1e}); red: total 7/18 (max deviation {red_dev:.1e})"
+                "over m = 0..{LEVELS}: blue squares: |left share - 1/2| <= {left_dev:.1e}, |total - 5/9| <= {blue_dev:.1e} (5/9 = 1/2 + 1/18); red squares: |total - 7/18| <= {red_dev:.1e}"
             ),
             pass: blue_ok && red_ok,
         },
@@ -437,6 +440,14 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
         },
         Claim {
             id: "7.5".into(),
+            claim: "The homology does not change under refinement, but the local connectivity does".into(),
+            measured: format!(
+                "[b0, b1] = [1, 0] at every m = 0..{LEVELS}; the joint that joins the sides: {joined}"
+            ),
+            pass: disk && alternating_joint,
+        },
+        Claim {
+            id: "7.6".into(),
             claim: "Persistent homology would not distinguish this case from a solid block of material".into(),
             measured: format!(
                 "Betti numbers at threshold 1/2 equal the solid block's [1, 0] at m = 0..{FULL_LEVELS}: {}",

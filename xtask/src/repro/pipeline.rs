@@ -114,8 +114,10 @@ pub fn analyse(vf: VolumeFractions) -> anyhow::Result<Measured> {
     })
 }
 
-/// One SVG picture, with its pixel size.
+/// One SVG picture, with its pixel size and the label drawn above it.
 pub struct Panel {
+    /// The label.
+    pub label: String,
     /// The SVG document.
     pub svg: String,
     /// Width in pixels.
@@ -155,7 +157,6 @@ pub fn panel_cells(
     };
     let options = SvgOptions {
         width,
-        title: Some(title),
         ..SvgOptions::default()
     };
     let mut bytes = Vec::new();
@@ -173,21 +174,23 @@ pub fn panel_cells(
     let size = grid.bbox().size();
     let w = f64::from(width.max(16));
     Ok(Panel {
+        label: title,
         svg,
         width: w,
         height: (w * size.y / size.x).max(1.0).round(),
     })
 }
 
-/// Panels side by side, `columns` per row, under a caption.
+/// Panels side by side, `columns` per row, each under its label, all under a caption.
 pub fn compose(panels: &[Panel], columns: usize, caption: &str) -> String {
     const GAP: f64 = 12.0;
     const HEAD: f64 = 28.0;
+    const LABEL: f64 = 18.0;
     let columns = columns.max(1);
     let col_width = panels.iter().map(|p| p.width).fold(0.0, f64::max);
     let mut row_heights = Vec::new();
     for row in panels.chunks(columns) {
-        row_heights.push(row.iter().map(|p| p.height).fold(0.0, f64::max));
+        row_heights.push(LABEL + row.iter().map(|p| p.height).fold(0.0, f64::max));
     }
     let total_w = GAP + columns.min(panels.len()) as f64 * (col_width + GAP);
     let total_h = HEAD + row_heights.iter().map(|h| h + GAP).sum::<f64>();
@@ -199,10 +202,16 @@ pub fn compose(panels: &[Panel], columns: usize, caption: &str) -> String {
     for (r, row) in panels.chunks(columns).enumerate() {
         for (c, p) in row.iter().enumerate() {
             let x = GAP + c as f64 * (col_width + GAP);
+            out.push_str(&format!(
+                "<text x=\"{x}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"13\">{}</text>\n",
+                y + LABEL - 5.0,
+                escape(&p.label)
+            ));
             // Nested <svg> elements clip to their own viewport.
+            let py = y + LABEL;
             let body = p
                 .svg
-                .replacen("<svg ", &format!("<svg x=\"{x}\" y=\"{y}\" "), 1);
+                .replacen("<svg ", &format!("<svg x=\"{x}\" y=\"{py}\" "), 1);
             out.push_str(&body);
         }
         y += row_heights[r] + GAP;
