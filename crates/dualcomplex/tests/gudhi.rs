@@ -37,6 +37,15 @@ fn gudhi_cubical_complex_agrees() {
         let levels = [0, 2, 3, 5, 1][g % 5];
         grids.push((nx, ny, random_grid(&mut rng, nx, ny, levels)));
     }
+    // Two larger ones: noise, and a smooth field with a little noise.
+    grids.push((128, 96, random_grid(&mut rng, 128, 96, 0)));
+    let smooth: Vec<f64> = (0..160 * 150)
+        .map(|c| {
+            let (x, y) = ((c % 160) as f64 / 9.0, (c / 160) as f64 / 7.0);
+            0.5 + 0.3 * x.sin() * y.cos() + 0.01 * rng.unit()
+        })
+        .collect();
+    grids.push((160, 150, smooth));
     let dir = std::env::temp_dir().join(format!("vfmesh-gudhi-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let input = dir.join("grids.txt");

@@ -2,8 +2,11 @@
 //! memory (VmHWM from /proc/self/status), for BENCHMARKS.md.
 //!
 //! ```text
-//! cargo run --release -p phom --example grid2d_memory -- <random|smooth> <side>
+//! cargo run --release -p phom --example grid2d_memory -- <random|smooth> <side> [dump.f64]
 //! ```
+//!
+//! With a third argument, writes the field there (little-endian `f64`, row-major) instead,
+//! for running a peer on the same input.
 
 use std::time::Instant;
 
@@ -12,10 +15,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let kind = args.first().map(String::as_str).unwrap_or("smooth");
     let side: usize = args.get(1).map(|s| s.parse()).transpose()?.unwrap_or(1024);
     let values = field(kind, side)?;
+    if let Some(path) = args.get(2) {
+        // Dump the field (little-endian f64, row-major) for a side-by-side peer run.
+        let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        std::fs::write(path, bytes)?;
+        println!("wrote {side}x{side} {kind} field to {path}");
+        return Ok(());
+    }
     let before = peak_kib();
     let cpu0 = cpu_secs();
     let start = Instant::now();
-    let d = phom::grid2d::persistence(side, side, &values)?;
+    // Volume-fraction semantics: a larger value enters first (peers get `-values`).
+    let d =
+        phom::grid2d::persistence_with(side, side, &values, phom::grid2d::Direction::Superlevel)?;
     let secs = start.elapsed().as_secs_f64();
     let cpu = cpu_secs() - cpu0;
     let peak = peak_kib();

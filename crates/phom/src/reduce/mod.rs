@@ -1,5 +1,5 @@
 //! Column reductions over Z/2: [`standard`] and [`twist`] (clearing), generic over the
-//! working [`Column`](crate::column::Column).
+//! working [`Column`].
 //!
 //! Both compute the same unique persistence pairing of the filtration given by the column
 //! order (the pairing depends on the total order only, not on the algorithm). `twist` is
