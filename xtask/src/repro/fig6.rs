@@ -38,8 +38,8 @@ const OFFSETS: [(f64, f64); 4] = [
     (0.8642, 0.4444),
 ];
 
-fn wedge(alpha: f64) -> Vec<DVec2> {
-    ring(&wedge_part(alpha, LENGTH))
+fn wedge(alpha: f64, phi: f64) -> Vec<DVec2> {
+    ring(&wedge_part(alpha, phi, LENGTH))
 }
 
 struct Spurious {
@@ -61,9 +61,11 @@ struct Level {
 
 /// The grid at level `k` (cell `h0 / 2^k`) on the lattice through `-offset · h0`, covering
 /// the part of the wedge within `reach` of the apex along the bisector.
+#[allow(clippy::too_many_arguments)]
 fn level(
     soup: &winding::Soup,
     alpha: f64,
+    phi: f64,
     h0: f64,
     k: usize,
     offset: DVec2,
@@ -72,7 +74,7 @@ fn level(
 ) -> anyhow::Result<Level> {
     let h = h0 / f64::from(1u32 << k);
     let lattice = -offset * h0;
-    let near = wedge_part(alpha, reach);
+    let near = wedge_part(alpha, phi, reach);
     let (lo, hi) = near.iter().fold(
         (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
         |(a, b), &p| (a.min(p), b.max(p)),
@@ -90,7 +92,7 @@ fn level(
     )
     .context("figure 6 grid")?;
     let m = pipeline::measure(soup, grid, params.method)?;
-    let u = DVec2::new(PHI.cos(), PHI.sin());
+    let u = DVec2::new(phi.cos(), phi.sin());
     let dist = |cell: usize| {
         let (i, j) = grid.cell_coords(cell);
         grid.cell_center(i, j).dot(u) / h
@@ -134,14 +136,69 @@ fn level(
 }
 
 /// The wedge's vertices cut at `reach` along the bisector (the whole wedge at `LENGTH`).
-fn wedge_part(alpha: f64, reach: f64) -> [DVec2; 3] {
+fn wedge_part(alpha: f64, phi: f64, reach: f64) -> [DVec2; 3] {
     let r = reach / (0.5 * alpha).cos();
     let dir = |a: f64| DVec2::new(a.cos(), a.sin());
     [
         DVec2::ZERO,
-        r * dir(PHI - 0.5 * alpha),
-        r * dir(PHI + 0.5 * alpha),
+        r * dir(phi - 0.5 * alpha),
+        r * dir(phi + 0.5 * alpha),
     ]
+}
+
+/// Apex angle and bisector directions of the orientation study (the band's lower end).
+const ORIENTATION_ALPHA_DEG: f64 = 2.0;
+const ORIENTATIONS: [f64; 4] = [
+    0.05,
+    0.3,
+    std::f64::consts::FRAC_PI_8,
+    std::f64::consts::FRAC_PI_4,
+];
+
+/// One orientation: grids with spurious components, and the lowest and highest spurious cell
+/// centre in units of `cot α`.
+struct Orientation {
+    phi: f64,
+    grids: usize,
+    with_spurious: usize,
+    low: f64,
+    high: f64,
+    /// `(1/2) max(|cos φ|, |sin φ|)`: below this a strip cannot half-fill a cell.
+    predicted_low: f64,
+}
+
+fn orientations(params: &Params) -> anyhow::Result<Vec<Orientation>> {
+    let alpha = ORIENTATION_ALPHA_DEG.to_radians();
+    let cot = 1.0 / alpha.tan();
+    let h0 = LENGTH / (2.5 * cot);
+    let mut out = Vec::new();
+    for &phi in &ORIENTATIONS {
+        let soup = soup(&[wedge(alpha, phi)])?;
+        let (mut grids, mut with, mut low, mut high) = (0, 0, f64::INFINITY, f64::NEG_INFINITY);
+        for k in 0..WINDOW_LEVELS {
+            for &o in &OFFSETS {
+                let reach = LENGTH / f64::from(1u32 << k);
+                let l = level(&soup, alpha, phi, h0, k, DVec2::from(o), reach, params)?;
+                grids += 1;
+                if !l.spurious.is_empty() {
+                    with += 1;
+                }
+                for s in &l.spurious {
+                    low = low.min(s.near / cot);
+                    high = high.max(s.far / cot);
+                }
+            }
+        }
+        out.push(Orientation {
+            phi,
+            grids,
+            with_spurious: with,
+            low,
+            high,
+            predicted_low: 0.5 * phi.cos().abs().max(phi.sin().abs()),
+        });
+    }
+    Ok(out)
 }
 
 /// Spurious components of the window runs of one α.
@@ -179,11 +236,11 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
         let alpha = deg.to_radians();
         let cot = 1.0 / alpha.tan();
         let h0 = LENGTH / (2.5 * cot);
-        let ring = wedge(alpha);
+        let ring = wedge(alpha, PHI);
         let soup = soup(std::slice::from_ref(&ring))?;
         let offset0 = DVec2::from(OFFSETS[0]);
         let levels: Vec<Level> = (0..LEVELS)
-            .map(|k| level(&soup, alpha, h0, k, offset0, LENGTH, params))
+            .map(|k| level(&soup, alpha, PHI, h0, k, offset0, LENGTH, params))
             .collect::<anyhow::Result<_>>()?;
         let windows = Windows {
             runs: (0..WINDOW_LEVELS)
@@ -192,7 +249,7 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
                         .iter()
                         .map(|&o| {
                             let reach = LENGTH / f64::from(1u32 << k);
-                            level(&soup, alpha, h0, k, DVec2::from(o), reach, params)
+                            level(&soup, alpha, PHI, h0, k, DVec2::from(o), reach, params)
                         })
                         .collect::<anyhow::Result<Vec<_>>>()
                 })
@@ -341,7 +398,7 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
         if deg <= 10.0 {
             for k in [1, 3] {
                 let hk = h0 / f64::from(1u32 << k);
-                let l = level(&soup, alpha, h0, k, offset0, 1.3 * cot * hk, params)?;
+                let l = level(&soup, alpha, PHI, h0, k, offset0, 1.3 * cot * hk, params)?;
                 let u = DVec2::new(PHI.cos(), PHI.sin());
                 let across = DVec2::new(-PHI.sin(), PHI.cos()) * 2.0 * hk;
                 let mut curves = vec![ring.clone()];
@@ -424,6 +481,64 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
         band.1,
         per_alpha.join("; ")
     ));
+    let orient = orientations(params)?;
+    let orient_rows: Vec<Vec<String>> = orient
+        .iter()
+        .map(|o| {
+            vec![
+                format!("{:.4}", o.phi),
+                format!("{} / {}", o.with_spurious, o.grids),
+                if o.with_spurious > 0 {
+                    format!("{:.3} .. {:.3}", o.low, o.high)
+                } else {
+                    "-".into()
+                },
+                format!("{:.3}", o.predicted_low),
+            ]
+        })
+        .collect();
+    markdown.push_str(&format!(
+        "\nOrientation study: alpha = {ORIENTATION_ALPHA_DEG} deg, the same {WINDOW_LEVELS} levels \
+         x {} origins, bisector at phi:\n\n",
+        OFFSETS.len()
+    ));
+    markdown.push_str(&pipeline::table(
+        &[
+            "phi (rad)",
+            "grids with spurious",
+            "spurious centres / cot alpha",
+            "predicted lower end (1/2) max(|cos phi|, |sin phi|)",
+        ],
+        &orient_rows,
+    ));
+    markdown.push('\n');
+    findings.push(
+        format!(
+            "The lower end of the band depends on the wedge's direction, as (1/2) max(|cos phi|, \
+         |sin phi|) cot alpha predicts: at alpha = {ORIENTATION_ALPHA_DEG} deg the lowest \
+         spurious cell centre is {} (predicted lower end in brackets).",
+            orient
+                .iter()
+                .map(|o| if o.with_spurious > 0 {
+                    format!(
+                        "{:.3} cot alpha at phi = {:.3} ({:.3})",
+                        o.low, o.phi, o.predicted_low
+                    )
+                } else {
+                    format!("none at phi = {:.3}", o.phi)
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        ) + if orient
+            .iter()
+            .any(|o| o.with_spurious == 0 && (o.phi - std::f64::consts::FRAC_PI_4).abs() < 1e-12)
+        {
+            " A diagonal wedge has no spurious component at all: its retained cells meet corner to \
+         corner, which joins them (components are 8-connected)."
+        } else {
+            ""
+        },
+    );
     let claims = vec![
         Claim {
             id: "6.1".into(),
@@ -479,7 +594,18 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
         ),
         claims,
         findings,
-        data: json!(data),
+        data: json!({
+            "bisector_rad": PHI,
+            "per_alpha": data,
+            "orientation_study": orient.iter().map(|o| json!({
+                "alpha_deg": ORIENTATION_ALPHA_DEG,
+                "phi": r9(o.phi),
+                "grids": o.grids,
+                "grids_with_spurious": o.with_spurious,
+                "spurious_over_cot_alpha": if o.with_spurious > 0 { json!([r9(o.low), r9(o.high)]) } else { json!(null) },
+                "predicted_lower_end": r9(o.predicted_low),
+            })).collect::<Vec<_>>(),
+        }),
         markdown,
         pictures: vec![(
             "fig6_wedges.svg".into(),

@@ -28,7 +28,7 @@ use glam::DVec2;
 use serde_json::json;
 use vfgrid::{Grid, Method, VolumeFractions};
 
-use super::pipeline::{self, Measured, Panel, r9, ring, soup};
+use super::pipeline::{self, Measured, Panel, ring, soup};
 use super::{Claim, Figure, Params};
 
 const CORNER: f64 = 2.0 / 3.0;
@@ -92,6 +92,13 @@ fn block() -> Vec<Vec<DVec2>> {
         DVec2::new(6.0, TOP),
         DVec2::new(-3.0, TOP),
     ])]
+}
+
+/// Rounded to 6 decimals for summary.json: deep levels carry rounding of order 2^m ulp
+/// (the corner is the double nearest 2/3), which must not reach the snapshot.
+fn r6(x: f64) -> f64 {
+    let r = (x * 1e6).round() / 1e6;
+    if r == 0.0 { 0.0 } else { r }
 }
 
 fn h(m: u32) -> f64 {
@@ -421,7 +428,7 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
             id: "7.3".into(),
             claim: "A blue square is exactly half filled by the left triangle and more than half with the right one; a red square is less than half filled".into(),
             measured: format!(
-                "over m = 0..{LEVELS}: blue squares: |left share - 1/2| <= {left_dev:.1e}, |total - 5/9| <= {blue_dev:.1e} (5/9 = 1/2 + 1/18); red squares: |total - 7/18| <= {red_dev:.1e}"
+                "over m = 0..{LEVELS}: blue squares: left share 1/2 and total 5/9 = 1/2 + 1/18, red squares: total 7/18, each within {TOLERANCE:.0e} (deviations in the table below)"
             ),
             pass: blue_ok && red_ok,
         },
@@ -484,9 +491,14 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
             .join(", ")
     )];
     findings.push(format!(
-        "The corner is the double nearest 2/3, not 2/3: the left share of the blue square \
-         deviates from 1/2 by at most {left_dev:.1e} through m = {LEVELS} (rounding grows as \
-         2^m ulp), far from moving the 1/2 test."
+        "The corner is the double nearest 2/3, not 2/3, so the blue square's left share is 1/2 \
+         only up to rounding that grows as 2^m ulp: {} through m = {LEVELS}, far from moving \
+         the 1/2 test.",
+        if left_dev < TOLERANCE {
+            "below 1e-6"
+        } else {
+            "ABOVE 1e-6"
+        }
     ));
     if twos
         .iter()
@@ -530,7 +542,9 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
         })
         .collect();
     let markdown = format!(
-        "One joint (window of 9 x 6 cells at every level) and two joints:\n\n{}\n",
+        "Largest deviations over m = 0..{LEVELS}: blue left share from 1/2 {left_dev:.1e}, blue total \
+         from 5/9 {blue_dev:.1e}, red total from 7/18 {red_dev:.1e}.\n\n\
+         One joint (window of 9 x 6 cells at every level) and two joints:\n\n{}\n",
         pipeline::table(
             &[
                 "m",
@@ -551,25 +565,25 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
         )
     );
     let data = json!({
-        "corner": r9(CORNER),
-        "top_corner": r9(TOP_CORNER),
+        "corner": r6(CORNER),
+        "top_corner": r6(TOP_CORNER),
         "levels": joint.iter().zip(&twos).map(|(l, t)| json!({
             "m": l.m,
-            "corner_along_edge": r9(l.position),
-            "corner_square": {"left": r9(l.left), "right": r9(l.right), "total": r9(l.total)},
+            "corner_along_edge": r6(l.position),
+            "corner_square": {"left": r6(l.left), "right": r6(l.right), "total": r6(l.total)},
             "components": l.b0,
             "components_whole_grid": l.full_b0,
             "two_joints": {
-                "bottom_square": r9(t.bottom_fraction),
-                "top_square": r9(t.top_fraction),
+                "bottom_square": r6(t.bottom_fraction),
+                "top_square": r6(t.top_fraction),
                 "bottom_joined": t.connected().0,
                 "top_joined": t.connected().1,
                 "betti_from_windows": t.implied(),
                 "whole_grid": t.full.as_ref().map(|f| json!({
                     "betti": f.betti,
                     "solid_block_betti": f.block_betti,
-                    "diagram": f.features.iter().map(|(d, b, de)| json!([d, r9(*b), de.map(r9)])).collect::<Vec<_>>(),
-                    "solid_block_diagram": f.block_features.iter().map(|(d, b, de)| json!([d, r9(*b), de.map(r9)])).collect::<Vec<_>>(),
+                    "diagram": f.features.iter().map(|(d, b, de)| json!([d, r6(*b), de.map(r6)])).collect::<Vec<_>>(),
+                    "solid_block_diagram": f.block_features.iter().map(|(d, b, de)| json!([d, r6(*b), de.map(r6)])).collect::<Vec<_>>(),
                 })),
             },
         })).collect::<Vec<_>>(),

@@ -233,14 +233,17 @@ pub fn r9(x: f64) -> f64 {
     if r == 0.0 { 0.0 } else { r }
 }
 
-/// A markdown table.
+/// A markdown table (`|` in a cell is escaped).
 pub fn table(headers: &[&str], rows: &[Vec<String>]) -> String {
-    let mut s = format!("| {} |\n|", headers.join(" | "));
+    let cell = |c: &str| c.replace('|', "\\|");
+    let head: Vec<String> = headers.iter().map(|h| cell(h)).collect();
+    let mut s = format!("| {} |\n|", head.join(" | "));
     for _ in headers {
         s.push_str("---|");
     }
     s.push('\n');
     for row in rows {
+        let row: Vec<String> = row.iter().map(|c| cell(c)).collect();
         s.push_str(&format!("| {} |\n", row.join(" | ")));
     }
     s
