@@ -148,6 +148,26 @@ pub fn report_markdown(s: &Summary, elapsed: Option<f64>) -> String {
         "**{passed} of {total} claims pass.** Claims are the note's; *findings* are what we \
          measured beyond or against them, and do not affect the exit status.\n\n"
     ));
+    let failed: Vec<&Claim> = s
+        .figures
+        .iter()
+        .flat_map(|f| &f.claims)
+        .filter(|c| !c.pass)
+        .collect();
+    if failed.is_empty() {
+        md.push_str(
+            "**Verdict:** every claim of the note that we checked holds on our pipeline.\n\n",
+        );
+    } else {
+        md.push_str("**Verdict:** our measurements contradict these claims of the note:\n\n");
+        for c in &failed {
+            md.push_str(&format!(
+                "- **{}** {}: measured {}.\n",
+                c.id, c.claim, c.measured
+            ));
+        }
+        md.push_str("\nThe findings of each figure give the construction, the numbers and, where we have one, the reason.\n\n");
+    }
     if s.method != "exact" {
         md.push_str(
             "**Sampled fractions.** Each cell's fraction is the mean winding number at k x k \

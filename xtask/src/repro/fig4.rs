@@ -25,20 +25,62 @@ const N: usize = 64;
 /// Gap widths `a/N` for `a = 1..=G_MAX` (`g/h` up to 1.5).
 const G_MAX: usize = 96;
 
-fn blocks(g: f64) -> Vec<Vec<DVec2>> {
+/// A cell size that is not dyadic, to check that nothing hangs on exact arithmetic.
+const H_ODD: f64 = 0.37;
+
+/// The blocks for gap `g` on cells of size `h`.
+fn blocks(g: f64, h: f64) -> Vec<Vec<DVec2>> {
     let r = |x0: f64, x1: f64| {
         ring(&[
             DVec2::new(x0, 0.0),
             DVec2::new(x1, 0.0),
-            DVec2::new(x1, 2.0),
-            DVec2::new(x0, 2.0),
+            DVec2::new(x1, 2.0 * h),
+            DVec2::new(x0, 2.0 * h),
         ])
     };
-    vec![r(-3.0, 0.0), r(g, g + 3.0)]
+    vec![r(-3.0 * h, 0.0), r(g, g + 3.0 * h)]
 }
 
-fn grid(s: f64) -> anyhow::Result<Grid> {
-    Grid::from_origin(DVec2::new(s - 4.0, 0.0), DVec2::ONE, 10, 2).context("figure 4 grid")
+fn grid(s: f64, h: f64) -> anyhow::Result<Grid> {
+    Grid::from_origin(DVec2::new(s - 4.0 * h, 0.0), DVec2::splat(h), 10, 2).context("figure 4 grid")
+}
+
+/// `phase[a - 1][b]` for `g = a h / N`, `s = b h / N`.
+fn sweep(h: f64, params: &Params) -> anyhow::Result<Vec<Vec<Cell>>> {
+    let mut phase: Vec<Vec<Cell>> = Vec::with_capacity(G_MAX);
+    for a in 1..=G_MAX {
+        let g = a as f64 * h / N as f64;
+        let soup = soup(&blocks(g, h))?;
+        let mut row = Vec::with_capacity(N);
+        for b in 0..N {
+            row.push(one(&soup, g, b as f64 * h / N as f64, h, params)?.0);
+        }
+        phase.push(row);
+    }
+    Ok(phase)
+}
+
+type Range = (usize, usize);
+
+/// Claim statistics of one sweep: component ranges below h/2 and above h, and how many
+/// widths between depend on the shift.
+fn stats(phase: &[Vec<Cell>]) -> (Range, Range, usize) {
+    let range = |rows: std::ops::RangeInclusive<usize>| {
+        let v: Vec<usize> = rows
+            .flat_map(|a| phase[a - 1].iter().map(|c| c.b0))
+            .collect();
+        (
+            v.iter().copied().min().unwrap_or(0),
+            v.iter().copied().max().unwrap_or(0),
+        )
+    };
+    let mixed = (N / 2 + 1..N)
+        .filter(|&a| {
+            let row = &phase[a - 1];
+            row.iter().any(|c| c.b0 == 1) && row.iter().any(|c| c.b0 != 1)
+        })
+        .count();
+    (range(1..=N / 2 - 1), range(N + 1..=G_MAX), mixed)
 }
 
 /// Bridged according to the geometric prediction (module docs), in sweep units.
@@ -60,10 +102,18 @@ struct Cell {
     min_fraction: f64,
     /// How many cells have a fraction of exactly 1/2.
     ties: usize,
+    /// Distance from 1/2 of the gap cell nearest it.
+    nearest_half: f64,
 }
 
-fn one(soup: &winding::Soup, g: f64, s: f64, params: &Params) -> anyhow::Result<(Cell, Measured)> {
-    let m = pipeline::measure(soup, grid(s)?, params.method)?;
+fn one(
+    soup: &winding::Soup,
+    g: f64,
+    s: f64,
+    h: f64,
+    params: &Params,
+) -> anyhow::Result<(Cell, Measured)> {
+    let m = pipeline::measure(soup, grid(s, h)?, params.method)?;
     // Cells meeting the open gap (0, g) in row 0: column i covers [s - 4 + i, s - 3 + i].
     let gap_cells: Vec<f64> = (0..m.grid.nx())
         .filter(|&i| m.grid.x_line(i + 1) > 0.0 && m.grid.x_line(i) < g)
@@ -71,66 +121,49 @@ fn one(soup: &winding::Soup, g: f64, s: f64, params: &Params) -> anyhow::Result<
         .collect();
     let min_fraction = gap_cells.iter().copied().fold(f64::INFINITY, f64::min);
     let ties = gap_cells.iter().filter(|&&f| f == 0.5).count();
+    let nearest_half = gap_cells
+        .iter()
+        .map(|f| (f - 0.5).abs())
+        .fold(f64::INFINITY, f64::min);
     Ok((
         Cell {
             b0: m.betti[0],
             b1: m.betti[1],
             min_fraction,
             ties,
+            nearest_half,
         },
         m,
     ))
 }
 
 pub fn run(params: &Params) -> anyhow::Result<Figure> {
-    // phase[a - 1][b]
-    let mut phase: Vec<Vec<Cell>> = Vec::with_capacity(G_MAX);
-    for a in 1..=G_MAX {
-        let g = a as f64 / N as f64;
-        let soup = soup(&blocks(g))?;
-        let mut row = Vec::with_capacity(N);
-        for b in 0..N {
-            row.push(one(&soup, g, b as f64 / N as f64, params)?.0);
-        }
-        phase.push(row);
-    }
+    let phase = sweep(1.0, params)?;
+    let odd = sweep(H_ODD, params)?;
+    let ((lo1, hi1), (lo2, hi2), mixed) = stats(&phase);
+    let ((olo1, ohi1), (olo2, ohi2), omixed) = stats(&odd);
     let at = |a: usize, b: usize| &phase[a - 1][b];
     let closed = |a: usize, b: usize| at(a, b).b0 == 1;
 
-    let below: Vec<usize> = (1..N / 2).collect();
-    let above: Vec<usize> = (N + 1..=G_MAX).collect();
-    let between: Vec<usize> = (N / 2 + 1..N).collect();
-    let b0_range = |rows: &[usize]| {
-        let v: Vec<usize> = rows
-            .iter()
-            .flat_map(|&a| (0..N).map(move |b| (a, b)))
-            .map(|(a, b)| at(a, b).b0)
-            .collect();
-        (
-            v.iter().copied().min().unwrap_or(0),
-            v.iter().copied().max().unwrap_or(0),
-        )
-    };
-    let (lo1, hi1) = b0_range(&below);
-    let (lo2, hi2) = b0_range(&above);
-    let mixed = between
-        .iter()
-        .filter(|&&a| (0..N).any(|b| closed(a, b)) && (0..N).any(|b| !closed(a, b)))
-        .count();
+    let between = N / 2 + 1..N;
     let any_b1 = phase.iter().flatten().any(|c| c.b1 != 0);
 
     let claims = vec![
         Claim {
             id: "4.1".into(),
             claim: "A gap smaller than half the grid size is always closed (one component)".into(),
-            measured: format!("g/h = 1/64 .. 31/64, 64 shifts each: components {lo1}..{hi1}"),
-            pass: lo1 == 1 && hi1 == 1,
+            measured: format!(
+                "g/h = 1/64 .. 31/64, 64 shifts each: components {lo1}..{hi1} (h = 1), {olo1}..{ohi1} (h = {H_ODD})"
+            ),
+            pass: lo1 == 1 && hi1 == 1 && olo1 == 1 && ohi1 == 1,
         },
         Claim {
             id: "4.2".into(),
             claim: "A gap larger than the grid size is always open (two components)".into(),
-            measured: format!("g/h = 65/64 .. 96/64, 64 shifts each: components {lo2}..{hi2}"),
-            pass: lo2 == 2 && hi2 == 2,
+            measured: format!(
+                "g/h = 65/64 .. 96/64, 64 shifts each: components {lo2}..{hi2} (h = 1), {olo2}..{ohi2} (h = {H_ODD})"
+            ),
+            pass: lo2 == 2 && hi2 == 2 && olo2 == 2 && ohi2 == 2,
         },
         Claim {
             id: "4.3".into(),
@@ -138,10 +171,10 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
                 "Between these, shifting the grid makes the mesh alternate between closed and open"
                     .into(),
             measured: format!(
-                "{mixed} of {} widths g/h in (1/2, 1) are closed at some shifts and open at others",
+                "{mixed} (h = 1) and {omixed} (h = {H_ODD}) of {} widths g/h in (1/2, 1) are closed at some shifts and open at others",
                 between.len()
             ),
-            pass: mixed == between.len(),
+            pass: mixed == between.len() && omixed == between.len(),
         },
     ];
 
@@ -204,6 +237,44 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
             .collect::<Vec<_>>()
             .join(", "),
         full_ties
+    ));
+    let odd_closed = |a: usize, b: usize| odd[a - 1][b].b0 == 1;
+    let odd_mismatch: Vec<(usize, usize)> = (1..=G_MAX)
+        .flat_map(|a| (0..N).map(move |b| (a, b)))
+        .filter(|&(a, b)| odd_closed(a, b) != predicted_closed(a, b))
+        .collect();
+    let odd_mismatches = odd_mismatch.len();
+    // How far the deciding cell is from a tie: the gap cell nearest 1/2.
+    let tie_distance = odd_mismatch
+        .iter()
+        .map(|&(a, b)| odd[a - 1][b].nearest_half)
+        .fold(0.0, f64::max);
+    let odd_half = (0..N).filter(|&b| odd_closed(half, b)).count();
+    let odd_full = (0..N).filter(|&b| odd_closed(N, b)).count();
+    findings.push(format!(
+        "At h = {H_ODD} (not dyadic) the same sweep agrees with the prediction in {} of {} \
+         configurations{}; at g = h/2 it is closed at {odd_half} of {N} shifts, at g = h at \
+         {odd_full}. Exactly half-filled cells stay ties only while the coordinates are exact.",
+        G_MAX * N - odd_mismatches,
+        G_MAX * N,
+        if odd_mismatch.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " (the others, at (g/h, s/h) = {}, are ties that rounding decided: the deciding \
+                 cell is within {} of 1/2)",
+                odd_mismatch
+                    .iter()
+                    .map(|&(a, b)| format!("({}, {})", f(a), f(b)))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                if tie_distance < 1e-12 {
+                    "1e-12"
+                } else {
+                    "MORE THAN 1e-12"
+                }
+            )
+        }
     ));
     if any_b1 {
         findings.push("Some configuration has b1 != 0 (unexpected for two blocks).".into());
@@ -321,8 +392,8 @@ fn examples_svg(params: &Params) -> anyhow::Result<String> {
     ];
     let mut panels: Vec<Panel> = Vec::new();
     for (g, s, label) in cases {
-        let rings = blocks(g);
-        let (c, m) = one(&soup(&rings)?, g, s, params)?;
+        let rings = blocks(g, 1.0);
+        let (c, m) = one(&soup(&rings)?, g, s, 1.0, params)?;
         let state = if c.b0 == 1 { "closed" } else { "open" };
         panels.push(pipeline::panel(
             &m,

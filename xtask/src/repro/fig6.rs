@@ -61,7 +61,10 @@ struct Level {
 
 /// The grid at level `k` (cell `h0 / 2^k`) on the lattice through `-offset · h0`, covering
 /// the part of the wedge within `reach` of the apex along the bisector.
-#[allow(clippy::too_many_arguments)]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "one call site per study; a struct would only rename the arguments"
+)]
 fn level(
     soup: &winding::Soup,
     alpha: f64,
@@ -458,9 +461,9 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
             "Claim 6.2 fails at its lower end, by a few per cent: {} of {spurious_total} spurious \
              components have cell centres below the note's band (lowest {:.3} cot alpha): {}. A strip of width w crossing a cell along \
              direction phi fills half of it once w >= (h/2) max(|cos phi|, |sin phi|), here \
-             {:.3} h (phi = {PHI} rad), and down to h / (2 sqrt 2) for a diagonal wedge, so the \
-             band's lower end is (1/2) max(|cos phi|, |sin phi|) cot alpha rather than \
-             (1/2) cot alpha. The upper end holds: the highest spurious centre is at {:.3} cot alpha.",
+             {:.3} h (phi = {PHI} rad), so the band's lower end is (1/2) max(|cos phi|, \
+             |sin phi|) cot alpha rather than (1/2) cot alpha (the orientation study confirms \
+             it to within 0.005). The upper end holds: the highest spurious centre is at {:.3} cot alpha.",
             centres_outside.len(),
             band.0,
             if centres_outside.len() > 4 {
