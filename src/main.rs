@@ -97,6 +97,13 @@ enum Command {
         /// Also write a picture of the retained cells (SVG).
         #[arg(long)]
         svg: Option<PathBuf>,
+        /// Pinch points (cells touching only at a corner): keep (non-manifold node), fill
+        /// (add the open cell of higher fraction) or split (duplicate the node).
+        #[arg(long, default_value = "keep", value_parser = ["keep", "fill", "split"])]
+        pinches: String,
+        /// Drop components of fewer cells than this (Sculpt's --min_vol_cells).
+        #[arg(long, default_value_t = 0)]
+        min_cells: usize,
     },
     /// Betti numbers at a threshold over grid sizes and shifts (the note's section 4.2).
     Sweep {
@@ -277,6 +284,8 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
             keep,
             output,
             svg,
+            pinches,
+            min_cells,
         } => {
             mesh_format(output)?;
             let (b0b1, keep) = (
@@ -288,11 +297,20 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
             }
             let run = pipeline(input, &progress)?;
             progress.stage("meshing");
+            let defects = quadout::DefectOptions {
+                pinches: match pinches.as_str() {
+                    "fill" => quadout::PinchResolution::Fill,
+                    "split" => quadout::PinchResolution::Split,
+                    _ => quadout::PinchResolution::Keep,
+                },
+                min_component_cells: *min_cells,
+            };
             mesh(
                 &run,
                 *threshold,
                 b0b1,
                 keep,
+                &defects,
                 output,
                 svg.as_deref(),
                 cli.json,
@@ -555,11 +573,13 @@ fn mesh_format(output: &Path) -> anyhow::Result<quadout::Format> {
     })
 }
 
+#[allow(clippy::too_many_arguments)]
 fn mesh(
     run: &Run,
     threshold: Option<f64>,
     betti: Option<(usize, usize)>,
     keep: Option<(usize, usize)>,
+    defects: &quadout::DefectOptions,
     output: &Path,
     svg: Option<&Path>,
     as_json: bool,
@@ -594,8 +614,8 @@ fn mesh(
         None => (run.retained(t)?, None),
     };
     let grid = run.fractions.grid();
-    let mut mesh = quadout::QuadMesh::extract(grid, &mask, quadout::PinchMode::Keep)?;
-    mesh.add_cell_field("volume_fraction", run.fractions.values())?;
+    let (mesh, defect_report) =
+        quadout::build_mesh(grid, &mask, Some(run.fractions.values()), defects)?;
     if mesh.is_empty() {
         bail!("no cell has fraction >= {t}: the mesh would be empty");
     }
@@ -616,7 +636,7 @@ fn mesh(
         let value = json!({
             "output": output, "threshold": t, "threshold_convention": ">=", "chosen_interval": chosen,
             "predicted_betti": predicted, "mesh_betti": written, "keep": keep_report,
-            "quality": quality, "notes": notes,
+            "defects": defect_report, "quality": quality, "notes": notes,
         });
         println!("{}", serde_json::to_string_pretty(&value)?);
     } else {
@@ -644,11 +664,8 @@ fn mesh(
             written[0],
             written[1]
         );
-        println!(
-            "  min scaled Jacobian {:.3}, min edge length {:.4}",
-            quality.min_scaled_jacobian.unwrap_or(f64::NAN),
-            quality.min_edge_length.unwrap_or(f64::NAN)
-        );
+        println!("{}", defect_report.to_string().trim_end());
+        println!("mesh quality:\n{quality}");
     }
     Ok(())
 }
@@ -977,7 +994,16 @@ fn demo(out: &Path, cells: usize, progress: &Progress) -> anyhow::Result<()> {
     })?;
     print_diagram(&run, &[0.5, 0.15]);
     for name in ["mesh.vtu", "mesh.msh"] {
-        mesh(&run, Some(0.5), None, None, &out.join(name), None, false)?;
+        mesh(
+            &run,
+            Some(0.5),
+            None,
+            None,
+            &quadout::DefectOptions::default(),
+            &out.join(name),
+            None,
+            false,
+        )?;
     }
     let mask = run.retained(0.5)?;
     write_cells_picture(
