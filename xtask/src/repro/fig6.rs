@@ -559,7 +559,7 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
                 "no spurious component".into()
             } else {
                 format!(
-                    "spurious cell centres lie at {:.3} .. {:.3} cot alpha; {} of {spurious_total} components have centres below 1/2 cot alpha ({} of them by more than half a cell's extent), none above 1",
+                    "spurious cell centres lie at {:.3} .. {:.3} cot alpha; {} of {spurious_total} components have centres below 1/2 cot alpha (for {} of them no point of their cells reaches the band), none above 1",
                     band.0,
                     band.1,
                     centres_outside.len(),
@@ -571,17 +571,20 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
         Claim {
             id: "6.3".into(),
             claim: "Global uniform refinement merely moves where the problem occurs".into(),
-            measured: moved
-                .iter()
-                .map(|(deg, ks)| {
-                    format!(
-                        "{deg} deg: spurious at {} of {WINDOW_LEVELS} levels (h0/2^k, k in {:?}), always within the band, which moves to the apex as h",
+            measured: format!(
+                "{}; at every level they sit {:.2} .. {:.2} cot alpha cells from the apex, so their distance from it halves with h",
+                moved
+                    .iter()
+                    .map(|(deg, ks)| format!(
+                        "{deg} deg: spurious at {} of {WINDOW_LEVELS} levels h0/2^k (k = {})",
                         ks.len(),
-                        ks
-                    )
-                })
-                .collect::<Vec<_>>()
-                .join("; "),
+                        ks.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(", ")
+                    ))
+                    .collect::<Vec<_>>()
+                    .join("; "),
+                band.0,
+                band.1
+            ),
             pass: !moved.is_empty() && moved.iter().any(|(_, ks)| ks.len() == WINDOW_LEVELS),
         },
     ];
