@@ -212,25 +212,68 @@ pub fn persistence_with(
 
 /// Cells sorted by (signed value, index).
 ///
-/// Sorts `u64` keys (high 32 bits of the order-preserving value bits, cell index), then
-/// re-sorts each run of equal high bits by the full value: half the memory and time of
-/// sorting 96-bit keys, and exact.
+/// Keys are `u64`: the cell index in the low `b` bits (`b` = bits needed for `n` cells) and
+/// the top `64 − b` order-preserving value bits above it. A stable LSD radix sort on the
+/// value part keeps equal parts in index order; the rare runs of equal parts (values that
+/// agree in their top bits) are then re-sorted by the full value. Exact, a few `O(n)`
+/// passes, 8 bytes per cell.
 fn sorted_cells(values: &[f64], dir: Direction) -> Vec<u32> {
+    let b = (usize::BITS - values.len().saturating_sub(1).leading_zeros()).max(1);
+    let low = (1u64 << b) - 1;
     let full = |i: u32| ordered_bits(dir.signed(values[i as usize]));
     let mut keys: Vec<u64> = values
         .par_iter()
         .enumerate()
-        .map(|(i, &v)| (ordered_bits(dir.signed(v)) >> 32) << 32 | i as u64)
+        .map(|(i, &v)| (ordered_bits(dir.signed(v)) & !low) | i as u64)
         .collect();
-    keys.par_sort_unstable();
-    keys.par_chunk_by_mut(|a, b| a >> 32 == b >> 32)
+    radix_sort_above(&mut keys, b);
+    keys.par_chunk_by_mut(|x, y| x >> b == y >> b)
         .for_each(|run| {
-            if run.len() > 1 {
+            if run.len() < 2 {
+                return;
+            }
+            let first = full((run[0] & low) as u32);
+            // Exact ties (common in volume fractions: runs of 0 and 1) are already in order.
+            if run.iter().any(|&k| full((k & low) as u32) != first) {
                 // Indices are increasing within the run, so ties stay in index order.
-                run.sort_by_cached_key(|&k| (full(k as u32), k as u32));
+                run.sort_by_cached_key(|&k| (full((k & low) as u32), k & low));
             }
         });
-    keys.into_par_iter().map(|k| k as u32).collect()
+    keys.into_par_iter().map(|k| (k & low) as u32).collect()
+}
+
+/// Stable LSD radix sort of `keys` by their bits from `from` up (11-bit digits; a digit that
+/// is the same for all keys is skipped).
+fn radix_sort_above(keys: &mut Vec<u64>, from: u32) {
+    const BITS: u32 = 11;
+    let digits: Vec<(u32, u32)> = (from..64)
+        .step_by(BITS as usize)
+        .map(|shift| (shift, BITS.min(64 - shift)))
+        .collect();
+    let mut counts = vec![[0usize; 1 << BITS]; digits.len()];
+    for &k in keys.iter() {
+        for (d, &(shift, bits)) in digits.iter().enumerate() {
+            counts[d][((k >> shift) & ((1 << bits) - 1)) as usize] += 1;
+        }
+    }
+    let mut buf = vec![0u64; keys.len()];
+    for (d, &(shift, bits)) in digits.iter().enumerate() {
+        if counts[d].iter().any(|&c| c == keys.len()) {
+            continue; // every key has this digit
+        }
+        let mut start = [0usize; 1 << BITS];
+        let mut sum = 0;
+        for (s, &c) in start.iter_mut().zip(counts[d].iter()) {
+            *s = sum;
+            sum += c;
+        }
+        for &k in keys.iter() {
+            let digit = ((k >> shift) & ((1 << bits) - 1)) as usize;
+            buf[start[digit]] = k;
+            start[digit] += 1;
+        }
+        std::mem::swap(keys, &mut buf);
+    }
 }
 
 struct Ctx<'a> {
