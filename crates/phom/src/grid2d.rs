@@ -258,7 +258,7 @@ fn radix_sort_above(keys: &mut Vec<u64>, from: u32) {
     }
     let mut buf = vec![0u64; keys.len()];
     for (d, &(shift, bits)) in digits.iter().enumerate() {
-        if counts[d].iter().any(|&c| c == keys.len()) {
+        if counts[d].contains(&keys.len()) {
             continue; // every key has this digit
         }
         let mut start = [0usize; 1 << BITS];
