@@ -9,6 +9,16 @@
 //! against, a claim is a *finding*, reported with its numbers. The exit status reflects the
 //! note's claims only.
 //!
+//! Outputs (in `target/repro/` or `--out DIR`): `REPORT.md` (verdict, findings, a claims
+//! table and data tables per figure), `summary.json` (the same numbers, floats rounded so
+//! they do not depend on last-bit numerics), and `fig4_phase.svg`, `fig4_gaps.svg`,
+//! `fig5_tilt*.svg`, `fig6_wedges.svg`, `fig7_joint.svg`, `fig7_two_joints.svg`.
+//!
+//! Deep refinement levels (figure 6 past level 3, figure 7 past level 7) run on *windows*:
+//! a few cells at the fine size around the feature. Exact fractions are per-cell integrals,
+//! so a window's cells are the whole grid's; each figure checks its windows against whole
+//! grids at the levels where both are affordable.
+//!
 //! [`summary`] is the whole computation; the snapshot test below runs it on the default
 //! parameters, so `cargo test -p xtask` reproduces `summary.json`.
 
