@@ -321,9 +321,13 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
                     &l.m,
                     &rings,
                     format!(
-                        "h/w = {}: {}, {} component(s), {} of {} rows bridged",
+                        "h/w = {:.2}: {}, b0 = {}, {}/{} rows bridged",
                         hw(l.n),
-                        l.state.name(),
+                        match l.state {
+                            State::Closed => "closed",
+                            State::Open => "open",
+                            State::Inconsistent => "inconsistent",
+                        },
                         l.b0,
                         l.bridged.len(),
                         l.n

@@ -286,7 +286,7 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
                 &w,
                 &curves,
                 format!(
-                    "m = {m}: corner at {:.3} of the edge, fraction {:.4}, {} component(s)",
+                    "m = {m}: corner at {:.3}, fraction {:.4}, b0 = {}",
                     l.position, l.total, l.b0
                 ),
                 &[],
