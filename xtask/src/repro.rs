@@ -35,10 +35,13 @@ use serde::Serialize;
 use vfgrid::Method;
 
 const USAGE: &str = "\
-cargo xtask repro-counterexamples [--out DIR] [--samples K]
+cargo xtask repro-counterexamples [--out DIR] [--samples K] [--expect-fail IDS]
 
   --out DIR     where REPORT.md, summary.json and the SVGs go (default: target/repro)
   --samples K   volume fractions by the note's k x k point sampling instead of exactly
+  --expect-fail IDS
+                claims (e.g. 6.2) known to fail, reported as findings: the exit status is
+                non-zero only for other failures, or when a listed claim passes
 ";
 
 /// What to run.
@@ -265,6 +268,7 @@ pub fn write_outputs(s: &Summary, out: &Path, elapsed: Option<f64>) -> anyhow::R
 pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
     let mut out: PathBuf = root.join("target").join("repro");
     let mut params = Params::default();
+    let mut expected_failures: Vec<String> = Vec::new();
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -280,6 +284,12 @@ pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
                     .filter(|&k| k >= 1)
                     .with_context(|| format!("--samples: `{k}` is not a positive integer"))?;
                 params.method = Method::Sampled { k };
+            }
+            "--expect-fail" => {
+                let ids = it
+                    .next()
+                    .context("--expect-fail needs claim ids, e.g. 6.2")?;
+                expected_failures.extend(ids.split(',').map(|id| id.trim().to_string()));
             }
             "-h" | "--help" => {
                 print!("{USAGE}");
@@ -310,11 +320,37 @@ pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
         out.join("REPORT.md").display(),
         s.method
     );
-    if !s.all_claims_pass {
+    let failed: Vec<&str> = s
+        .figures
+        .iter()
+        .flat_map(|f| f.claims.iter())
+        .filter(|c| !c.pass)
+        .map(|c| c.id.as_str())
+        .collect();
+    let unexpected: Vec<&str> = failed
+        .iter()
+        .copied()
+        .filter(|id| !expected_failures.iter().any(|e| e == id))
+        .collect();
+    let stale: Vec<&str> = expected_failures
+        .iter()
+        .map(String::as_str)
+        .filter(|e| !failed.contains(e))
+        .collect();
+    if !stale.is_empty() {
         bail!(
-            "some of the note's claims failed; see {}",
+            "claims {stale:?} were expected to fail (--expect-fail) but pass; see {}",
             out.join("REPORT.md").display()
         );
+    }
+    if !unexpected.is_empty() {
+        bail!(
+            "claims {unexpected:?} of the note failed; see {}",
+            out.join("REPORT.md").display()
+        );
+    }
+    if !failed.is_empty() {
+        println!("claims {failed:?} fail as expected (--expect-fail): findings, see REPORT.md");
     }
     Ok(())
 }
