@@ -13,8 +13,11 @@ cargo xtask TASK
 tasks:
   bench [CRATE...]   criterion benchmarks of the named crates (default: all), release build;
                      medians land in target/criterion/ and on stdout
-  ci                 what CI runs: fmt check, clippy -D warnings, cargo test --workspace
-  repro-counterexamples [--out DIR] [--samples K]
+  bench peers        libigl winding numbers and shapely clipped areas side by side with
+                     vfmesh on the same points and cells (needs: pip install libigl shapely)
+  ci                 what CI runs after its installs: fmt check, clippy -D warnings,
+                     cargo test --workspace, repro-counterexamples --expect-fail 6.2
+  repro-counterexamples [--out DIR] [--samples K] [--expect-fail IDS]
                      the note's figures 4-7 (section 4.2) measured on the real pipeline:
                      target/repro/REPORT.md, summary.json, SVGs; fails if a claim fails
   help               this text
@@ -42,6 +45,9 @@ fn bench(crates: &[String]) -> anyhow::Result<()> {
     } else {
         crates.iter().map(String::as_str).collect()
     };
+    if chosen == ["peers"] {
+        return peers();
+    }
     for name in &chosen {
         if !BENCHED.contains(name) {
             bail!("no benchmarks for `{name}`; known: {}", BENCHED.join(", "));
@@ -49,6 +55,48 @@ fn bench(crates: &[String]) -> anyhow::Result<()> {
         run(cargo().args(["bench", "-p", name]))?;
     }
     Ok(())
+}
+
+/// libigl and shapely against vfmesh on `chesapeake_lite_clean` at 256²: the commands of
+/// BENCHMARKS.md's side-by-side table.
+fn peers() -> anyhow::Result<()> {
+    let root = project_root();
+    let soup = root.join("fixtures/real/chesapeake_lite_clean.txt");
+    let out = root.join("target/peers");
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let (w, vf) = (out.join("winding.f64"), out.join("fractions.npy"));
+    run(cargo()
+        .args([
+            "run",
+            "--release",
+            "-p",
+            "winding",
+            "--example",
+            "points",
+            "--",
+        ])
+        .arg(&soup)
+        .arg("256")
+        .arg(&w))?;
+    run(cargo()
+        .args([
+            "run",
+            "--release",
+            "--",
+            "fractions",
+            "--quiet",
+            "--cells",
+            "256",
+            "-o",
+        ])
+        .arg(&vf)
+        .arg(&soup))?;
+    run(Command::new("python3")
+        .arg(root.join("xtask/peers/winding_peers.py"))
+        .arg(&soup)
+        .arg("256")
+        .arg(&w)
+        .arg(&vf))
 }
 
 fn ci() -> anyhow::Result<()> {
@@ -61,7 +109,8 @@ fn ci() -> anyhow::Result<()> {
         "-D",
         "warnings",
     ]))?;
-    run(cargo().args(["test", "--workspace"]))
+    run(cargo().args(["test", "--workspace"]))?;
+    repro::run(&["--expect-fail".into(), "6.2".into()], &project_root())
 }
 
 fn cargo() -> Command {
