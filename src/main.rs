@@ -730,7 +730,7 @@ fn diagram_svg(run: &Run) -> String {
     let to_x = |p: f64| pad + (p - p0) / span * size;
     let to_y = |p: f64| top + size - (p - p0) / span * size;
     let colour = |dim: u8| if dim == 0 { "#1f77b4" } else { "#d62728" };
-    let width = 2.0 * (size + 2.0 * pad);
+    let width = 3.0 * (size + 2.0 * pad);
     let height = size + top + 60.0;
     let mut s = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
@@ -809,6 +809,52 @@ fn diagram_svg(run: &Run) -> String {
             top + size + 16.0
         );
     }
+    // Betti curve: b0 and b1 against the same parameter, as steps.
+    let x0 = 2.0 * (size + 2.0 * pad) + pad;
+    let curve = run.betti_intervals();
+    let b_max = curve
+        .iter()
+        .map(|i| i.b0.max(i.b1))
+        .max()
+        .unwrap_or(1)
+        .max(1) as f64;
+    let cx = |p: f64| x0 + (p - p0) / span * size;
+    let cy = |b: usize| top + size - b as f64 / b_max * size;
+    s += &format!(
+        "<text x=\"{x0}\" y=\"22\">Betti curve: b0 (blue), b1 (red) against 1 − threshold</text>\n"
+    );
+    s += &format!(
+        "<rect x=\"{x0}\" y=\"{top}\" width=\"{size}\" height=\"{size}\" fill=\"none\" stroke=\"#888\"/>\n"
+    );
+    for (dim, col) in [(0usize, "#1f77b4"), (1, "#d62728")] {
+        let start = curve.first().map_or(p0, |i| 1.0 - i.at_most);
+        let mut d = format!("M{:.2},{:.2}", cx(start), cy(0));
+        for i in &curve {
+            let b = if dim == 0 { i.b0 } else { i.b1 };
+            let pb = i.above.map_or(p1, |a| 1.0 - a);
+            d += &format!("V{:.2}H{:.2}", cy(b), cx(pb));
+        }
+        s += &format!("<path d=\"{d}\" stroke=\"{col}\" stroke-width=\"1.5\" fill=\"none\"/>\n");
+    }
+    for k in 0..=4 {
+        let p = p0 + span * k as f64 / 4.0;
+        s += &format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" fill=\"#555\">{p:.2}</text>\n",
+            cx(p),
+            top + size + 16.0
+        );
+    }
+    s += &format!(
+        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"#555\">{}</text>\n",
+        x0 - 4.0,
+        top + 4.0,
+        b_max
+    );
+    s += &format!(
+        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"#555\">0</text>\n",
+        x0 - 4.0,
+        top + size + 4.0
+    );
     s += "</svg>\n";
     s
 }
