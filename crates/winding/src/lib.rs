@@ -43,7 +43,7 @@
 #![deny(missing_docs)]
 
 mod bbox;
-mod chords;
+pub mod chords;
 mod error;
 mod eval;
 pub mod integrals;
