@@ -65,6 +65,9 @@ pub enum Method {
     UnionFind,
     /// Build the complex and run the twist reduction with sorted-vector columns.
     Reduction(Construction),
+    /// Union-find for the diagram of [`Construction::V`] (edge-connected material,
+    /// corner-connected void).
+    UnionFindV,
 }
 
 /// The diagram (H0 and H1) of a grid of fractions by the union-find fast path.
@@ -88,6 +91,17 @@ pub fn persistence_with(
         Method::UnionFind => {
             ordinals::check_grid(nx, ny, fractions)?;
             let d = grid2d::persistence_with(nx, ny, fractions, Direction::Superlevel)?;
+            Ok(VfDiagram::from_negated(nx, d))
+        }
+        Method::UnionFindV => {
+            ordinals::check_grid(nx, ny, fractions)?;
+            let d = grid2d::persistence_connected(
+                nx,
+                ny,
+                fractions,
+                Direction::Superlevel,
+                grid2d::Connectivity::Edges,
+            )?;
             Ok(VfDiagram::from_negated(nx, d))
         }
         Method::Reduction(c) => {

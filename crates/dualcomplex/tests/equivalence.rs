@@ -44,7 +44,32 @@ fn grid() -> impl Strategy<Value = (usize, usize, Vec<f64>)> {
     })
 }
 
+/// The V-construction: union-find (edge-connected) against every reduction of its complex.
+fn check_v(nx: usize, ny: usize, f: &[f64]) {
+    use phom::column::BitColumn;
+    let uf = dualcomplex::persistence_with(nx, ny, f, Method::UnionFindV).unwrap();
+    let ord = Ordinals::new(nx, ny, f).unwrap();
+    let fil = Filtration::new(&ord, Construction::V).unwrap();
+    let distinct = crate::util::thresholds(f).len() == f.len();
+    for alg in [Algorithm::Standard, Algorithm::Twist] {
+        for (name, d) in [
+            run::<VecColumn>(&fil, &ord, alg),
+            run::<BitColumn>(&fil, &ord, alg),
+        ] {
+            assert_eq!(d.values(), uf.values(), "{name} on {nx} x {ny} grid {f:?}");
+            if distinct {
+                assert_eq!(d.intervals(), uf.intervals(), "{name} (cells) on {f:?}");
+            }
+        }
+    }
+}
+
 proptest! {
+    #[test]
+    fn v_construction_union_find_agrees((nx, ny, f) in grid()) {
+        check_v(nx, ny, &f);
+    }
+
     // 256 cases by default; PROPTEST_CASES=5000 for a heavy run.
     #[test]
     fn all_methods_agree_on_random_grids((nx, ny, f) in grid()) {

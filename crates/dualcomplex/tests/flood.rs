@@ -6,6 +6,7 @@ use crate::util::{Rng, euler, flood_betti, random_grid, thresholds};
 fn check(nx: usize, ny: usize, f: &[f64]) {
     let fast = dualcomplex::persistence_of(nx, ny, f).unwrap();
     let v = dualcomplex::persistence_with(nx, ny, f, Method::Reduction(Construction::V)).unwrap();
+    let vuf = dualcomplex::persistence_with(nx, ny, f, Method::UnionFindV).unwrap();
     let mut ts = thresholds(f);
     ts.push(f64::INFINITY); // nothing retained
     for &t in &ts {
@@ -13,6 +14,7 @@ fn check(nx: usize, ny: usize, f: &[f64]) {
         assert_eq!(b, flood_betti(nx, ny, f, t, true), "t = {t} on {f:?}");
         assert_eq!(b[0] as i64 - b[1] as i64, euler(nx, ny, f, t), "t = {t}");
         assert_eq!(v.betti(t), flood_betti(nx, ny, f, t, false), "V at t = {t}");
+        assert_eq!(vuf.betti(t), v.betti(t), "V union-find at t = {t}");
     }
     // The Betti curve agrees with betti() at each of its thresholds.
     for (t, b) in fast.betti_curve() {

@@ -64,6 +64,20 @@ impl Direction {
     }
 }
 
+/// How retained cells connect.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Connectivity {
+    /// Cells touching at a corner are connected (8-neighbourhood; void is 4-connected): the
+    /// union of closed squares, the T-construction and the note's dual complex.
+    #[default]
+    Corners,
+    /// Only cells sharing an edge are connected (4-neighbourhood; void is 8-connected): the
+    /// V-construction, where a pinch point is a cut.
+    Edges,
+}
+
 /// The grid cells of a hole at a threshold.
 #[derive(Clone, Debug, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -144,6 +158,30 @@ pub fn persistence_with(
     values: &[f64],
     dir: Direction,
 ) -> Result<Diagram, Error> {
+    persistence_connected(nx, ny, values, dir, Connectivity::Corners)
+}
+
+/// As [`persistence_with`], with the retained cells connected as `conn` says (and the void
+/// cells the other way, by duality). [`Connectivity::Edges`] gives the V-construction's
+/// diagram.
+///
+/// # Examples
+/// ```
+/// use phom::grid2d::{self, Connectivity, Direction};
+/// // Two cells touching at a corner: one component, or two.
+/// let v = [0., 1., 1., 0.];
+/// let corners = grid2d::persistence_connected(2, 2, &v, Direction::Sublevel, Connectivity::Corners)?;
+/// let edges = grid2d::persistence_connected(2, 2, &v, Direction::Sublevel, Connectivity::Edges)?;
+/// assert_eq!((corners.betti(0.0)[0], edges.betti(0.0)[0]), (1, 2));
+/// # Ok::<(), phom::Error>(())
+/// ```
+pub fn persistence_connected(
+    nx: usize,
+    ny: usize,
+    values: &[f64],
+    dir: Direction,
+    conn: Connectivity,
+) -> Result<Diagram, Error> {
     check(nx, ny, values)?;
     let n = values.len();
     // The union-find arrays have a frame of sentinel cells around the grid, so that the
@@ -182,7 +220,13 @@ pub fn persistence_with(
         dir,
         order: &order,
     };
-    let ((h0, z0), (h1, z1)) = rayon::join(|| g.h0(&mut node0), || g.h1(&mut node1));
+    let wi = w as isize;
+    let eight = [-wi - 1, -wi, -wi + 1, -1, 1, wi - 1, wi, wi + 1];
+    let four = [-1, 1, -wi, wi];
+    let ((h0, z0), (h1, z1)) = match conn {
+        Connectivity::Corners => rayon::join(|| g.h0(&mut node0, eight), || g.h1(&mut node1, four)),
+        Connectivity::Edges => rayon::join(|| g.h0(&mut node0, four), || g.h1(&mut node1, eight)),
+    };
     drop((node0, node1));
     let first = order[0];
     // Pairs were kept as compact (birth, death) framed indices; read their values now, with
@@ -332,9 +376,11 @@ impl Ctx<'_> {
 
     /// H0 pairs `[birth, death]` (framed indices) and the count of the new cells' own
     /// zero-persistence classes.
-    fn h0(&self, node: &mut [[u32; 2]]) -> (Vec<[u32; 2]>, usize) {
-        let w = self.w as isize;
-        let around = [-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1];
+    fn h0<const N: usize>(
+        &self,
+        node: &mut [[u32; 2]],
+        around: [isize; N],
+    ) -> (Vec<[u32; 2]>, usize) {
         let mut out = Vec::new();
         let mut zero = 0usize;
         let mut sink = 0u32;
@@ -370,9 +416,11 @@ impl Ctx<'_> {
     }
 
     /// H1 pairs `[birth, death]` (framed indices), as [`Ctx::h0`].
-    fn h1(&self, node: &mut [[u32; 2]]) -> (Vec<[u32; 2]>, usize) {
-        let w = self.w as isize;
-        let edges = [-1, 1, -w, w];
+    fn h1<const N: usize>(
+        &self,
+        node: &mut [[u32; 2]],
+        edges: [isize; N],
+    ) -> (Vec<[u32; 2]>, usize) {
         let mut out = Vec::new();
         let mut zero = 0usize;
         let mut sink = 0u32;
