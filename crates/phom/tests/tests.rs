@@ -6,5 +6,8 @@ mod differential;
 // Known spaces (sphere, torus, PHAT ASCII fixtures) have their known Betti numbers.
 mod spaces;
 
+// The union-find grid path against the reduction of the cubical complex.
+mod grid;
+
 // Bad matrices and grids are errors, never panics.
 mod errors;
