@@ -20,6 +20,18 @@
 //!   hole (one essential H0 class, no essential H1), as in GUDHI and CubicalRipser.
 //! - Results are deterministic and independent of rayon's thread count.
 //!
+//! # Entry points
+//! - [`persistence`] (`&VolumeFractions`) / [`persistence_of`] (`nx, ny, &[f64]`): the
+//!   diagram by union-find ([`Method::UnionFind`]); [`persistence_with`] picks a [`Method`]:
+//!   a [`Construction`] reduced by twist, or [`Method::UnionFindV`].
+//! - [`VfDiagram`]: [`VfDiagram::intervals`] (fractions and cells `[i, j]`),
+//!   [`VfDiagram::betti`] at a threshold, [`VfDiagram::betti_curve`],
+//!   [`VfDiagram::one_minus`] (figure 3).
+//! - [`representative`], [`component_at`], [`hole_at`]: the cells of a feature at a
+//!   threshold (corner-connected, as `Note`, `T` and `UnionFind`).
+//! - [`Ordinals`] and [`Filtration`] for the boundary matrices themselves; [`reduce`] runs any
+//!   `phom` reduction and column type on them; [`text::parse_grid`] reads fixture grids.
+//!
 //! # Example
 //! ```
 //! use dualcomplex::{Construction, Method, persistence_with};

@@ -12,6 +12,17 @@
 //!   zero persistence are counted and left out by default, as GUDHI and CubicalRipser do.
 //! - Results are deterministic and do not depend on rayon's thread count.
 //!
+//! # Algorithms
+//! - [`reduce::standard`]: the column algorithm of Edelsbrunner, Letscher and Zomorodian
+//!   (doi:10.1007/s00454-002-2885-2), columns left to right.
+//! - [`reduce::twist`]: clearing, dimensions descending (Chen and Kerber, *Persistent
+//!   homology computation with a twist*, EuroCG 2011), PHAT's default.
+//! - Both are generic over the working [`column::Column`]: [`column::VecColumn`] (sorted
+//!   `Vec<u32>`) or [`column::BitColumn`] (bit tree on `bitvec`). Finished columns are
+//!   stored once, compactly, and found through a pivot lookup table.
+//! - [`grid2d`]: union-find for 2D grids (H0 directly, H1 by Alexander duality), identical
+//!   to reducing the cubical complex of the grid, in near-linear time after one radix sort.
+//!
 //! # Example: a filled triangle, then a grid
 //! ```
 //! use phom::{BoundaryMatrix, Diagram, column::VecColumn, reduce};
