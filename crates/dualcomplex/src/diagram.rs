@@ -27,6 +27,7 @@ pub struct VfInterval {
 /// Internally a [`phom::Diagram`] of the sublevel filtration of `−fraction` (exact) whose
 /// interval indices are cell indices; [`VfDiagram::inner`] exposes it.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct VfDiagram {
     nx: usize,
     inner: Diagram,
