@@ -4,12 +4,14 @@
 //! A grid is `nx × ny` cells with one value per cell, row-major (`j * nx + i` is cell
 //! `(i, j)`); `phom` knows nothing else about it. The stage at `t` is the union of the closed
 //! squares of the *retained* cells: value `<= t` ([`Direction::Sublevel`]) or `>= t`
-//! ([`Direction::Superlevel`]). Cells touching only at a corner are connected; outside the
-//! grid is void and the grid is not padded, so the last stage is one component with no hole:
-//! one essential class in dimension 0, none in dimension 1.
+//! ([`Direction::Superlevel`]). Cells touching only at a corner are connected
+//! ([`Connectivity::Corners`]; [`Connectivity::Edges`] gives the V-construction instead, with
+//! 4- and 8-connectivity swapped below). Outside the grid is void and the grid is not padded,
+//! so the last stage is one component with no hole: one essential class in dimension 0,
+//! none in dimension 1.
 //!
 //! # Algorithm
-//! One sort of the cells by (value, index), then two union-find passes (run in parallel,
+//! One radix sort of the cells by (value, index), then two union-find passes (run in parallel,
 //! each with its own parent array):
 //! - H0: retained cells in order, 8-connected; when cell `x` joins components, all but the
 //!   eldest die at `x` (elder rule; a component's age is that of its first cell, which is
