@@ -22,9 +22,11 @@
 //!   was born at `y` and dies at the last of its cells to be retained, its root.
 //!
 //! Ties are broken by cell index, as the total order `(value, index)`. Near `O(n α(n))` after
-//! the sort. Memory: 8 bytes per cell during the sort, then 20 bytes per cell (order and
+//! the sort. Memory: 16 bytes per cell during the sort, then 20 bytes per cell (order and
 //! two `[parent, position]` arrays with a frame of sentinel cells), besides the input and
 //! the diagram.
+
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering::Relaxed};
 
 use rayon::prelude::*;
 
@@ -205,15 +207,29 @@ pub fn persistence_connected(
     // neighbour's position brings its parent along and a find that reaches a root reads its
     // age from the same cache line. One array per pass, so the passes run in parallel.
     let outside = padded as u32;
-    let mut node0: Vec<[u32; 2]> = (0..padded as u32).map(|p| [p, u32::MAX]).collect();
-    for (k, &p) in order.iter().enumerate() {
-        node0[p as usize][1] = k as u32;
-    }
-    let mut node1: Vec<[u32; 2]> = node0
-        .par_iter()
-        .map(|&[p, k]| if k == u32::MAX { [outside, k] } else { [p, k] })
+    // Positions by a parallel scatter (relaxed atomic stores are plain stores), then both
+    // arrays in parallel from them.
+    let pos: Vec<AtomicU32> = (0..n).into_par_iter().map(|_| AtomicU32::new(0)).collect();
+    order.par_iter().enumerate().for_each(|(k, &p)| {
+        let p = p as usize;
+        pos[(p / w - 1) * nx + p % w - 1].store(k as u32, Relaxed);
+    });
+    let framed = |p: usize| -> Option<u32> {
+        let (i, j) = (p % w, p / w);
+        (i >= 1 && i <= nx && j >= 1 && j <= ny).then(|| pos[(j - 1) * nx + i - 1].load(Relaxed))
+    };
+    let mut node0: Vec<[u32; 2]> = (0..padded)
+        .into_par_iter()
+        .map(|p| [p as u32, framed(p).unwrap_or(u32::MAX)])
         .collect();
-    node1.push([outside, u32::MAX]); // the outside: eldest of all
+    drop(pos);
+    let mut node1: Vec<[u32; 2]> = (0..=padded)
+        .into_par_iter()
+        .map(|p| match node0.get(p) {
+            Some(&[q, k]) if k != u32::MAX => [q, k],
+            _ => [outside, u32::MAX], // frame cells and the outside: eldest of all
+        })
+        .collect();
     let g = Ctx {
         nx,
         w,
@@ -267,12 +283,12 @@ fn sorted_cells(values: &[f64], dir: Direction) -> Vec<u32> {
     let b = (usize::BITS - values.len().saturating_sub(1).leading_zeros()).max(1);
     let low = (1u64 << b) - 1;
     let full = |i: u32| ordered_bits(dir.signed(values[i as usize]));
-    let mut keys: Vec<u64> = values
+    let keys: Vec<u64> = values
         .par_iter()
         .enumerate()
         .map(|(i, &v)| (ordered_bits(dir.signed(v)) & !low) | i as u64)
         .collect();
-    radix_sort_above(&mut keys, b);
+    let mut keys = radix_sort_above(keys, b);
     keys.par_chunk_by_mut(|x, y| x >> b == y >> b)
         .for_each(|run| {
             if run.len() < 2 {
@@ -289,37 +305,65 @@ fn sorted_cells(values: &[f64], dir: Direction) -> Vec<u32> {
 }
 
 /// Stable LSD radix sort of `keys` by their bits from `from` up (11-bit digits; a digit that
-/// is the same for all keys is skipped).
-fn radix_sort_above(keys: &mut Vec<u64>, from: u32) {
+/// is the same for all keys is skipped). Histograms and scatters run in parallel over fixed
+/// chunks; each chunk writes its own disjoint ranges, so the result is the unique stable
+/// order whatever the thread count.
+fn radix_sort_above(keys: Vec<u64>, from: u32) -> Vec<u64> {
     const BITS: u32 = 11;
+    const RADIX: usize = 1 << BITS;
+    const CHUNK: usize = 1 << 16;
+    let n = keys.len();
     let digits: Vec<(u32, u32)> = (from..64)
         .step_by(BITS as usize)
         .map(|shift| (shift, BITS.min(64 - shift)))
         .collect();
-    let mut counts = vec![[0usize; 1 << BITS]; digits.len()];
-    for &k in keys.iter() {
-        for (d, &(shift, bits)) in digits.iter().enumerate() {
-            counts[d][((k >> shift) & ((1 << bits) - 1)) as usize] += 1;
+    let mut src: Vec<AtomicU64> = keys.into_par_iter().map(AtomicU64::new).collect();
+    let mut dst: Vec<AtomicU64> = (0..n).into_par_iter().map(|_| AtomicU64::new(0)).collect();
+    for &(shift, bits) in &digits {
+        let digit = |k: u64| ((k >> shift) & ((1 << bits) - 1)) as usize;
+        let hist: Vec<Vec<usize>> = src
+            .par_chunks(CHUNK)
+            .map(|c| {
+                let mut h = vec![0usize; RADIX];
+                for k in c {
+                    h[digit(k.load(Relaxed))] += 1;
+                }
+                h
+            })
+            .collect();
+        let mut total = vec![0usize; RADIX];
+        for h in &hist {
+            for (t, &x) in total.iter_mut().zip(h) {
+                *t += x;
+            }
         }
-    }
-    let mut buf = vec![0u64; keys.len()];
-    for (d, &(shift, bits)) in digits.iter().enumerate() {
-        if counts[d].contains(&keys.len()) {
+        if total.contains(&n) {
             continue; // every key has this digit
         }
-        let mut start = [0usize; 1 << BITS];
-        let mut sum = 0;
-        for (s, &c) in start.iter_mut().zip(counts[d].iter()) {
-            *s = sum;
-            sum += c;
+        // starts[c][r]: where chunk c writes its first key of digit r.
+        let mut starts = hist;
+        let mut base = 0usize;
+        for r in 0..RADIX {
+            for h in starts.iter_mut() {
+                let count = h[r];
+                h[r] = base;
+                base += count;
+            }
         }
-        for &k in keys.iter() {
-            let digit = ((k >> shift) & ((1 << bits) - 1)) as usize;
-            buf[start[digit]] = k;
-            start[digit] += 1;
-        }
-        std::mem::swap(keys, &mut buf);
+        src.par_chunks(CHUNK)
+            .zip(starts.into_par_iter())
+            .for_each(|(c, mut at)| {
+                for k in c {
+                    let k = k.load(Relaxed);
+                    let d = digit(k);
+                    dst[at[d]].store(k, Relaxed);
+                    at[d] += 1;
+                }
+            });
+        std::mem::swap(&mut src, &mut dst);
     }
+    drop(dst);
+    src.into_par_iter().map(AtomicU64::into_inner).collect()
 }
 
 struct Ctx<'a> {
