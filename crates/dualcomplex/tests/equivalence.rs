@@ -120,14 +120,17 @@ fn v_construction_cuts_pinch_points() {
 #[test]
 fn results_do_not_depend_on_thread_count() {
     let mut rng = Rng::new(11);
-    let f = random_grid(&mut rng, 300, 200, 0);
+    // Large enough for several chunks of the parallel radix sort (2^16 cells each).
+    let f = random_grid(&mut rng, 700, 400, 0);
+    let h = random_grid(&mut rng, 500, 300, 7);
     let g = random_grid(&mut rng, 60, 50, 4);
     let compute = || {
-        let uf = dualcomplex::persistence_of(300, 200, &f).unwrap();
+        let uf = dualcomplex::persistence_of(700, 400, &f).unwrap();
+        let ties = dualcomplex::persistence_of(500, 300, &h).unwrap();
         let ord = Ordinals::new(60, 50, &g).unwrap();
         let fil = Filtration::new(&ord, Construction::Note).unwrap();
         let red = run::<VecColumn>(&fil, &ord, Algorithm::Twist).1;
-        (uf, ord, red)
+        (uf, ties, ord, red)
     };
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
