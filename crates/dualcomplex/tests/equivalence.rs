@@ -145,3 +145,22 @@ fn results_do_not_depend_on_thread_count() {
     assert_eq!(one, many);
     assert_eq!(one, compute());
 }
+
+/// More cells than one chunk of the parallel radix sort: union-find against the twist
+/// reduction of the T-construction.
+#[test]
+fn multi_chunk_grid_agrees_with_the_reduction() {
+    use phom::column::BitColumn;
+    let mut rng = Rng::new(99);
+    for (nx, ny, levels) in [(300, 250, 0), (290, 260, 9)] {
+        let f = random_grid(&mut rng, nx, ny, levels);
+        let uf = dualcomplex::persistence_of(nx, ny, &f).unwrap();
+        let ord = Ordinals::new(nx, ny, &f).unwrap();
+        let fil = Filtration::new(&ord, Construction::T).unwrap();
+        let (_, red) = run::<BitColumn>(&fil, &ord, Algorithm::Twist);
+        assert_eq!(uf.values(), red.values());
+        if levels == 0 {
+            assert_eq!(uf.intervals(), red.intervals());
+        }
+    }
+}
