@@ -250,20 +250,20 @@ pub fn persistence_connected(
     // Pairs were kept as compact (birth, death) framed indices; read their values now, with
     // the union-find arrays gone, and count the zero-persistence ones (ties).
     let g = &g;
-    let intervals: Vec<Option<Interval>> = [(0u8, &h0), (1, &h1)]
-        .into_par_iter()
-        .flat_map(|(dim, pairs)| {
-            pairs.par_iter().map(move |&[b, d]| {
-                let (vb, vd) = (g.s(b), g.s(d));
-                (vb != vd).then(|| Interval::finite(dim, vb, vd, g.cell(b), g.cell(d)))
-            })
-        })
-        .collect();
-    let kept = intervals.iter().flatten().count();
-    let ties0 = h0.len() - intervals[..h0.len()].iter().flatten().count();
-    let ties1 = h1.len() - (kept - (h0.len() - ties0));
-    drop((h0, h1));
-    let mut intervals: Vec<Interval> = intervals.into_iter().flatten().collect();
+    let read = |dim: u8, pairs: &[[u32; 2]], out: &mut Vec<Interval>| -> usize {
+        let before = out.len();
+        out.par_extend(pairs.par_iter().filter_map(|&[b, d]| {
+            let (vb, vd) = (g.s(b), g.s(d));
+            (vb != vd).then(|| Interval::finite(dim, vb, vd, g.cell(b), g.cell(d)))
+        }));
+        pairs.len() - (out.len() - before)
+    };
+    let mut intervals = Vec::new();
+    let ties0 = read(0, &h0, &mut intervals);
+    drop(h0);
+    intervals.reserve_exact(h1.len() + 1);
+    let ties1 = read(1, &h1, &mut intervals);
+    drop(h1);
     intervals.push(Interval::essential(0, g.s(first), g.cell(first)));
     drop(order);
     Ok(Diagram::from_intervals(
