@@ -88,7 +88,7 @@ pub struct KeepReport {
     pub threshold: f64,
     /// Components present at the threshold / kept.
     pub components: [usize; 2],
-    /// Holes present (after removing components) / kept.
+    /// Holes present at the threshold / kept (of those that survived removing components).
     pub holes: [usize; 2],
     /// Cells removed with dropped components.
     pub cells_removed: usize,
@@ -200,44 +200,47 @@ impl Run {
         let persistence =
             |i: &dualcomplex::VfInterval| i.birth - i.death.unwrap_or(f64::NEG_INFINITY);
         let alive = |i: &dualcomplex::VfInterval| i.birth >= t && i.death.is_none_or(|d| t > d);
+        let index = |[i, j]: [usize; 2]| j * nx + i;
+        // Components at t are labelled once; each alive H0 feature owns the component of its
+        // birth cell (the oldest cell, still retained at t).
         let mut components: Vec<_> = self.diagram.in_dim(0).into_iter().filter(alive).collect();
         components.sort_by(|a, b| persistence(b).total_cmp(&persistence(a)));
+        let (labels, _) = quadout::defects::component_labels(grid, &mask)?;
+        let kept: std::collections::HashSet<u32> = components
+            .iter()
+            .take(b0)
+            .map(|c| labels[index(c.birth_cell)])
+            .collect();
         let mut cells_removed = 0;
-        for c in components.iter().skip(b0) {
-            for [i, j] in
-                dualcomplex::component_at(nx, ny, self.fractions.values(), t, c.birth_cell)?
-            {
-                mask.set(j * nx + i, false);
+        for (c, &label) in labels.iter().enumerate() {
+            if label != u32::MAX && !kept.contains(&label) {
+                mask.set(c, false);
                 cells_removed += 1;
             }
         }
-        // Holes of what is left: void regions of the new mask, matched to the diagram's
-        // holes alive at t by their death cell.
+        // Holes of what is left, most persistent first: each alive H1 feature's death cell
+        // lies inside its hole at t. Keep the first b1 that survived the removal, fill the rest.
         let as_values: Vec<f64> = mask.iter().map(|b| if *b { 1.0 } else { 0.0 }).collect();
-        let mut holes: Vec<(f64, dualcomplex::HoleCells)> = Vec::new();
-        for h in self.diagram.in_dim(1).into_iter().filter(alive) {
+        let mut holes: Vec<_> = self.diagram.in_dim(1).into_iter().filter(alive).collect();
+        holes.sort_by(|a, b| persistence(b).total_cmp(&persistence(a)));
+        let mut keep_cells = Vec::new();
+        let mut seen = std::collections::HashSet::new();
+        for h in &holes {
+            if keep_cells.len() == b1 {
+                break;
+            }
             let Some(cell) = h.death_cell else { continue };
             if let Some(cells) = dualcomplex::hole_at(nx, ny, &as_values, 0.5, cell)? {
-                if !holes
-                    .iter()
-                    .any(|(_, seen)| seen.interior.first() == cells.interior.first())
-                {
-                    holes.push((persistence(&h), cells));
+                if seen.insert(cells.interior[0]) {
+                    keep_cells.push(index(cell));
                 }
             }
         }
-        holes.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let mut cells_filled = 0;
-        for (_, h) in holes.iter().skip(b1) {
-            for &[i, j] in &h.interior {
-                mask.set(j * nx + i, true);
-                cells_filled += 1;
-            }
-        }
+        let cells_filled = quadout::defects::fill_holes_except(grid, &mut mask, &keep_cells)?;
         let report = KeepReport {
             threshold: t,
             components: [components.len(), components.len().min(b0)],
-            holes: [holes.len(), holes.len().min(b1)],
+            holes: [holes.len(), keep_cells.len()],
             cells_removed,
             cells_filled,
         };

@@ -178,6 +178,61 @@ pub fn find_pinches(grid: &Grid, mask: &BitSlice) -> Result<Vec<Pinch>, Error> {
     Ok(out)
 }
 
+/// Fills every hole of `mask` except those holding one of the void cells `keep`: the void
+/// cells that are neither reachable from outside the grid (4-connected, through void cells;
+/// the grid is not padded, so void cells on its border reach the outside) nor in the same
+/// hole as a `keep` cell become retained. Returns how many cells were filled. Filling a hole
+/// never joins two components: the retained cells around a 4-connected void region are
+/// 8-connected.
+pub fn fill_holes_except(grid: &Grid, mask: &mut BitSlice, keep: &[usize]) -> Result<usize, Error> {
+    check_len("mask", grid.len(), mask.len())?;
+    let (nx, ny) = (grid.nx(), grid.ny());
+    let mut open = bitvec::vec::BitVec::repeat(false, grid.len());
+    let mut stack: Vec<usize> = Vec::new();
+    let seed = |c: usize, open: &mut bitvec::vec::BitVec, stack: &mut Vec<usize>| {
+        if !mask[c] && !open[c] {
+            open.set(c, true);
+            stack.push(c);
+        }
+    };
+    for i in 0..nx {
+        seed(i, &mut open, &mut stack);
+        seed((ny - 1) * nx + i, &mut open, &mut stack);
+    }
+    for j in 0..ny {
+        seed(j * nx, &mut open, &mut stack);
+        seed(j * nx + nx - 1, &mut open, &mut stack);
+    }
+    for &c in keep {
+        if c < grid.len() {
+            seed(c, &mut open, &mut stack);
+        }
+    }
+    while let Some(c) = stack.pop() {
+        let (i, j) = (c % nx, c / nx);
+        if i > 0 {
+            seed(c - 1, &mut open, &mut stack);
+        }
+        if i + 1 < nx {
+            seed(c + 1, &mut open, &mut stack);
+        }
+        if j > 0 {
+            seed(c - nx, &mut open, &mut stack);
+        }
+        if j + 1 < ny {
+            seed(c + nx, &mut open, &mut stack);
+        }
+    }
+    let mut filled = 0;
+    for c in 0..grid.len() {
+        if !mask[c] && !open[c] {
+            mask.set(c, true);
+            filled += 1;
+        }
+    }
+    Ok(filled)
+}
+
 /// The component of every cell (8-connected, see the [module docs](self)): `u32::MAX` for
 /// cells not retained, else components numbered from 0 in order of their first cell. Returns
 /// the labels and the number of components.

@@ -232,3 +232,29 @@ fn integer_fields_beyond_32_bits_are_refused_by_vtk_legacy() {
     // VTU stores Int64 and takes it.
     quadout::write_mesh(Vec::new(), &mesh, Format::Vtu).unwrap();
 }
+
+#[test]
+fn fill_holes_except_keeps_the_chosen_hole_and_the_outside() {
+    // A 7 × 3 block with two one-cell holes at (1, 1) and (5, 1), and an open bay at (3, 0).
+    let g = grid(7, 3);
+    let mut mask = bitvec![1; 21];
+    for c in [7 + 1, 7 + 5, 3] {
+        mask.set(c, false);
+    }
+    let before = QuadMesh::extract(&g, &mask, PinchMode::Keep)
+        .unwrap()
+        .betti();
+    assert_eq!(before, [1, 2]);
+    let filled = defects::fill_holes_except(&g, &mut mask, &[7 + 5]).unwrap();
+    assert_eq!(filled, 1);
+    assert!(
+        mask[7 + 1] && !mask[7 + 5] && !mask[3],
+        "the bay reaches the outside"
+    );
+    assert_eq!(
+        QuadMesh::extract(&g, &mask, PinchMode::Keep)
+            .unwrap()
+            .betti(),
+        [1, 1]
+    );
+}

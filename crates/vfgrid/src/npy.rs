@@ -19,6 +19,9 @@ use serde_json::{Value, json};
 
 use crate::{BBox, Error, ErrorKind, Grid, Method, VolumeFractions};
 
+/// Arrays with more cells than this (2^30, 8 GiB of float64) are refused.
+pub const MAX_NPY_CELLS: usize = 1 << 30;
+
 fn format_error(msg: impl Into<String>) -> Error {
     Error::new(ErrorKind::Format(msg.into()))
 }
@@ -80,6 +83,14 @@ pub fn read_npy<R: Read>(input: R, sidecar: Option<&str>) -> Result<VolumeFracti
         )));
     }
     let (ny, nx) = (shape[0] as usize, shape[1] as usize);
+    // A header can claim any shape; refuse absurd ones before allocating for them.
+    let cells = (ny as u128) * (nx as u128);
+    if cells > MAX_NPY_CELLS as u128 {
+        return Err(Error::new(ErrorKind::TooManyCells {
+            cells,
+            limit: MAX_NPY_CELLS as u128,
+        }));
+    }
     let values: Vec<f64> = npy
         .into_vec()
         .map_err(|e| format_error(format!("array data is truncated or unreadable: {e}")))?;
@@ -193,5 +204,15 @@ mod tests {
         );
         let err = read_npy(&bytes[..], Some("{")).unwrap_err();
         assert!(err.to_string().contains("not valid JSON"), "{err}");
+        // A header claiming 10^12 cells is refused before any allocation.
+        let mut huge = Vec::new();
+        npyz::WriteOptions::<f64>::new()
+            .default_dtype()
+            .shape(&[1_000_000, 1_000_000])
+            .writer(&mut huge)
+            .begin_nd()
+            .unwrap();
+        let err = read_npy(&huge[..], None).unwrap_err();
+        assert!(err.to_string().contains("exceeds the limit"), "{err}");
     }
 }
