@@ -113,45 +113,11 @@ pub enum Error {
 /// separated by whitespace; a closed ring repeats its first point; blank lines and lines
 /// starting with `#` are skipped. `origin` names the source in errors.
 pub fn parse_soup_text(text: &str, origin: impl AsRef<Path>) -> Result<Vec<Vec<DVec2>>, Error> {
-    let origin = origin.as_ref();
-    let mut polylines = Vec::new();
-    for (number, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let parse_error = |message: String| Error::Parse {
-            path: origin.to_path_buf(),
-            line: number + 1,
-            message,
-        };
-        let mut values = Vec::new();
-        for (k, token) in line.split_whitespace().enumerate() {
-            let v: f64 = token
-                .parse()
-                .map_err(|_| parse_error(format!("value {} ({token:?}) is not a number", k + 1)))?;
-            if !v.is_finite() {
-                return Err(parse_error(format!(
-                    "value {} ({token}) is not finite",
-                    k + 1
-                )));
-            }
-            values.push(v);
-        }
-        if values.len() % 2 == 1 {
-            return Err(parse_error(format!(
-                "{} values: coordinates come in x y pairs",
-                values.len()
-            )));
-        }
-        polylines.push(
-            values
-                .chunks_exact(2)
-                .map(|c| DVec2::new(c[0], c[1]))
-                .collect(),
-        );
-    }
-    Ok(polylines)
+    winding::text::parse_polylines(text).map_err(|e| Error::Parse {
+        path: origin.as_ref().to_path_buf(),
+        line: e.line,
+        message: e.message,
+    })
 }
 
 /// Reads a segment-soup text file (see [`parse_soup_text`]).

@@ -7,7 +7,6 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glam::DVec2;
 use vfgrid::{Grid, Method, VolumeFractions};
 use winding::Soup;
 
@@ -16,16 +15,7 @@ fn load(name: &str) -> Soup {
         .join("../../fixtures/real")
         .join(name);
     let text = std::fs::read_to_string(path).expect("fixture present");
-    let lines: Vec<Vec<DVec2>> = text
-        .lines()
-        .map(|l| {
-            let v: Vec<f64> = l
-                .split_whitespace()
-                .map(|t| t.parse().expect("number"))
-                .collect();
-            v.chunks(2).map(|c| DVec2::new(c[0], c[1])).collect()
-        })
-        .collect();
+    let lines = winding::text::parse_polylines(&text).expect("a valid fixture");
     Soup::from_polylines(&lines).expect("valid fixture").0
 }
 

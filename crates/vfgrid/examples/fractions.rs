@@ -5,7 +5,6 @@
 
 use std::time::Instant;
 
-use glam::DVec2;
 use vfgrid::{Grid, Method, VolumeFractions};
 use winding::Soup;
 
@@ -18,17 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(k) => Method::Sampled { k: k.parse()? },
     };
     let text = std::fs::read_to_string(&path)?;
-    let mut lines = Vec::new();
-    for (number, line) in text.lines().enumerate() {
-        let values: Result<Vec<f64>, _> = line.split_whitespace().map(str::parse).collect();
-        let values = values.map_err(|e| format!("{path}:{}: {e}", number + 1))?;
-        lines.push(
-            values
-                .chunks_exact(2)
-                .map(|c| DVec2::new(c[0], c[1]))
-                .collect::<Vec<_>>(),
-        );
-    }
+    let lines = winding::text::parse_polylines(&text).map_err(|e| format!("{path}: {e}"))?;
     let (soup, _) = Soup::from_polylines(&lines)?;
     let grid = Grid::new(soup.bbox(), n, n)?;
     let start = Instant::now();

@@ -226,13 +226,7 @@ fn messy_chesapeake_runs_at_1024_squared_cells() {
             .join("../../fixtures/real/chesapeake_lite_messy.txt"),
     )
     .unwrap();
-    let lines: Vec<Vec<DVec2>> = text
-        .lines()
-        .map(|l| {
-            let v: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
-            v.chunks(2).map(|c| DVec2::new(c[0], c[1])).collect()
-        })
-        .collect();
+    let lines = winding::text::parse_polylines(&text).unwrap();
     let (soup, _) = Soup::from_polylines(&lines).unwrap();
     let grid = Grid::new(soup.bbox(), 1024, 1024).unwrap();
     let vf = VolumeFractions::compute(&soup, &grid, Method::Exact).unwrap();

@@ -48,6 +48,7 @@ mod error;
 mod eval;
 pub mod integrals;
 mod soup;
+pub mod text;
 
 pub use bbox::BBox;
 pub use error::{Error, ErrorKind, Warning};

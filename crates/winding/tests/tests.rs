@@ -149,12 +149,6 @@ fn fixture(name: &str) -> std::path::PathBuf {
 
 fn load_soup(name: &str) -> Soup {
     let text = std::fs::read_to_string(fixture(name)).unwrap();
-    let lines: Vec<Vec<DVec2>> = text
-        .lines()
-        .map(|l| {
-            let v: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
-            v.chunks(2).map(|c| DVec2::new(c[0], c[1])).collect()
-        })
-        .collect();
+    let lines = winding::text::parse_polylines(&text).unwrap();
     Soup::from_polylines(&lines).unwrap().0
 }
