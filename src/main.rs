@@ -887,11 +887,15 @@ fn sweep(
         for k in 0..offsets {
             progress.stage(&format!("cell size {h}, offset {k}/{offsets}"));
             let shift = h * k as f64 / offsets as f64;
+            // The grid starts one cell before the geometry and moves right by the shift, so
+            // every shift covers the whole geometry with a margin of at least one cell.
+            let bbox = vfgrid::BBox::from_points(polylines.iter().flatten().copied());
+            let padded = vfgrid::BBox::new(bbox.min - DVec2::splat(h), bbox.max + DVec2::splat(h));
             let mut p = Pipeline::new(polylines.clone(), GridSpec::CellSize(DVec2::splat(h)))
                 .name(source.input.display().to_string())
                 .flip(source.flip)
-                .bbox_expand(0.05)
-                .offset(DVec2::splat(-shift));
+                .bbox(Some(padded))
+                .offset(DVec2::splat(shift - h));
             if let Some(k) = samples {
                 p = p.method(vfgrid::Method::Sampled { k });
             }
