@@ -227,3 +227,30 @@ fn demo_meshes_are_read_by_meshio_and_gmsh() {
         );
     }
 }
+
+#[test]
+fn reversed_input_is_reported_and_flip_repairs_it() {
+    let dir = scratch("flip");
+    let reversed = dir.join("cw.txt");
+    // A clockwise square: its inside winds -1.
+    std::fs::write(&reversed, "0 0 0 4 4 4 4 0 0 0\n").unwrap();
+    let path = reversed.to_str().unwrap();
+    let plain = vfmesh()
+        .args(["persistence", path, "--cells", "8", "--at", "0.5"])
+        .output()
+        .unwrap();
+    assert!(plain.status.success());
+    assert!(
+        String::from_utf8_lossy(&plain.stderr).contains("winds -1"),
+        "a warning names the problem"
+    );
+    assert!(String::from_utf8_lossy(&plain.stdout).contains("fraction >= 0.5: b0 = 0, b1 = 0"));
+    let flipped = vfmesh()
+        .args(["persistence", path, "--cells", "8", "--at", "0.5", "--flip"])
+        .output()
+        .unwrap();
+    assert!(!String::from_utf8_lossy(&flipped.stderr).contains("winds -1"));
+    assert!(String::from_utf8_lossy(&flipped.stdout).contains("fraction >= 0.5: b0 = 1, b1 = 0"));
+    let inspect = vfmesh().args(["inspect", path]).output().unwrap();
+    assert!(String::from_utf8_lossy(&inspect.stdout).contains("NEGATIVE"));
+}
