@@ -259,3 +259,238 @@ pub fn betti_of_mask(
     let diagram = dualcomplex::persistence_of(grid.nx(), grid.ny(), &values)?;
     Ok(diagram.betti(0.5))
 }
+
+/// The persistence diagram (parameter 1 − fraction, as the note's figure 3) and a barcode,
+/// on axes spanning the data (raw fractions may leave [0, 1]).
+pub fn diagram_svg(run: &Run) -> String {
+    let intervals = run.diagram.intervals();
+    let values = run.fractions.values();
+    let (fmin, fmax) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    // Parameter p = 1 − fraction, from 1 − fmax (first cell in) to 1 − fmin (every cell in).
+    let (p0, p1) = (1.0 - fmax.max(1.0), 1.0 - fmin.min(0.0));
+    let span = (p1 - p0).max(1e-12);
+    let (size, pad, top) = (380.0, 50.0, 40.0);
+    let to_x = |p: f64| pad + (p - p0) / span * size;
+    let to_y = |p: f64| top + size - (p - p0) / span * size;
+    let colour = |dim: u8| if dim == 0 { "#1f77b4" } else { "#d62728" };
+    let width = 3.0 * (size + 2.0 * pad);
+    let height = size + top + 60.0;
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    );
+    s += &format!(
+        "<text x=\"{pad}\" y=\"22\">persistence diagram, parameter 1 − volume fraction</text>\n"
+    );
+    s += &format!(
+        "<rect x=\"{pad}\" y=\"{top}\" width=\"{size}\" height=\"{size}\" fill=\"none\" stroke=\"#888\"/>\n<line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#bbb\"/>\n",
+        to_x(p0),
+        to_y(p0),
+        to_x(p1),
+        to_y(p1)
+    );
+    for k in 0..=4 {
+        let p = p0 + span * k as f64 / 4.0;
+        s += &format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" fill=\"#555\">{p:.2}</text>\n",
+            to_x(p),
+            top + size + 16.0
+        );
+        s += &format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"#555\">{p:.2}</text>\n",
+            pad - 4.0,
+            to_y(p) + 4.0
+        );
+    }
+    s += &format!(
+        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">birth</text>\n",
+        pad + size / 2.0,
+        top + size + 34.0
+    );
+    s += &format!(
+        "<text x=\"12\" y=\"{:.1}\" transform=\"rotate(-90 12 {:.1})\" text-anchor=\"middle\">death</text>\n",
+        top + size / 2.0,
+        top + size / 2.0
+    );
+    for i in &intervals {
+        let b = 1.0 - i.birth;
+        let d = i.death.map_or(p1, |d| 1.0 - d);
+        s += &format!(
+            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"2.5\" fill=\"{}\" fill-opacity=\"0.7\"/>\n",
+            to_x(b),
+            to_y(d),
+            colour(i.dim)
+        );
+    }
+    s += &format!(
+        "<text x=\"{pad}\" y=\"{:.1}\"><tspan fill=\"#1f77b4\">● H0 components</tspan>   <tspan fill=\"#d62728\">● H1 holes</tspan>   (top edge: never dies)</text>\n",
+        top + size + 52.0
+    );
+    let mut ranked: Vec<_> = intervals.iter().collect();
+    ranked.sort_by(|a, b| {
+        let pa = a.death.map_or(f64::INFINITY, |d| a.birth - d);
+        let pb = b.death.map_or(f64::INFINITY, |d| b.birth - d);
+        pb.total_cmp(&pa)
+    });
+    let x0 = size + 3.0 * pad;
+    let bar = |p: f64| x0 + (p - p0) / span * size;
+    s += &format!("<text x=\"{x0}\" y=\"22\">barcode: the 60 most persistent features</text>\n");
+    for (k, i) in ranked.iter().take(60).enumerate() {
+        let y = top + 6.0 * k as f64 + 3.0;
+        let (a, b) = (1.0 - i.birth, i.death.map_or(p1, |d| 1.0 - d));
+        s += &format!(
+            "<line x1=\"{:.2}\" y1=\"{y:.1}\" x2=\"{:.2}\" y2=\"{y:.1}\" stroke=\"{}\" stroke-width=\"4\"/>\n",
+            bar(a),
+            bar(b),
+            colour(i.dim)
+        );
+    }
+    for k in 0..=4 {
+        let p = p0 + span * k as f64 / 4.0;
+        s += &format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" fill=\"#555\">{p:.2}</text>\n",
+            bar(p),
+            top + size + 16.0
+        );
+    }
+    // Betti curve: b0 and b1 against the same parameter, as steps.
+    let x0 = 2.0 * (size + 2.0 * pad) + pad;
+    let curve = run.betti_intervals();
+    let b_max = curve
+        .iter()
+        .map(|i| i.b0.max(i.b1))
+        .max()
+        .unwrap_or(1)
+        .max(1) as f64;
+    let cx = |p: f64| x0 + (p - p0) / span * size;
+    let cy = |b: usize| top + size - b as f64 / b_max * size;
+    s += &format!(
+        "<text x=\"{x0}\" y=\"22\">Betti curve: b0 (blue), b1 (red) against 1 − threshold</text>\n"
+    );
+    s += &format!(
+        "<rect x=\"{x0}\" y=\"{top}\" width=\"{size}\" height=\"{size}\" fill=\"none\" stroke=\"#888\"/>\n"
+    );
+    for (dim, col) in [(0usize, "#1f77b4"), (1, "#d62728")] {
+        let start = curve.first().map_or(p0, |i| 1.0 - i.at_most);
+        let mut d = format!("M{:.2},{:.2}", cx(start), cy(0));
+        for i in &curve {
+            let b = if dim == 0 { i.b0 } else { i.b1 };
+            let pb = i.above.map_or(p1, |a| 1.0 - a);
+            d += &format!("V{:.2}H{:.2}", cy(b), cx(pb));
+        }
+        s += &format!("<path d=\"{d}\" stroke=\"{col}\" stroke-width=\"1.5\" fill=\"none\"/>\n");
+    }
+    for k in 0..=4 {
+        let p = p0 + span * k as f64 / 4.0;
+        s += &format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" fill=\"#555\">{p:.2}</text>\n",
+            cx(p),
+            top + size + 16.0
+        );
+    }
+    s += &format!(
+        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"#555\">{}</text>\n",
+        x0 - 4.0,
+        top + 4.0,
+        b_max
+    );
+    s += &format!(
+        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\" fill=\"#555\">0</text>\n",
+        x0 - 4.0,
+        top + size + 4.0
+    );
+    s += "</svg>\n";
+    s
+}
+
+/// One cell size of a sweep: the Betti numbers at the threshold for every grid shift.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SweepRow {
+    /// Cell size (square cells).
+    pub cell_size: f64,
+    /// `[b0, b1]` per shift, shift `k/N` of a cell for `k = 0..N`.
+    pub betti_by_offset: Vec<[usize; 2]>,
+    /// True when the shifts disagree.
+    pub offset_dependent: bool,
+}
+
+impl SweepRow {
+    /// A row from its measurements.
+    pub fn new(cell_size: f64, betti_by_offset: Vec<[usize; 2]>) -> SweepRow {
+        let offset_dependent = betti_by_offset.windows(2).any(|w| w[0] != w[1]);
+        SweepRow {
+            cell_size,
+            betti_by_offset,
+            offset_dependent,
+        }
+    }
+}
+
+/// Rows by decreasing cell size (the order of refinement).
+fn by_refinement(rows: &[SweepRow]) -> Vec<&SweepRow> {
+    let mut sorted: Vec<&SweepRow> = rows.iter().collect();
+    sorted.sort_by(|a, b| b.cell_size.total_cmp(&a.cell_size));
+    sorted
+}
+
+/// True when `b0` or `b1` at the unshifted grid goes both up and down as the cells shrink.
+pub fn non_monotone_under_refinement(rows: &[SweepRow]) -> bool {
+    let series: Vec<[usize; 2]> = by_refinement(rows)
+        .iter()
+        .filter_map(|r| r.betti_by_offset.first().copied())
+        .collect();
+    (0..2).any(|d| {
+        let up = series.windows(2).any(|w| w[1][d] > w[0][d]);
+        let down = series.windows(2).any(|w| w[1][d] < w[0][d]);
+        up && down
+    })
+}
+
+/// A plot of a sweep: for each cell size (decreasing to the right) the Betti numbers at
+/// `threshold` of every grid shift.
+pub fn sweep_svg(rows: &[SweepRow], threshold: f64) -> String {
+    let rows = by_refinement(rows);
+    let (w, h, pad) = (640.0, 360.0, 50.0);
+    let max_b = rows
+        .iter()
+        .flat_map(|r| r.betti_by_offset.iter().map(|b| b[0].max(b[1])))
+        .max()
+        .unwrap_or(1)
+        .max(1) as f64;
+    let n = rows.len().max(2) as f64 - 1.0;
+    let x = |k: usize| pad + k as f64 / n * (w - 2.0 * pad);
+    let y = |b: usize| h - pad - b as f64 / max_b * (h - 2.0 * pad);
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{pad}\" y=\"20\">b0 (blue) and b1 (red) at fraction &gt;= {threshold}, cell size decreasing to the right; one dot per grid shift</text>\n"
+    );
+    for (k, r) in rows.iter().enumerate() {
+        s += &format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>\n",
+            x(k),
+            h - pad + 16.0,
+            r.cell_size
+        );
+        for b in &r.betti_by_offset {
+            s += &format!(
+                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"#1f77b4\" fill-opacity=\"0.6\"/>\n",
+                x(k) - 3.0,
+                y(b[0])
+            );
+            s += &format!(
+                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"#d62728\" fill-opacity=\"0.6\"/>\n",
+                x(k) + 3.0,
+                y(b[1])
+            );
+        }
+    }
+    s += &format!(
+        "<text x=\"10\" y=\"{:.1}\">{}</text><text x=\"10\" y=\"{:.1}\">0</text>\n</svg>\n",
+        pad,
+        max_b,
+        h - pad
+    );
+    s
+}
