@@ -122,6 +122,15 @@ pub struct Field {
     pub data: FieldData,
 }
 
+impl Field {
+    fn new(name: &str, data: FieldData) -> Field {
+        Field {
+            name: name.to_string(),
+            data,
+        }
+    }
+}
+
 /// The quad mesh of the retained cells of a [`Grid`].
 ///
 /// # Conventions
@@ -432,64 +441,38 @@ impl QuadMesh {
     /// e.g. [`vfgrid::VolumeFractions::values`]); only retained cells' values are kept.
     pub fn add_cell_field(&mut self, name: &str, per_cell: &[f64]) -> Result<(), Error> {
         self.check_new(name, true, per_cell.len(), self.grid.len())?;
-        let data = self
-            .elem_cell
-            .iter()
-            .map(|&c| per_cell[c as usize])
-            .collect();
-        self.cell_fields.push(Field {
-            name: name.to_string(),
-            data: FieldData::F64(data),
-        });
+        let data = FieldData::F64(gather(&self.elem_cell, per_cell));
+        self.cell_fields.push(Field::new(name, data));
         Ok(())
     }
 
     /// Adds an integer element field from per-grid-cell values (component ids from `phom`).
     pub fn add_cell_field_i64(&mut self, name: &str, per_cell: &[i64]) -> Result<(), Error> {
         self.check_new(name, true, per_cell.len(), self.grid.len())?;
-        let data = self
-            .elem_cell
-            .iter()
-            .map(|&c| per_cell[c as usize])
-            .collect();
-        self.cell_fields.push(Field {
-            name: name.to_string(),
-            data: FieldData::I64(data),
-        });
+        let data = FieldData::I64(gather(&self.elem_cell, per_cell));
+        self.cell_fields.push(Field::new(name, data));
         Ok(())
     }
 
     /// Adds a floating-point node field from per-grid-node values
     /// (`per_node[j * (nx + 1) + i]`); both copies of a split node get the same value.
     pub fn add_node_field(&mut self, name: &str, per_node: &[f64]) -> Result<(), Error> {
-        let expected = (self.grid.nx() + 1) * (self.grid.ny() + 1);
-        self.check_new(name, false, per_node.len(), expected)?;
-        let data = self
-            .node_grid
-            .iter()
-            .map(|&g| per_node[g as usize])
-            .collect();
-        self.node_fields.push(Field {
-            name: name.to_string(),
-            data: FieldData::F64(data),
-        });
+        self.check_new(name, false, per_node.len(), self.grid_nodes())?;
+        let data = FieldData::F64(gather(&self.node_grid, per_node));
+        self.node_fields.push(Field::new(name, data));
         Ok(())
     }
 
     /// Adds an integer node field from per-grid-node values.
     pub fn add_node_field_i64(&mut self, name: &str, per_node: &[i64]) -> Result<(), Error> {
-        let expected = (self.grid.nx() + 1) * (self.grid.ny() + 1);
-        self.check_new(name, false, per_node.len(), expected)?;
-        let data = self
-            .node_grid
-            .iter()
-            .map(|&g| per_node[g as usize])
-            .collect();
-        self.node_fields.push(Field {
-            name: name.to_string(),
-            data: FieldData::I64(data),
-        });
+        self.check_new(name, false, per_node.len(), self.grid_nodes())?;
+        let data = FieldData::I64(gather(&self.node_grid, per_node));
+        self.node_fields.push(Field::new(name, data));
         Ok(())
+    }
+
+    fn grid_nodes(&self) -> usize {
+        (self.grid.nx() + 1) * (self.grid.ny() + 1)
     }
 
     fn check_new(
@@ -556,4 +539,9 @@ impl QuadMesh {
                 .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))),
         )
     }
+}
+
+/// `values[index[k]]` for every `k`: per-grid values picked for the mesh's elements or nodes.
+fn gather<T: Copy>(index: &[u32], values: &[T]) -> Vec<T> {
+    index.iter().map(|&k| values[k as usize]).collect()
 }
