@@ -12,6 +12,10 @@ use dualcomplex::{Construction, Filtration, Ordinals};
 use phom::column::{BitColumn, VecColumn};
 use phom::{Algorithm, Diagram};
 
+#[path = "../benches/support/fields.rs"]
+mod fields;
+use fields::field;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let arg = |k: usize, default: &'static str| args.get(k).map(String::as_str).unwrap_or(default);
@@ -79,31 +83,6 @@ fn report(what: &str, secs: f64, build: f64, intervals: usize, cells: f64) {
         peak as f64 / 1024.0,
         peak as f64 * 1024.0 / cells
     );
-}
-
-/// A test field of fractions: `random` (uniform) or `smooth` (a few waves plus 0.2 % noise).
-fn field(kind: &str, side: usize) -> Result<Vec<f64>, String> {
-    let mut s = 0x2545_F491_4F6C_DD1Du64;
-    let mut noise = move || {
-        s ^= s >> 12;
-        s ^= s << 25;
-        s ^= s >> 27;
-        (s.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let w = std::f64::consts::TAU / side as f64;
-    match kind {
-        "random" => Ok((0..side * side).map(|_| noise()).collect()),
-        "smooth" => Ok((0..side * side)
-            .map(|c| {
-                let (x, y) = ((c % side) as f64 * w, (c / side) as f64 * w);
-                0.5 + 0.2 * (3.0 * x).sin() * (2.0 * y).cos()
-                    + 0.15 * (7.0 * x + 5.0 * y).sin()
-                    + 0.1 * (13.0 * y - 11.0 * x).cos()
-                    + 0.002 * noise()
-            })
-            .collect()),
-        _ => Err(format!("unknown field {kind:?}: random or smooth")),
-    }
 }
 
 fn peak_kib() -> u64 {
