@@ -248,18 +248,6 @@ impl Run {
     }
 }
 
-/// `[b0, b1]` of the union of the closed squares of `mask` (cells touching at a corner are
-/// connected; holes are void regions not reaching the grid border), computed from the mask
-/// itself.
-pub fn betti_of_mask(
-    grid: &vfgrid::Grid,
-    mask: &bitvec::slice::BitSlice,
-) -> Result<[usize; 2], Error> {
-    let values: Vec<f64> = mask.iter().map(|b| if *b { 1.0 } else { 0.0 }).collect();
-    let diagram = dualcomplex::persistence_of(grid.nx(), grid.ny(), &values)?;
-    Ok(diagram.betti(0.5))
-}
-
 /// The persistence diagram (parameter 1 − fraction, as the note's figure 3) and a barcode,
 /// on axes spanning the data (raw fractions may leave [0, 1]).
 pub fn diagram_svg(run: &Run) -> String {

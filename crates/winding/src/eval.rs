@@ -166,6 +166,9 @@ impl Soup {
     }
 
     /// The winding number at `p`, by the fast form (see [`Soup::winding_numbers_on_row`]).
+    ///
+    /// One point still scans every segment to find the crossings of its row; evaluate many
+    /// points with [`Soup::winding_numbers`] (or by rows), which shares that scan per row.
     pub fn winding_number(&self, p: DVec2) -> f64 {
         let mut out = [0.0];
         self.winding_numbers_on_row(p.y, &[p.x], &mut out);
