@@ -22,6 +22,50 @@ pub struct VfInterval {
     pub death_cell: Option<[usize; 2]>,
 }
 
+impl VfInterval {
+    /// `birth − death`: how far the threshold moves while the feature lives; infinite for
+    /// the essential component.
+    pub fn persistence(&self) -> f64 {
+        self.death.map_or(f64::INFINITY, |d| self.birth - d)
+    }
+
+    /// True when the feature is present at threshold `t`: `birth >= t > death`.
+    pub fn is_alive_at(&self, t: f64) -> bool {
+        self.birth >= t && self.death.is_none_or(|d| t > d)
+    }
+}
+
+/// A range of thresholds `above < t <= at_most` over which the Betti numbers of the
+/// retained cells are constant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct BettiRange {
+    /// The highest threshold of the range (inclusive).
+    pub at_most: f64,
+    /// The next lower event (exclusive).
+    pub above: f64,
+    /// Components.
+    pub b0: usize,
+    /// Holes.
+    pub b1: usize,
+}
+
+impl BettiRange {
+    /// `at_most − above`.
+    pub fn width(&self) -> f64 {
+        self.at_most - self.above
+    }
+
+    /// A threshold well inside the range: its midpoint.
+    pub fn representative_threshold(&self) -> f64 {
+        0.5 * (self.above + self.at_most)
+    }
+}
+
+/// The thresholds a user can ask for: `(0, 1]`. A volume fraction is a fraction; a cell
+/// "retained at 0" would be every cell, and above 1 none.
+pub const THRESHOLDS: (f64, f64) = (0.0, 1.0);
+
 /// A persistence diagram of a grid in volume-fraction units.
 ///
 /// Internally a [`phom::Diagram`] of the sublevel filtration of `−fraction` (exact) whose
@@ -61,10 +105,66 @@ impl VfDiagram {
 
     /// All features, by dimension, then decreasing birth fraction, then decreasing death.
     pub fn intervals(&self) -> Vec<VfInterval> {
-        self.inner
-            .intervals()
-            .iter()
-            .map(|i| self.convert(i))
+        self.iter().collect()
+    }
+
+    /// The features in the order of [`intervals`](VfDiagram::intervals), converted one at a
+    /// time (no copy of the diagram).
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = VfInterval> + '_ {
+        self.inner.intervals().iter().map(|i| self.convert(i))
+    }
+
+    /// Number of features (of nonzero persistence).
+    pub fn len(&self) -> usize {
+        self.inner.intervals().len()
+    }
+
+    /// True when the diagram has no feature (an empty grid).
+    pub fn is_empty(&self) -> bool {
+        self.inner.intervals().is_empty()
+    }
+
+    /// The `k` most persistent features of dimension `dim` (any dimension when `None`), most
+    /// persistent first; equal persistence keeps diagram order. By selection: `O(n log k)`
+    /// time and `O(k)` memory, however large the diagram.
+    pub fn most_persistent(&self, k: usize, dim: Option<u8>) -> Vec<VfInterval> {
+        if k == 0 {
+            return Vec::new();
+        }
+        // A min-heap of the best k so far, keyed by (persistence, reversed position) so that
+        // the earlier of two equally persistent features ranks higher.
+        use std::cmp::Reverse;
+        use std::collections::BinaryHeap;
+        #[derive(PartialEq)]
+        struct Key(f64, Reverse<usize>);
+        impl Eq for Key {}
+        impl PartialOrd for Key {
+            fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+                Some(self.cmp(other))
+            }
+        }
+        impl Ord for Key {
+            fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+                self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
+            }
+        }
+        let mut heap: BinaryHeap<Reverse<Key>> = BinaryHeap::with_capacity(k + 1);
+        for (pos, iv) in self.inner.intervals().iter().enumerate() {
+            if dim.is_some_and(|d| d != iv.dim()) {
+                continue;
+            }
+            let key = Key(iv.persistence(), Reverse(pos));
+            if heap.len() < k {
+                heap.push(Reverse(key));
+            } else if heap.peek().is_some_and(|Reverse(min)| key > *min) {
+                heap.pop();
+                heap.push(Reverse(key));
+            }
+        }
+        let mut best: Vec<Key> = heap.into_iter().map(|Reverse(k)| k).collect();
+        best.sort_by(|a, b| b.cmp(a));
+        best.iter()
+            .map(|Key(_, Reverse(pos))| self.convert(&self.inner.intervals()[*pos]))
             .collect()
     }
 
@@ -100,14 +200,83 @@ impl VfDiagram {
 
     /// `[b0, b1]` of the retained set at threshold `t` (cells with fraction `>= t`).
     pub fn betti(&self, t: f64) -> [usize; 2] {
-        let b = self.inner.betti(-t);
-        [
-            b.first().copied().unwrap_or(0),
-            b.get(1).copied().unwrap_or(0),
-        ]
+        self.betti_at(&[t])[0]
     }
 
-    /// The Betti curve: at each fraction where a feature is born or dies, from the highest
+    /// `[b0, b1]` at each of `thresholds`, in one pass over the diagram (no Betti curve).
+    pub fn betti_at(&self, thresholds: &[f64]) -> Vec<[usize; 2]> {
+        let mut out = vec![[0usize; 2]; thresholds.len()];
+        for iv in self.inner.intervals() {
+            let dim = iv.dim() as usize;
+            if dim > 1 {
+                continue;
+            }
+            // In the inner (negated) units a feature is alive at −t when birth <= −t < death.
+            for (b, &t) in out.iter_mut().zip(thresholds) {
+                if iv.is_alive_at(-t) {
+                    b[dim] += 1;
+                }
+            }
+        }
+        out
+    }
+
+    /// The ranges of constant `(b0, b1)` that partition the thresholds `(0, 1]`
+    /// ([`THRESHOLDS`]), from the highest down: consecutive distinct birth and death values
+    /// inside `(0, 1)` bound them. Features born above 1 or dying at or below 0 (raw
+    /// fractions of messy input) change nothing here, since no threshold in `(0, 1]` sees
+    /// them come or go. Sorts the events once: `O(n log n)`.
+    pub fn ranges(&self) -> Vec<BettiRange> {
+        let (lo, hi) = THRESHOLDS;
+        // Events in fraction units, highest first: a feature appears when t reaches its
+        // birth and disappears when t reaches its death.
+        let mut events: Vec<(f64, i8, u8)> = Vec::with_capacity(2 * self.len());
+        for iv in self.inner.intervals() {
+            let dim = iv.dim();
+            if dim > 1 {
+                continue;
+            }
+            events.push((-iv.birth() + 0.0, 1, dim));
+            if let Some(d) = iv.death() {
+                events.push((-d + 0.0, -1, dim));
+            }
+        }
+        use rayon::slice::ParallelSliceMut;
+        events.par_sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+        let mut ranges = Vec::new();
+        let mut betti = [0isize; 2];
+        let mut top = hi;
+        let mut k = 0;
+        loop {
+            // Apply every event at or above the current range's top (events above `hi` all
+            // land in the first range).
+            while k < events.len() && events[k].0 >= top {
+                betti[events[k].2 as usize] += events[k].1 as isize;
+                k += 1;
+            }
+            let below = events.get(k).map_or(lo, |e| e.0.max(lo));
+            ranges.push(BettiRange {
+                at_most: top,
+                above: below,
+                b0: betti[0].max(0) as usize,
+                b1: betti[1].max(0) as usize,
+            });
+            if below <= lo {
+                break;
+            }
+            top = below;
+        }
+        ranges
+    }
+
+    /// The widest of [`ranges`](VfDiagram::ranges) with Betti numbers `(b0, b1)` (the
+    /// highest one among equally wide ranges), or `None` when no threshold in `(0, 1]` gives
+    /// them.
+    pub fn widest_range(&self, b0: usize, b1: usize) -> Option<BettiRange> {
+        widest_with(&self.ranges(), b0, b1)
+    }
+
+    /// The Betti curve over every value, including any outside `(0, 1]`: at each fraction where a feature is born or dies, from the highest
     /// down, `[b0, b1]` at that threshold (constant down to the next one).
     pub fn betti_curve(&self) -> Vec<(f64, [usize; 2])> {
         self.inner
@@ -124,4 +293,16 @@ impl VfDiagram {
             })
             .collect()
     }
+}
+
+/// The widest of `ranges` with Betti numbers `(b0, b1)`; the first among equally wide ones.
+pub fn widest_with(ranges: &[BettiRange], b0: usize, b1: usize) -> Option<BettiRange> {
+    ranges
+        .iter()
+        .filter(|r| r.b0 == b0 && r.b1 == b1)
+        .fold(None, |best: Option<&BettiRange>, r| match best {
+            Some(b) if b.width() >= r.width() => Some(b),
+            _ => Some(r),
+        })
+        .copied()
 }

@@ -6,7 +6,8 @@
 #[error("{}{kind}", line.map(|l| format!("line {l}: ")).unwrap_or_default())]
 pub struct Error {
     line: Option<usize>,
-    #[source]
+    // Not `#[source]`: the message above already shows the kind, and an error chain
+    // printer would show it twice.
     kind: ErrorKind,
 }
 

@@ -8,7 +8,11 @@
 //!
 //! # Conventions
 //! - Cells are row-major from the bottom row, `j * nx + i` is cell `[i, j]` (as
-//!   [`vfgrid::Grid`]). Fractions are raw (may be below 0 or above 1); NaN is an error.
+//!   [`vfgrid::Grid`]). [`persistence`] clamps volume fractions to `[0, 1]` (raw values of
+//!   messy input leave it; no threshold in `(0, 1]` can tell); the functions that take a
+//!   slice of values use them as they are. NaN is an error.
+//! - Thresholds a user can ask for are `(0, 1]` ([`THRESHOLDS`]); [`VfDiagram::ranges`]
+//!   partitions exactly that interval into ranges of constant `(b0, b1)`.
 //! - [`Ordinals`]: ordinal 1 is the highest fraction, equal fractions share an ordinal. A cell
 //!   is *retained* at threshold `t` iff its fraction `>= t`. Internally the filtration value
 //!   is the ordinal (or, on the fast path, `−fraction`): both exact, unlike `1 − fraction`.
@@ -57,13 +61,14 @@ mod ordinals;
 pub mod text;
 
 pub use complex::{Construction, Filtration};
-pub use diagram::{VfDiagram, VfInterval};
+pub use diagram::{BettiRange, THRESHOLDS, VfDiagram, VfInterval, widest_with};
 pub use error::{Error, ErrorKind};
 pub use ordinals::Ordinals;
 
 use phom::column::{Column, VecColumn};
 use phom::grid2d::{self, Direction};
 use phom::{Algorithm, Diagram, Interval};
+use rayon::prelude::*;
 
 /// How to compute a diagram.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -82,9 +87,22 @@ pub enum Method {
     UnionFindV,
 }
 
-/// The diagram (H0 and H1) of a grid of fractions by the union-find fast path.
+/// The diagram (H0 and H1) of a grid of volume fractions by the union-find fast path, the
+/// fractions clamped to `[0, 1]` first.
+///
+/// Raw fractions of messy input leave `[0, 1]` (overlaps wind twice, reversed pieces −1);
+/// clamping changes no retained set at a threshold in `(0, 1]`, and drops only features
+/// born above 1 or dying below 0, which no such threshold sees. The clamped copy is made
+/// only when some value is out of range. [`persistence_of`] takes values as they are.
 pub fn persistence(vf: &vfgrid::VolumeFractions) -> Result<VfDiagram, Error> {
-    persistence_of(vf.grid().nx(), vf.grid().ny(), vf.values())
+    let (nx, ny) = (vf.grid().nx(), vf.grid().ny());
+    let values = vf.values();
+    if values.par_iter().all(|v| (0.0..=1.0).contains(v)) {
+        return persistence_of(nx, ny, values);
+    }
+    // NaN stays NaN through `clamp`, so the check below still names its cell.
+    let clamped: Vec<f64> = values.par_iter().map(|v| v.clamp(0.0, 1.0)).collect();
+    persistence_of(nx, ny, &clamped)
 }
 
 /// The diagram of `nx × ny` fractions (row-major) by the union-find fast path.
@@ -233,8 +251,7 @@ pub fn representative(
     iv: &VfInterval,
     t: f64,
 ) -> Result<Option<Representative>, Error> {
-    let alive = iv.birth >= t && iv.death.is_none_or(|d| t > d);
-    if !alive {
+    if !iv.is_alive_at(t) {
         return Ok(None);
     }
     let (nx, ny) = (vf.grid().nx(), vf.grid().ny());

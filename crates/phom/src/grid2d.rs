@@ -609,3 +609,73 @@ fn flood(
     out.sort_unstable();
     (out, border)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The order the radix sort must reproduce: by signed value (`total_cmp`), ties by index.
+    fn reference(values: &[f64], dir: Direction) -> Vec<u32> {
+        let mut order: Vec<u32> = (0..values.len() as u32).collect();
+        order.sort_by(|&a, &b| {
+            dir.signed(values[a as usize])
+                .total_cmp(&dir.signed(values[b as usize]))
+                .then(a.cmp(&b))
+        });
+        order
+    }
+
+    /// A small deterministic generator (SplitMix64), so the test needs no dependency.
+    fn splitmix(state: &mut u64) -> u64 {
+        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    #[test]
+    fn radix_sort_matches_a_comparison_sort_on_near_ties() {
+        // Values that agree in their top bits and differ only in the last ones (`x` and
+        // `x.next_up()`), exact ties, both zeros, infinities and huge and tiny magnitudes,
+        // over sizes that span one and several sort chunks and both index widths.
+        let mut state = 7;
+        for &n in &[1usize, 2, 3, 17, 1000, 70_000, 200_003] {
+            let mut values = Vec::with_capacity(n);
+            for _ in 0..n {
+                let r = splitmix(&mut state);
+                let base: f64 = [0.5, 0.25, 1.0, 1e-300, 1e300, 0.3][(r % 6) as usize];
+                let v = match (r >> 8) % 8 {
+                    0 => base,
+                    1 => base.next_up(),
+                    2 => base.next_up().next_up(),
+                    3 => base.next_down(),
+                    4 => -base,
+                    5 => [0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY][((r >> 16) % 4) as usize],
+                    _ => (r >> 11) as f64 / (1u64 << 53) as f64,
+                };
+                values.push(v);
+            }
+            for dir in [Direction::Sublevel, Direction::Superlevel] {
+                assert_eq!(
+                    sorted_cells(&values, dir),
+                    reference(&values, dir),
+                    "n = {n}, {dir:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_rerun_branch_is_reached() {
+        // 2^20 cells leave 44 value bits in the key: 0.5 and 0.5.next_up() share them, so
+        // the radix pass alone would order them by index, not by value.
+        let n = 1 << 20;
+        let values: Vec<f64> = (0..n)
+            .map(|k| if k % 2 == 0 { 0.5f64.next_up() } else { 0.5 })
+            .collect();
+        let order = sorted_cells(&values, Direction::Sublevel);
+        assert!(order[..n / 2].iter().all(|&c| c % 2 == 1));
+        assert_eq!(order, reference(&values, Direction::Sublevel));
+    }
+}

@@ -178,6 +178,89 @@ pub fn find_pinches(grid: &Grid, mask: &BitSlice) -> Result<Vec<Pinch>, Error> {
     Ok(out)
 }
 
+/// The void regions of `mask`: cells that are not retained, 4-connected through void cells
+/// (the dual of the retained cells' 8-connectivity). Labels are numbered from 0 in order of
+/// their first cell, `u32::MAX` for retained cells; `reaches_border[label]` is true when the
+/// region touches the grid border, i.e. joins the outside (the grid is not padded). The
+/// other regions are the holes of the retained cells.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct VoidRegions {
+    /// Region of every cell, `u32::MAX` for retained cells.
+    pub labels: Vec<u32>,
+    /// Per region: true when it touches the grid border (it is outside, not a hole).
+    pub reaches_border: Vec<bool>,
+}
+
+impl VoidRegions {
+    /// Labels the void regions of `mask` by flood fill: `O(cells)`.
+    pub fn of(grid: &Grid, mask: &BitSlice) -> Result<VoidRegions, Error> {
+        check_len("mask", grid.len(), mask.len())?;
+        let (nx, ny) = (grid.nx(), grid.ny());
+        let mut labels = vec![NONE; grid.len()];
+        let mut reaches_border = Vec::new();
+        let mut stack = Vec::new();
+        for start in mask.iter_zeros() {
+            if labels[start] != NONE {
+                continue;
+            }
+            let label = reaches_border.len() as u32;
+            let mut border = false;
+            labels[start] = label;
+            stack.push(start);
+            while let Some(c) = stack.pop() {
+                let (i, j) = (c % nx, c / nx);
+                border |= i == 0 || j == 0 || i + 1 == nx || j + 1 == ny;
+                let mut visit = |n: usize| {
+                    if !mask[n] && labels[n] == NONE {
+                        labels[n] = label;
+                        stack.push(n);
+                    }
+                };
+                if i > 0 {
+                    visit(c - 1);
+                }
+                if i + 1 < nx {
+                    visit(c + 1);
+                }
+                if j > 0 {
+                    visit(c - nx);
+                }
+                if j + 1 < ny {
+                    visit(c + nx);
+                }
+            }
+            reaches_border.push(border);
+        }
+        Ok(VoidRegions {
+            labels,
+            reaches_border,
+        })
+    }
+
+    /// The hole holding void cell `cell`, `None` when `cell` is retained or outside.
+    pub fn hole_of(&self, cell: usize) -> Option<u32> {
+        let label = *self.labels.get(cell)?;
+        (label != NONE && !self.reaches_border[label as usize]).then_some(label)
+    }
+
+    /// Retains every cell of the holes not in `keep` (hole labels); returns how many cells
+    /// were filled.
+    fn fill_except(&self, mask: &mut BitSlice, keep: &[u32]) -> usize {
+        let mut kept = vec![false; self.reaches_border.len()];
+        for &h in keep {
+            kept[h as usize] = true;
+        }
+        let mut filled = 0;
+        for (c, &label) in self.labels.iter().enumerate() {
+            if label != NONE && !self.reaches_border[label as usize] && !kept[label as usize] {
+                mask.set(c, true);
+                filled += 1;
+            }
+        }
+        filled
+    }
+}
+
 /// Fills every hole of `mask` except those holding one of the void cells `keep`: the void
 /// cells that are neither reachable from outside the grid (4-connected, through void cells;
 /// the grid is not padded, so void cells on its border reach the outside) nor in the same
@@ -185,52 +268,83 @@ pub fn find_pinches(grid: &Grid, mask: &BitSlice) -> Result<Vec<Pinch>, Error> {
 /// never joins two components: the retained cells around a 4-connected void region are
 /// 8-connected.
 pub fn fill_holes_except(grid: &Grid, mask: &mut BitSlice, keep: &[usize]) -> Result<usize, Error> {
-    check_len("mask", grid.len(), mask.len())?;
-    let (nx, ny) = (grid.nx(), grid.ny());
-    let mut open = bitvec::vec::BitVec::repeat(false, grid.len());
-    let mut stack: Vec<usize> = Vec::new();
-    let seed = |c: usize, open: &mut bitvec::vec::BitVec, stack: &mut Vec<usize>| {
-        if !mask[c] && !open[c] {
-            open.set(c, true);
-            stack.push(c);
+    let regions = VoidRegions::of(grid, mask)?;
+    let keep: Vec<u32> = keep.iter().filter_map(|&c| regions.hole_of(c)).collect();
+    Ok(regions.fill_except(mask, &keep))
+}
+
+/// What [`keep_features`] did.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct KeepReport {
+    /// Components present / kept.
+    pub components: [usize; 2],
+    /// Holes present after removing components / kept.
+    pub holes: [usize; 2],
+    /// Cells removed with the dropped components.
+    pub cells_removed: usize,
+    /// Cells added to fill the dropped holes.
+    pub cells_filled: usize,
+}
+
+/// Keeps only chosen features of `mask`: the components holding the first `b0` cells of
+/// `component_seeds`, and, of what is left, the holes holding the first `b1` distinct holes
+/// among `hole_seeds`; the other components are removed and the other holes filled.
+///
+/// Seeds come ranked by the caller (most persistent first): a component's seed is one of its
+/// retained cells (its birth cell), a hole's seed one of its void cells (its death cell).
+/// Seeds that are not retained, or void cells outside every hole after the removal, are
+/// skipped. `O(cells)`: components and holes are each labelled once.
+pub fn keep_features(
+    grid: &Grid,
+    mask: &mut BitSlice,
+    component_seeds: &[usize],
+    hole_seeds: &[usize],
+    b0: usize,
+    b1: usize,
+) -> Result<KeepReport, Error> {
+    let (labels, count) = component_labels(grid, mask)?;
+    let mut kept = vec![false; count];
+    let mut kept_count = 0;
+    for &seed in component_seeds {
+        if kept_count == b0 {
+            break;
         }
-    };
-    for i in 0..nx {
-        seed(i, &mut open, &mut stack);
-        seed((ny - 1) * nx + i, &mut open, &mut stack);
+        if let Some(&label) = labels.get(seed).filter(|&&l| l != NONE) {
+            if !std::mem::replace(&mut kept[label as usize], true) {
+                kept_count += 1;
+            }
+        }
     }
-    for j in 0..ny {
-        seed(j * nx, &mut open, &mut stack);
-        seed(j * nx + nx - 1, &mut open, &mut stack);
-    }
-    for &c in keep {
-        if c < grid.len() {
-            seed(c, &mut open, &mut stack);
+    let mut cells_removed = 0;
+    for (c, &label) in labels.iter().enumerate() {
+        if label != NONE && !kept[label as usize] {
+            mask.set(c, false);
+            cells_removed += 1;
         }
     }
-    while let Some(c) = stack.pop() {
-        let (i, j) = (c % nx, c / nx);
-        if i > 0 {
-            seed(c - 1, &mut open, &mut stack);
+    drop(labels);
+    let regions = VoidRegions::of(grid, mask)?;
+    let holes_present = regions.reaches_border.iter().filter(|&&b| !b).count();
+    let mut keep: Vec<u32> = Vec::new();
+    let mut chosen = vec![false; regions.reaches_border.len()];
+    for &seed in hole_seeds {
+        if keep.len() == b1 {
+            break;
         }
-        if i + 1 < nx {
-            seed(c + 1, &mut open, &mut stack);
-        }
-        if j > 0 {
-            seed(c - nx, &mut open, &mut stack);
-        }
-        if j + 1 < ny {
-            seed(c + nx, &mut open, &mut stack);
-        }
-    }
-    let mut filled = 0;
-    for c in 0..grid.len() {
-        if !mask[c] && !open[c] {
-            mask.set(c, true);
-            filled += 1;
+        if let Some(h) = regions.hole_of(seed) {
+            if !std::mem::replace(&mut chosen[h as usize], true) {
+                keep.push(h);
+            }
         }
     }
-    Ok(filled)
+    let cells_filled = regions.fill_except(mask, &keep);
+    Ok(KeepReport {
+        components: [count, kept_count],
+        holes: [holes_present, keep.len()],
+        cells_removed,
+        cells_filled,
+    })
 }
 
 /// The component of every cell (8-connected, see the [module docs](self)): `u32::MAX` for

@@ -74,7 +74,8 @@ mod write;
 
 pub use atomic::write_atomically;
 pub use defects::{
-    DefectOptions, DefectReport, PinchResolution, Resolved, build_mesh, resolve_defects,
+    DefectOptions, DefectReport, KeepReport, PinchResolution, Resolved, VoidRegions, build_mesh,
+    keep_features, resolve_defects,
 };
 pub use error::{Error, ErrorKind};
 pub use mesh::{

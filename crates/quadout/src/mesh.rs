@@ -258,15 +258,11 @@ impl QuadMesh {
             }
         }
         // Outgoing boundary edges per node: at most two (a kept pinch point).
-        let mut out_first = vec![NONE; self.nodes.len()];
-        let mut out_second = std::collections::HashMap::new();
+        let mut outgoing = vec![[NONE; 2]; self.nodes.len()];
         for (k, side) in edges.iter().enumerate() {
             let from = self.side_nodes(*side)[0] as usize;
-            if out_first[from] == NONE {
-                out_first[from] = k as u32;
-            } else {
-                out_second.insert(from as u32, k as u32);
-            }
+            let slot = usize::from(outgoing[from][0] != NONE);
+            outgoing[from][slot] = k as u32;
         }
         let mut visited = vec![false; edges.len()];
         let mut loops = Vec::new();
@@ -285,18 +281,17 @@ impl QuadMesh {
                 let (ai, aj) = self.node_grid_coords(a);
                 let (bi, bj) = self.node_grid_coords(b);
                 area2 += ai as i64 * bj as i64 - bi as i64 * aj as i64;
-                let first = out_first[b as usize];
-                let next = match out_second.get(&b) {
+                let [first, second] = outgoing[b as usize];
+                let next = if second == NONE {
+                    first
+                } else {
                     // A kept pinch point: take the right turn.
-                    Some(&second) => {
-                        let right = (side.side + 3) % 4;
-                        if edges[first as usize].side == right {
-                            first
-                        } else {
-                            second
-                        }
+                    let right = (side.side + 3) % 4;
+                    if edges[first as usize].side == right {
+                        first
+                    } else {
+                        second
                     }
-                    None => first,
                 } as usize;
                 if next == start {
                     break;
@@ -510,24 +505,58 @@ impl QuadMesh {
         }
         let mut parent: Vec<u32> = (0..self.num_nodes() as u32).collect();
         let mut used = vec![false; self.num_nodes()];
-        let mut edges = std::collections::HashSet::with_capacity(2 * self.num_elements());
         for q in self.quads() {
             for k in 0..4 {
                 let (a, b) = (q[k], q[(k + 1) % 4]);
                 used[a as usize] = true;
-                edges.insert((a.min(b), a.max(b)));
                 let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
                 if ra != rb {
                     parent[ra as usize] = rb;
                 }
             }
         }
+        let edges = self.count_distinct_edges();
         let vertices = used.iter().filter(|&&u| u).count();
         let b0 = (0..self.num_nodes() as u32)
             .filter(|&v| used[v as usize] && find(&mut parent, v) == v)
             .count();
-        let euler = vertices as i64 - edges.len() as i64 + self.num_elements() as i64;
+        let euler = vertices as i64 - edges as i64 + self.num_elements() as i64;
         [b0, (b0 as i64 - euler).max(0) as usize]
+    }
+
+    /// Distinct undirected edges of the quads, without hashing: each edge is listed at its
+    /// smaller node (compressed rows), and each node's short list is sorted and deduplicated.
+    fn count_distinct_edges(&self) -> usize {
+        let n = self.num_nodes();
+        let mut start = vec![0u32; n + 1];
+        for q in self.quads() {
+            for k in 0..4 {
+                start[q[k].min(q[(k + 1) % 4]) as usize + 1] += 1;
+            }
+        }
+        for v in 0..n {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut other = vec![0u32; start[n] as usize];
+        for q in self.quads() {
+            for k in 0..4 {
+                let (a, b) = (q[k], q[(k + 1) % 4]);
+                let (lo, hi) = (a.min(b) as usize, a.max(b));
+                other[fill[lo] as usize] = hi;
+                fill[lo] += 1;
+            }
+        }
+        (0..n)
+            .map(|v| {
+                let row = &mut other[start[v] as usize..start[v + 1] as usize];
+                row.sort_unstable();
+                row.iter()
+                    .enumerate()
+                    .filter(|&(k, &x)| k == 0 || row[k - 1] != x)
+                    .count()
+            })
+            .sum()
     }
 
     /// The smallest box holding every node, `None` for an empty mesh.

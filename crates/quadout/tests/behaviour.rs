@@ -258,3 +258,63 @@ fn fill_holes_except_keeps_the_chosen_hole_and_the_outside() {
         [1, 1]
     );
 }
+
+#[test]
+fn keep_features_keeps_the_ranked_components_and_holes() {
+    // Row 0..3 of a 9 × 5 grid: a 3 × 3 ring (hole at (1, 1)) and a 5 × 3 block with two
+    // holes at (5, 1) and (7, 1), apart from a lone cell at (4, 4).
+    let g = grid(9, 5);
+    let mut mask = bitvec![0; 45];
+    for j in 0..3 {
+        for i in 0..9 {
+            if i != 3 {
+                mask.set(j * 9 + i, true);
+            }
+        }
+    }
+    for hole in [9 + 1, 9 + 5, 9 + 7] {
+        mask.set(hole, false);
+    }
+    mask.set(4 * 9 + 4, true);
+    assert_eq!(
+        QuadMesh::extract(&g, &mask, PinchMode::Keep)
+            .unwrap()
+            .betti(),
+        [3, 3]
+    );
+    // Keep the block (seed (6, 0)) and the ring (seed (0, 0)), not the lone cell ranked
+    // third; of the holes, (7, 1) only. The first hole seed is a retained cell: skipped.
+    let report =
+        defects::keep_features(&g, &mut mask, &[6, 0, 4 * 9 + 4], &[0, 9 + 7, 9 + 1], 2, 1)
+            .unwrap();
+    assert_eq!(report.components, [3, 2]);
+    assert_eq!(report.holes, [3, 1]);
+    assert_eq!((report.cells_removed, report.cells_filled), (1, 2));
+    assert!(!mask[4 * 9 + 4] && !mask[9 + 7] && mask[9 + 5] && mask[9 + 1]);
+    assert_eq!(
+        QuadMesh::extract(&g, &mask, PinchMode::Keep)
+            .unwrap()
+            .betti(),
+        [2, 1]
+    );
+}
+
+#[test]
+fn keep_features_drops_holes_that_vanish_with_their_component() {
+    // A ring whose component is dropped: its hole joins the outside and is not "kept".
+    let g = grid(5, 3);
+    let mut mask = bitvec![0; 15];
+    for c in [0, 1, 2, 5, 7, 10, 11, 12, 4, 9, 14] {
+        mask.set(c, true);
+    }
+    let report = defects::keep_features(&g, &mut mask, &[4], &[6], 1, 1).unwrap();
+    assert_eq!(report.components, [2, 1]);
+    assert_eq!(report.holes, [0, 0]);
+    assert_eq!(report.cells_filled, 0);
+    assert_eq!(
+        QuadMesh::extract(&g, &mask, PinchMode::Keep)
+            .unwrap()
+            .betti(),
+        [1, 0]
+    );
+}

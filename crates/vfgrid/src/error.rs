@@ -11,7 +11,8 @@ use winding::BBox;
 #[error("{}{kind}", path.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default())]
 pub struct Error {
     path: Option<PathBuf>,
-    #[source]
+    // Not `#[source]`: the message above already shows the kind, and an error chain
+    // printer would show it twice.
     kind: ErrorKind,
 }
 

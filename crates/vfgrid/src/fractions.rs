@@ -19,6 +19,58 @@ pub enum Method {
     Given,
 }
 
+impl Method {
+    /// The method's name as files and reports spell it: `exact`, `sampled` or `given`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Exact => "exact",
+            Method::Sampled { .. } => "sampled",
+            Method::Given => "given",
+        }
+    }
+
+    /// Samples per axis of a sampled method, `None` otherwise.
+    pub fn samples(self) -> Option<usize> {
+        match self {
+            Method::Sampled { k } => Some(k),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Method {
+    /// `exact`, `sampled k x k` or `given`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Method::Sampled { k } => write!(f, "sampled {k} x {k}"),
+            other => f.write_str(other.name()),
+        }
+    }
+}
+
+/// Where raw fractions leave `[0, 1]`: the cells whose winding numbers average above 1
+/// (overlapping or duplicated geometry) or below 0 (reversed pieces). These are defects of
+/// the input, shown to the user; the filtration works on fractions clamped to `[0, 1]`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct OutOfRange {
+    /// Cells with a fraction above 1.
+    pub above_one: usize,
+    /// The largest fraction and its cell `[i, j]`, when some cell is above 1.
+    pub max: Option<(f64, [usize; 2])>,
+    /// Cells with a fraction below 0.
+    pub below_zero: usize,
+    /// The smallest fraction and its cell `[i, j]`, when some cell is below 0.
+    pub min: Option<(f64, [usize; 2])>,
+}
+
+impl OutOfRange {
+    /// True when every fraction is in `[0, 1]`.
+    pub fn is_empty(&self) -> bool {
+        self.above_one == 0 && self.below_zero == 0
+    }
+}
+
 /// The volume fraction of every cell of a grid, row-major (index `j * nx + i`).
 ///
 /// Values are raw cell averages of the winding number: overlapping or duplicated geometry
@@ -70,5 +122,27 @@ impl VolumeFractions {
     /// The values, consuming `self`.
     pub fn into_values(self) -> Vec<f64> {
         self.values
+    }
+
+    /// The cells whose raw fraction is above 1 or below 0, with the extremes (the first cell
+    /// in row-major order wins a tie). One pass, no allocation.
+    pub fn out_of_range(&self) -> OutOfRange {
+        let nx = self.grid.nx();
+        let at = |k: usize| [k % nx, k / nx];
+        let mut r = OutOfRange::default();
+        for (k, &v) in self.values.iter().enumerate() {
+            if v > 1.0 {
+                r.above_one += 1;
+                if r.max.is_none_or(|(m, _)| v > m) {
+                    r.max = Some((v, at(k)));
+                }
+            } else if v < 0.0 {
+                r.below_zero += 1;
+                if r.min.is_none_or(|(m, _)| v < m) {
+                    r.min = Some((v, at(k)));
+                }
+            }
+        }
+        r
     }
 }

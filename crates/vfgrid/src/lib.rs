@@ -37,6 +37,6 @@ mod grid;
 pub mod npy;
 
 pub use error::{Error, ErrorKind};
-pub use fractions::{Method, VolumeFractions};
+pub use fractions::{Method, OutOfRange, VolumeFractions};
 pub use grid::Grid;
 pub use winding::BBox;

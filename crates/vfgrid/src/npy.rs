@@ -46,11 +46,7 @@ pub fn sidecar_json(fractions: &VolumeFractions) -> String {
     let mut value = json!({
         "bbox": [b.min.x, b.min.y, b.max.x, b.max.y],
         "cells": [grid.nx(), grid.ny()],
-        "method": match fractions.method() {
-            Method::Exact => "exact",
-            Method::Sampled { .. } => "sampled",
-            Method::Given => "given",
-        },
+        "method": fractions.method().name(),
     });
     if let Method::Sampled { k } = fractions.method() {
         value["samples"] = json!(k);

@@ -4,7 +4,8 @@
 #[derive(Debug, thiserror::Error)]
 #[error("{kind}")]
 pub struct Error {
-    #[source]
+    // Not `#[source]`: the message above already shows the kind, and an error chain
+    // printer would show it twice.
     kind: ErrorKind,
 }
 
