@@ -221,9 +221,9 @@ impl VfDiagram {
         out
     }
 
-    /// The ranges of constant `(b0, b1)` that partition the thresholds `(0, 1]`
-    /// ([`THRESHOLDS`]), from the highest down: consecutive distinct birth and death values
-    /// inside `(0, 1)` bound them. Features born above 1 or dying at or below 0 (raw
+    /// The maximal ranges of constant `(b0, b1)` that partition the thresholds `(0, 1]`
+    /// ([`THRESHOLDS`]), from the highest down: birth and death values inside `(0, 1)` bound
+    /// them, and neighbours always differ. Features born above 1 or dying at or below 0 (raw
     /// fractions of messy input) change nothing here, since no threshold in `(0, 1]` sees
     /// them come or go. Sorts the events once: `O(n log n)`.
     pub fn ranges(&self) -> Vec<BettiRange> {
@@ -255,12 +255,17 @@ impl VfDiagram {
                 k += 1;
             }
             let below = events.get(k).map_or(lo, |e| e.0.max(lo));
-            ranges.push(BettiRange {
-                at_most: top,
-                above: below,
-                b0: betti[0].max(0) as usize,
-                b1: betti[1].max(0) as usize,
-            });
+            let (b0, b1) = (betti[0].max(0) as usize, betti[1].max(0) as usize);
+            match ranges.last_mut() {
+                // Events that cancel (a birth and a death at one value) change nothing.
+                Some(r) if r.b0 == b0 && r.b1 == b1 => r.above = below,
+                _ => ranges.push(BettiRange {
+                    at_most: top,
+                    above: below,
+                    b0,
+                    b1,
+                }),
+            }
             if below <= lo {
                 break;
             }

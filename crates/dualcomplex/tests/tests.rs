@@ -17,3 +17,6 @@ mod gudhi;
 
 // Bad input is an error, never a panic.
 mod errors;
+
+// Threshold ranges, Betti numbers at many thresholds, most persistent, clamping.
+mod summary;
