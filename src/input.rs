@@ -12,8 +12,19 @@
 //!   significant digits.
 //! - Wrongly oriented input (most of the domain winds −1) is reported by
 //!   [`orientation_verdict`]; `Pipeline::flip` reverses it.
+//!
+//! # Hostile input
+//! Text and JSON may start with a UTF-8 byte-order mark. SVG is read with every external
+//! resource off (an `<image href>` to a file, a device or a FIFO is never opened; embedded
+//! data images are not decoded), nesting deeper than [`MAX_SVG_DEPTH`] elements is refused
+//! before usvg recurses into it, and curves are flattened only when the number of segments
+//! that needs, estimated by Wang's formula before any point is made, stays within
+//! [`ReadOptions::max_segments`].
+//!
+//! # Crate features
+//! SVG input needs the `svg` feature (default).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use glam::DVec2;
 
@@ -64,16 +75,37 @@ pub enum Input {
 /// Default SVG flattening tolerance, in SVG user units.
 pub const DEFAULT_SVG_TOLERANCE: f64 = 0.01;
 
+/// SVG documents nested deeper than this many elements are refused.
+pub const MAX_SVG_DEPTH: usize = 256;
+
+/// How inputs are read.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReadOptions {
+    /// SVG flattening tolerance in SVG user units.
+    ///
+    /// # Tolerance
+    /// Bounds the distance between a flattened polyline and the SVG curve it replaces
+    /// ([`DEFAULT_SVG_TOLERANCE`] suits the fixtures); segments per curve grow like
+    /// `tolerance^(-1/2)`.
+    pub svg_tolerance: f64,
+    /// The most segments SVG flattening may produce (`--max-segments`; default 2^24).
+    pub max_segments: u64,
+}
+
+impl Default for ReadOptions {
+    fn default() -> ReadOptions {
+        ReadOptions {
+            svg_tolerance: DEFAULT_SVG_TOLERANCE,
+            max_segments: 1 << 24,
+        }
+    }
+}
+
 /// Reads `path` in `format` (from the extension when `None`).
-///
-/// # Tolerance
-/// `svg_tolerance` bounds the distance between a flattened polyline and the SVG curve it
-/// replaces, in SVG user units ([`DEFAULT_SVG_TOLERANCE`] suits the fixtures); the number of
-/// segments per curve grows like `tolerance^(-1/2)`.
 pub fn read_input(
     path: &Path,
     format: Option<InputFormat>,
-    svg_tolerance: f64,
+    options: &ReadOptions,
 ) -> Result<Input, Error> {
     let format = match format.or_else(|| InputFormat::from_path(path)) {
         Some(f) => f,
@@ -85,26 +117,27 @@ pub fn read_input(
             });
         }
     };
-    let read_error = |source| Error::Read {
+    let read_error = |err| Error::Read {
         path: path.to_path_buf(),
-        source,
+        err,
     };
     match format {
         InputFormat::Npy => {
-            let bytes = std::fs::read(path).map_err(read_error)?;
-            let sidecar_path = format!("{}.json", path.display());
+            let file = std::fs::File::open(path).map_err(read_error)?;
+            let sidecar_path = PathBuf::from(format!("{}.json", path.display()));
             let sidecar = match std::fs::read_to_string(&sidecar_path) {
                 Ok(text) => Some(text),
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
-                Err(source) => {
+                Err(err) => {
                     return Err(Error::Read {
-                        path: sidecar_path.into(),
-                        source,
+                        path: sidecar_path,
+                        err,
                     });
                 }
             };
-            let fractions = vfgrid::npy::read_npy(&bytes[..], sidecar.as_deref())
-                .map_err(|e| e.with_path(path))?;
+            let reader = std::io::BufReader::with_capacity(1 << 20, file);
+            let fractions =
+                vfgrid::npy::read_npy(reader, sidecar.as_deref()).map_err(|e| e.with_path(path))?;
             Ok(Input::Fractions(fractions))
         }
         _ => {
@@ -112,12 +145,25 @@ pub fn read_input(
             let polylines = match format {
                 InputFormat::Text => crate::parse_soup_text(&text, path)?,
                 InputFormat::GeoJson => parse_geojson(&text, path)?,
-                InputFormat::Svg => parse_svg(&text, path, svg_tolerance)?,
+                InputFormat::Svg => parse_svg(&text, path, options)?,
                 InputFormat::Npy => unreachable!("handled above"),
             };
             Ok(Input::Geometry(polylines))
         }
     }
+}
+
+/// Polylines of an SVG text (the `svg` feature is off: an error).
+#[cfg(not(feature = "svg"))]
+pub fn parse_svg(
+    _text: &str,
+    origin: impl AsRef<Path>,
+    _options: &ReadOptions,
+) -> Result<Vec<Vec<DVec2>>, Error> {
+    Err(parse_error(
+        origin.as_ref(),
+        "SVG input needs vfmesh's `svg` feature".into(),
+    ))
 }
 
 fn parse_error(origin: &Path, message: String) -> Error {
@@ -129,117 +175,227 @@ fn parse_error(origin: &Path, message: String) -> Error {
 
 /// Polylines of a GeoJSON text: every ring of every Polygon and MultiPolygon, every
 /// LineString and MultiLineString, in Features, FeatureCollections and
-/// GeometryCollections. Points are ignored. Non-finite or short positions are errors naming
-/// the feature.
+/// GeometryCollections. Points are ignored. Errors name the feature (its index, and its
+/// `id` when it has one) and the position: a position that is not an array of at least two
+/// numbers, or a geometry of an unknown type.
 pub fn parse_geojson(text: &str, origin: impl AsRef<Path>) -> Result<Vec<Vec<DVec2>>, Error> {
+    use serde_json::Value;
     let origin = origin.as_ref();
-    let geojson: geojson::GeoJson = text
-        .parse()
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let doc: Value = serde_json::from_str(text)
         .map_err(|e| parse_error(origin, format!("not valid GeoJSON: {e}")))?;
-    let mut polylines = Vec::new();
-    let mut add = |where_: &str, geometry: &geojson::Geometry| -> Result<(), Error> {
-        collect_geometry(&geometry.value, where_, origin, &mut polylines)
+    let mut out = Vec::new();
+    let name_of = |k: usize, f: &Value| match f.get("id") {
+        Some(Value::String(id)) => format!("feature {k} (id {id:?})"),
+        Some(Value::Number(id)) => format!("feature {k} (id {id})"),
+        _ => format!("feature {k}"),
     };
-    match &geojson {
-        geojson::GeoJson::Geometry(g) => add("geometry", g)?,
-        geojson::GeoJson::Feature(f) => {
-            if let Some(g) = &f.geometry {
-                add("feature", g)?;
+    match doc.get("type").and_then(Value::as_str) {
+        Some("FeatureCollection") => {
+            let features = doc
+                .get("features")
+                .and_then(Value::as_array)
+                .ok_or_else(|| {
+                    parse_error(origin, "FeatureCollection without \"features\"".into())
+                })?;
+            for (k, f) in features.iter().enumerate() {
+                geojson_feature(f, &name_of(k, f), origin, &mut out)?;
             }
         }
-        geojson::GeoJson::FeatureCollection(fc) => {
-            for (k, f) in fc.features.iter().enumerate() {
-                if let Some(g) = &f.geometry {
-                    add(&format!("feature {k}"), g)?;
-                }
-            }
-        }
+        Some("Feature") => geojson_feature(&doc, "the feature", origin, &mut out)?,
+        Some(_) => geojson_geometry(&doc, "the geometry", origin, &mut out)?,
+        None => return Err(parse_error(origin, "not GeoJSON: no \"type\"".into())),
     }
-    Ok(polylines)
+    Ok(out)
 }
 
-fn collect_geometry(
-    value: &geojson::Value,
-    where_: &str,
+fn geojson_feature(
+    feature: &serde_json::Value,
+    name: &str,
     origin: &Path,
     out: &mut Vec<Vec<DVec2>>,
 ) -> Result<(), Error> {
-    let line = |positions: &[Vec<f64>]| -> Result<Vec<DVec2>, Error> {
+    match feature.get("geometry") {
+        None | Some(serde_json::Value::Null) => Ok(()),
+        Some(g) => geojson_geometry(g, name, origin, out),
+    }
+}
+
+fn geojson_geometry(
+    geometry: &serde_json::Value,
+    name: &str,
+    origin: &Path,
+    out: &mut Vec<Vec<DVec2>>,
+) -> Result<(), Error> {
+    use serde_json::Value;
+    let kind = geometry.get("type").and_then(Value::as_str).unwrap_or("");
+    let fail = |what: String| parse_error(origin, format!("{name}: {what}"));
+    if kind == "GeometryCollection" {
+        let parts = geometry
+            .get("geometries")
+            .and_then(Value::as_array)
+            .ok_or_else(|| fail("GeometryCollection without \"geometries\"".into()))?;
+        for g in parts {
+            geojson_geometry(g, name, origin, out)?;
+        }
+        return Ok(());
+    }
+    let coords = geometry
+        .get("coordinates")
+        .ok_or_else(|| fail(format!("{kind} without \"coordinates\"")))?;
+    // Nesting depth of the coordinates: 1 line, 2 lines, 3 polygons of lines.
+    let depth = match kind {
+        "Point" | "MultiPoint" => return Ok(()),
+        "LineString" => 1,
+        "MultiLineString" | "Polygon" => 2,
+        "MultiPolygon" => 3,
+        other => return Err(fail(format!("unknown geometry type {other:?}"))),
+    };
+    let line = |v: &Value, at: &str| -> Result<Vec<DVec2>, Error> {
+        let positions = v
+            .as_array()
+            .ok_or_else(|| fail(format!("{at}: expected an array of positions")))?;
         positions
             .iter()
             .enumerate()
             .map(|(k, p)| {
-                if p.len() < 2 || !p[0].is_finite() || !p[1].is_finite() {
-                    Err(parse_error(
-                        origin,
-                        format!("{where_}, position {k}: {p:?} is not a finite [x, y]"),
-                    ))
-                } else {
-                    Ok(DVec2::new(p[0], p[1]))
+                let xy = p
+                    .as_array()
+                    .and_then(|a| (a.len() >= 2).then(|| (a[0].as_f64(), a[1].as_f64())));
+                match xy {
+                    Some((Some(x), Some(y))) if x.is_finite() && y.is_finite() => {
+                        Ok(DVec2::new(x, y))
+                    }
+                    _ => Err(fail(format!(
+                        "{at}position {k}: {} is not an [x, y] pair of numbers",
+                        clip_json(p)
+                    ))),
                 }
             })
             .collect()
     };
-    use geojson::Value as V;
-    match value {
-        V::Point(_) | V::MultiPoint(_) => {}
-        V::LineString(ls) => out.push(line(ls)?),
-        V::MultiLineString(lss) => {
-            for ls in lss {
-                out.push(line(ls)?);
-            }
+    type Line<'a> = &'a dyn Fn(&Value, &str) -> Result<Vec<DVec2>, Error>;
+    fn walk(
+        v: &Value,
+        depth: usize,
+        at: String,
+        line: Line,
+        fail: &dyn Fn(String) -> Error,
+        out: &mut Vec<Vec<DVec2>>,
+    ) -> Result<(), Error> {
+        if depth == 1 {
+            out.push(line(v, &at)?);
+            return Ok(());
         }
-        V::Polygon(rings) => {
-            for r in rings {
-                out.push(line(r)?);
-            }
+        let parts = v
+            .as_array()
+            .ok_or_else(|| fail(format!("{at}expected an array")))?;
+        for (k, part) in parts.iter().enumerate() {
+            walk(part, depth - 1, format!("{at}part {k}, "), line, fail, out)?;
         }
-        V::MultiPolygon(polys) => {
-            for rings in polys {
-                for r in rings {
-                    out.push(line(r)?);
-                }
-            }
-        }
-        V::GeometryCollection(gs) => {
-            for g in gs {
-                collect_geometry(&g.value, where_, origin, out)?;
-            }
-        }
+        Ok(())
     }
-    Ok(())
+    walk(coords, depth, String::new(), &line, &fail, out)
+}
+
+/// A JSON value for an error message, at most 40 characters of it.
+fn clip_json(v: &serde_json::Value) -> String {
+    let text = v.to_string();
+    match text.char_indices().nth(40) {
+        Some((k, _)) => format!("{}…", &text[..k]),
+        None => text,
+    }
 }
 
 /// Polylines of an SVG document: every path, polyline, polygon, rect, circle and ellipse
 /// (usvg turns shapes into paths and applies transforms and groups), each subpath one
-/// polyline, curves flattened within `tolerance` user units, y negated (see the module docs).
+/// polyline, curves flattened within `options.svg_tolerance` user units, y negated (see the
+/// module docs). External resources are never read; see "Hostile input" there.
+#[cfg(feature = "svg")]
 pub fn parse_svg(
     text: &str,
     origin: impl AsRef<Path>,
-    tolerance: f64,
+    options: &ReadOptions,
 ) -> Result<Vec<Vec<DVec2>>, Error> {
     let origin = origin.as_ref();
+    let tolerance = options.svg_tolerance;
     if !(tolerance.is_finite() && tolerance > 0.0) {
         return Err(parse_error(
             origin,
             format!("SVG flattening tolerance {tolerance} is not positive"),
         ));
     }
-    let tree = usvg::Tree::from_str(text, &usvg::Options::default())
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let xml = usvg::roxmltree::Document::parse_with_options(
+        text,
+        usvg::roxmltree::ParsingOptions {
+            allow_dtd: true,
+            nodes_limit: 1 << 22,
+        },
+    )
+    .map_err(|e| parse_error(origin, format!("not valid SVG: {e}")))?;
+    let depth = element_depth(&xml);
+    if depth > MAX_SVG_DEPTH {
+        return Err(parse_error(
+            origin,
+            format!("SVG elements nest {depth} deep, more than the {MAX_SVG_DEPTH} allowed"),
+        ));
+    }
+    let usvg_options = usvg::Options {
+        // Never open what an <image> names (a file, /dev/zero, a FIFO) nor decode data URLs.
+        image_href_resolver: usvg::ImageHrefResolver {
+            resolve_data: Box::new(|_, _, _| None),
+            resolve_string: Box::new(|_, _| None),
+        },
+        ..usvg::Options::default()
+    };
+    let tree = usvg::Tree::from_xmltree(&xml, &usvg_options)
         .map_err(|e| parse_error(origin, format!("not valid SVG: {e}")))?;
     // usvg maps the viewBox onto the viewport (width × height); undo that mapping so that
     // coordinates stay in user units, the document's own units.
     let to_user = viewport_transform(text, tree.size())
         .and_then(|t| t.invert())
         .unwrap_or_default();
+    let mut paths = Vec::new();
+    collect_group(tree.root(), to_user, &mut paths);
+    let estimate: f64 = paths.iter().map(|p| wang_segments(p, tolerance)).sum();
+    if estimate > options.max_segments as f64 {
+        return Err(parse_error(
+            origin,
+            format!(
+                "flattening its curves within {tolerance} needs about {estimate:.3e} segments, over \
+                 the limit of {} (raise --svg-tolerance or --max-segments)",
+                options.max_segments
+            ),
+        ));
+    }
     let mut polylines = Vec::new();
-    collect_group(tree.root(), to_user, tolerance, &mut polylines);
+    for p in paths {
+        flatten(p, tolerance, &mut polylines);
+    }
     Ok(polylines)
+}
+
+/// The deepest element nesting of a document, without recursion.
+#[cfg(feature = "svg")]
+fn element_depth(doc: &usvg::roxmltree::Document) -> usize {
+    let mut deepest = 0;
+    let mut stack = vec![(doc.root_element(), 1usize)];
+    while let Some((node, depth)) = stack.pop() {
+        deepest = deepest.max(depth);
+        stack.extend(
+            node.children()
+                .filter(|c| c.is_element())
+                .map(|c| (c, depth + 1)),
+        );
+    }
+    deepest
 }
 
 /// The transform from the root `viewBox` to the viewport, per SVG 1.1 §7.8
 /// (`preserveAspectRatio` alignment with `meet` or `slice`, or `none`); `None` without a
 /// valid `viewBox`.
+#[cfg(feature = "svg")]
 fn viewport_transform(text: &str, size: usvg::Size) -> Option<usvg::Transform> {
     let doc = usvg::roxmltree::Document::parse(text).ok()?;
     let root = doc.root_element();
@@ -297,29 +453,21 @@ fn viewport_transform(text: &str, size: usvg::Size) -> Option<usvg::Transform> {
     ))
 }
 
-fn collect_group(
-    group: &usvg::Group,
-    to_user: usvg::Transform,
-    tolerance: f64,
-    out: &mut Vec<Vec<DVec2>>,
-) {
+#[cfg(feature = "svg")]
+fn collect_group(group: &usvg::Group, to_user: usvg::Transform, out: &mut Vec<kurbo::BezPath>) {
     for node in group.children() {
         match node {
-            usvg::Node::Group(g) => collect_group(g, to_user, tolerance, out),
-            usvg::Node::Path(p) => collect_path(p, to_user, tolerance, out),
+            usvg::Node::Group(g) => collect_group(g, to_user, out),
+            usvg::Node::Path(p) => out.push(bezier(p, to_user)),
             _ => {}
         }
     }
 }
 
-fn collect_path(
-    path: &usvg::Path,
-    to_user: usvg::Transform,
-    tolerance: f64,
-    out: &mut Vec<Vec<DVec2>>,
-) {
+/// The path in user units, y up, transformed in f64.
+#[cfg(feature = "svg")]
+fn bezier(path: &usvg::Path, to_user: usvg::Transform) -> kurbo::BezPath {
     let t = to_user.pre_concat(path.abs_transform());
-    // Transform in f64, then y up.
     let map = |p: usvg::tiny_skia_path::Point| -> kurbo::Point {
         let (x, y) = (p.x as f64, p.y as f64);
         kurbo::Point::new(
@@ -338,6 +486,54 @@ fn collect_path(
             S::Close => bez.close_path(),
         }
     }
+    bez
+}
+
+/// Segments that flattening `path` within `tolerance` needs, by Wang's formula: a quadratic
+/// or cubic whose second differences reach `m` needs `ceil(sqrt(c · m / tolerance))` pieces
+/// (`c = 1/4` for quadratics, `3/4` for cubics) for a uniform subdivision within
+/// `tolerance`, which bounds kurbo's adaptive count. Lines count one.
+#[cfg(feature = "svg")]
+fn wang_segments(path: &kurbo::BezPath, tolerance: f64) -> f64 {
+    use kurbo::PathEl;
+    let mut last = kurbo::Point::ZERO;
+    let mut start = kurbo::Point::ZERO;
+    let mut total = 0.0;
+    for el in path.elements() {
+        total += match *el {
+            PathEl::MoveTo(p) => {
+                last = p;
+                start = p;
+                0.0
+            }
+            PathEl::LineTo(p) => {
+                last = p;
+                1.0
+            }
+            PathEl::QuadTo(p1, p2) => {
+                let m = (last.to_vec2() - 2.0 * p1.to_vec2() + p2.to_vec2()).hypot();
+                last = p2;
+                (0.25 * m / tolerance).sqrt().ceil().max(1.0)
+            }
+            PathEl::CurveTo(p1, p2, p3) => {
+                let a = (last.to_vec2() - 2.0 * p1.to_vec2() + p2.to_vec2()).hypot();
+                let b = (p1.to_vec2() - 2.0 * p2.to_vec2() + p3.to_vec2()).hypot();
+                last = p3;
+                (0.75 * a.max(b) / tolerance).sqrt().ceil().max(1.0)
+            }
+            PathEl::ClosePath => {
+                last = start;
+                1.0
+            }
+        };
+    }
+    // A NaN estimate (from non-finite control points) must not slip under the limit.
+    if total.is_nan() { f64::INFINITY } else { total }
+}
+
+/// Flattens one path into polylines, one per subpath.
+#[cfg(feature = "svg")]
+fn flatten(bez: kurbo::BezPath, tolerance: f64, out: &mut Vec<Vec<DVec2>>) {
     let mut current: Vec<DVec2> = Vec::new();
     let mut start = DVec2::ZERO;
     kurbo::flatten(bez, tolerance, |el| match el {
@@ -411,11 +607,25 @@ mod tests {
     }
 
     #[test]
-    fn geojson_errors_name_the_feature() {
+    fn geojson_errors_name_the_feature_and_position() {
         let text = r#"{"type":"FeatureCollection","features":[
-          {"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[2,2],[3]]}}]}"#;
+          {"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[0,0],[1,1]]}},
+          {"type":"Feature","id":"bay","geometry":{"type":"LineString","coordinates":[[2,2],[3]]}}]}"#;
         let err = parse_geojson(text, "t.geojson").unwrap_err().to_string();
-        assert!(err.starts_with("t.geojson: not valid GeoJSON: "), "{err}");
+        assert_eq!(
+            err,
+            "t.geojson: feature 1 (id \"bay\"): position 1: [3] is not an [x, y] pair of numbers"
+        );
+        let text = r#"{"type":"Feature","geometry":{"type":"MultiPolygon","coordinates":[[[[0,0],[1,0],[0,1],[0,0]]],[[[0,0],[1,"x"]]]]}}"#;
+        let err = parse_geojson(text, "t.geojson").unwrap_err().to_string();
+        assert!(
+            err.contains("the feature: part 1, part 0, position 1: [1,\"x\"]"),
+            "{err}"
+        );
+        let err = parse_geojson(r#"{"type":"Circle","coordinates":[]}"#, "t.geojson")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("unknown geometry type \"Circle\""), "{err}");
         let err = parse_geojson("{", "t.geojson").unwrap_err().to_string();
         assert!(err.contains("not valid GeoJSON"), "{err}");
     }
@@ -425,7 +635,11 @@ mod tests {
         let text = r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10">
           <path d="M 0 0 L 4 0 L 4 4 Z" fill="black"/>
           <g transform="translate(5,5)"><circle cx="0" cy="0" r="2" fill="black"/></g></svg>"#;
-        let lines = parse_svg(text, "t.svg", 1e-3).unwrap();
+        let options = ReadOptions {
+            svg_tolerance: 1e-3,
+            ..ReadOptions::default()
+        };
+        let lines = parse_svg(text, "t.svg", &options).unwrap();
         assert_eq!(lines.len(), 2);
         assert_eq!(lines[0][1], DVec2::new(4.0, 0.0));
         assert_eq!(lines[0][2], DVec2::new(4.0, -4.0));

@@ -11,33 +11,61 @@
 //! 5. [`quadout`]: the quad mesh of the retained cells (`fraction >= threshold`), its defects
 //!    and quality, in VTK/VTU/Gmsh/Abaqus/OBJ/Exodus II, and pictures.
 //!
+//! The workflows a user runs are here too, each one call: [`Pipeline::run`] (soup → grid →
+//! fractions; the diagram when first asked for), [`Run::mesh`] (threshold or Betti target,
+//! keep, defects, checks), [`sweep::sweep`] (the note's refinement study),
+//! [`output::Outputs`] (a command's files land together or not at all), [`report`] (the
+//! diagram as JSON or `.npy`, summaries) and [`plot`] (pictures of diagrams and sweeps).
+//!
+//! # Conventions
+//! - y up; counter-clockwise rings wind +1. Raw volume fractions may leave `[0, 1]` (overlaps,
+//!   reversed pieces) and are written as they are; the filtration and every threshold
+//!   choice use them clamped to `[0, 1]`, and a threshold must lie in `(0, 1]`: a cell is
+//!   retained when its fraction is `>= t`.
+//! - Computation happens in a local frame (see [`frame`]), so any finite input of positive
+//!   extent works; results come back in user units.
+//!
 //! # Example
 //! ```
-//! use vfmesh::{GridSpec, Pipeline};
+//! use vfmesh::{GridSpec, MeshRequest, Pipeline};
 //!
 //! let text = "0 0 4 0 4 4 0 4 0 0\n1 1 1 3 3 3 3 1 1 1\n"; // a square with a square hole
 //! let polylines = vfmesh::parse_soup_text(text, "inline.txt")?;
 //! let run = Pipeline::new(polylines, GridSpec::Cells { nx: 8, ny: 8 }).run()?;
-//! assert_eq!(run.diagram.betti(0.5), [1, 1]);
-//! let mesh = run.mesh_at(0.5)?;
-//! assert_eq!(mesh.num_elements(), 64 - 16);
+//! assert_eq!(run.diagram()?.betti(0.5), [1, 1]);
+//! let outcome = run.mesh(&MeshRequest::at(0.5))?;
+//! assert_eq!(outcome.mesh.num_elements(), 64 - 16);
+//! assert_eq!(outcome.mesh_betti, [1, 1]);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+//!
+//! # Crate features
+//! - `svg` (default): SVG input (usvg + kurbo). GeoJSON and the text format need nothing.
+//! - `cli` (default): the `vfmesh` binary (clap, anyhow, indicatif).
 #![deny(missing_docs)]
 
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use bitvec::vec::BitVec;
 use glam::DVec2;
 
+pub mod frame;
 pub mod input;
+mod mesh;
+pub mod output;
+pub mod plot;
 pub mod report;
+pub mod sweep;
 
 pub use dualcomplex;
 pub use phom;
 pub use quadout;
 pub use vfgrid;
 pub use winding;
+
+pub use frame::Frame;
+pub use mesh::{MeshOutcome, MeshRequest, ThresholdChoice};
 
 /// An error of the pipeline: what failed, with the file and line where one is concerned.
 #[derive(Debug, thiserror::Error)]
@@ -62,12 +90,12 @@ pub enum Error {
         message: String,
     },
     /// Occurs when an input file cannot be read.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {err}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (shown in the message, not as a source, so it prints once).
+        err: std::io::Error,
     },
     /// Occurs when the input has no segment.
     #[error("{0}: no segments: the input is empty")]
@@ -82,8 +110,20 @@ pub enum Error {
         /// The limit.
         limit: usize,
     },
+    /// Occurs when a request would take more work or memory than its limit allows.
+    #[error("{what} needs about {needed}, over the limit of {limit} (raise it with {option})")]
+    OverLimit {
+        /// What would be done.
+        what: String,
+        /// The estimate, with its unit.
+        needed: String,
+        /// The limit, with its unit.
+        limit: String,
+        /// The option that raises the limit.
+        option: &'static str,
+    },
     /// Occurs when no threshold gives the requested Betti numbers.
-    #[error("no threshold gives b0 = {b0}, b1 = {b1}; achievable (b0, b1): {achievable}")]
+    #[error("no threshold in (0, 1] gives b0 = {b0}, b1 = {b1}; achievable (b0, b1): {achievable}")]
     Unachievable {
         /// Requested b0.
         b0: usize,
@@ -92,9 +132,31 @@ pub enum Error {
         /// The pairs some threshold gives.
         achievable: String,
     },
-    /// Occurs when a threshold is not a finite number.
-    #[error("threshold {0} is not a finite number")]
+    /// Occurs when a threshold is not a number in `(0, 1]`.
+    #[error(
+        "threshold {0} is not in (0, 1]: a cell is retained when its volume fraction is >= the threshold"
+    )]
     BadThreshold(f64),
+    /// Occurs when no cell is retained at the threshold.
+    #[error("no cell has volume fraction >= {0}: the mesh would be empty")]
+    EmptyMesh(f64),
+    /// Occurs when the input or grid cannot be represented in double precision.
+    #[error("{0}")]
+    Unrepresentable(String),
+    /// Occurs when a request is inconsistent (an option that does not apply, say).
+    #[error("{0}")]
+    Request(String),
+    /// Occurs when writing an output fails (the output layer names the file).
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+    /// Occurs when producing the bytes of an output fails.
+    #[error("{}: {err}", path.display())]
+    Writing {
+        /// The output.
+        path: PathBuf,
+        /// What failed (shown in the message, not as a source, so it prints once).
+        err: Box<Error>,
+    },
     /// From `winding`.
     #[error(transparent)]
     Winding(#[from] winding::Error),
@@ -104,7 +166,7 @@ pub enum Error {
     /// From `dualcomplex`.
     #[error(transparent)]
     Filtration(#[from] dualcomplex::Error),
-    /// From `quadout`.
+    /// From `quadout` (meshes and output files).
     #[error(transparent)]
     Mesh(#[from] quadout::Error),
 }
@@ -123,9 +185,9 @@ pub fn parse_soup_text(text: &str, origin: impl AsRef<Path>) -> Result<Vec<Vec<D
 /// Reads a segment-soup text file (see [`parse_soup_text`]).
 pub fn read_soup_text(path: impl AsRef<Path>) -> Result<Vec<Vec<DVec2>>, Error> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+    let text = std::fs::read_to_string(path).map_err(|err| Error::Read {
         path: path.to_path_buf(),
-        source,
+        err,
     })?;
     parse_soup_text(&text, path)
 }
@@ -142,70 +204,95 @@ pub enum GridSpec {
     },
     /// Cells of this size, as many as cover the box.
     CellSize(DVec2),
+    /// Exactly this grid (user units); box, expansion and offset options do not apply.
+    Given(vfgrid::Grid),
+}
+
+/// Limits checked before any work starts, so that a request too large for the machine is
+/// refused with an estimate instead of an abort (see [`Limits::DEFAULT`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Cells of a grid (`--max-cells`).
+    pub max_cells: usize,
+    /// Winding-number evaluations of sampled fractions, cells × k² (`--max-samples`).
+    pub max_samples: u64,
+}
+
+impl Limits {
+    /// 2^30 cells (about 8 GiB of fractions, within this 24 GiB machine for every command);
+    /// 2^32 sample evaluations (about a minute).
+    pub const DEFAULT: Limits = Limits {
+        max_cells: 1 << 30,
+        max_samples: 1 << 32,
+    };
+}
+
+impl Default for Limits {
+    fn default() -> Limits {
+        Limits::DEFAULT
+    }
 }
 
 /// The pipeline's settings, builder style.
 #[derive(Clone, Debug)]
 pub struct Pipeline {
-    fractions: Option<vfgrid::VolumeFractions>,
-    bbox: Option<vfgrid::BBox>,
-    polylines: Vec<Vec<DVec2>>,
+    source: Source,
     grid: GridSpec,
     method: vfgrid::Method,
+    bbox: Option<vfgrid::BBox>,
     bbox_expand: f64,
     offset: DVec2,
     flip: bool,
     name: String,
-    max_cells: usize,
+    limits: Limits,
 }
 
-/// Default limit on grid cells (`Pipeline::max_cells`): 2^28 cells, about 2 GiB of fractions.
-pub const DEFAULT_MAX_CELLS: usize = 1 << 28;
-
-/// Everything the pipeline computed.
 #[derive(Clone, Debug)]
+enum Source {
+    Geometry(Vec<Vec<DVec2>>),
+    Fractions(vfgrid::VolumeFractions),
+}
+
+/// Everything the pipeline computed. The diagram is computed when first asked for.
+#[derive(Debug)]
 pub struct Run {
-    /// The input curves (for pictures; empty when the input was a fraction grid).
+    /// The input curves in user units (for pictures; empty when the input was a grid).
     pub polylines: Vec<Vec<DVec2>>,
-    /// The soup (`None` when the input was a fraction grid).
+    /// The soup, in the local frame (`None` when the input was a fraction grid).
     pub soup: Option<winding::Soup>,
     /// Warnings from building the soup.
     pub warnings: Vec<winding::Warning>,
-    /// Volume fractions on the grid.
+    /// Raw volume fractions on the grid in user units.
     pub fractions: vfgrid::VolumeFractions,
-    /// The persistence diagram in volume-fraction units.
-    pub diagram: dualcomplex::VfDiagram,
+    /// The frame the soup and [`Run::local_grid`] live in.
+    pub frame: Frame,
+    local_grid: vfgrid::Grid,
+    diagram: OnceLock<dualcomplex::VfDiagram>,
 }
 
 impl Pipeline {
     /// A pipeline over `polylines` on the grid `grid`, with exact fractions, no box expansion.
     pub fn new(polylines: Vec<Vec<DVec2>>, grid: GridSpec) -> Pipeline {
         Pipeline {
-            fractions: None,
-            bbox: None,
-            polylines,
+            source: Source::Geometry(polylines),
             grid,
             method: vfgrid::Method::Exact,
+            bbox: None,
             bbox_expand: 0.0,
             offset: DVec2::ZERO,
             flip: false,
             name: "input".into(),
-            max_cells: DEFAULT_MAX_CELLS,
+            limits: Limits::DEFAULT,
         }
     }
 
-    /// A pipeline over fractions computed elsewhere (an `.npy` grid): no geometry, no grid
-    /// options; the diagram and meshes come from these values.
+    /// A pipeline over fractions computed elsewhere (an `.npy` grid): no geometry. Grid,
+    /// method, box, offset and flip settings do not apply; [`Pipeline::run`] refuses them.
     pub fn from_fractions(fractions: vfgrid::VolumeFractions) -> Pipeline {
-        let grid = fractions.grid();
-        let mut p = Pipeline::new(
-            Vec::new(),
-            GridSpec::Cells {
-                nx: grid.nx(),
-                ny: grid.ny(),
-            },
-        );
-        p.fractions = Some(fractions);
+        let grid = GridSpec::Given(*fractions.grid());
+        let mut p = Pipeline::new(Vec::new(), grid);
+        p.source = Source::Fractions(fractions);
+        p.method = vfgrid::Method::Given;
         p
     }
 
@@ -240,9 +327,16 @@ impl Pipeline {
         self
     }
 
-    /// Refuses grids of more cells than this, before allocating anything.
+    /// Refuses grids of more cells, and sampling of more evaluations, than these limits,
+    /// before allocating anything.
+    pub fn limits(mut self, limits: Limits) -> Pipeline {
+        self.limits = limits;
+        self
+    }
+
+    /// Shorthand for [`Pipeline::limits`] with only the cell limit changed.
     pub fn max_cells(mut self, max_cells: usize) -> Pipeline {
-        self.max_cells = max_cells;
+        self.limits.max_cells = max_cells;
         self
     }
 
@@ -252,68 +346,217 @@ impl Pipeline {
         self
     }
 
-    /// Runs soup → grid → fractions → diagram.
-    pub fn run(self) -> Result<Run, Error> {
-        if let Some(fractions) = self.fractions {
-            let diagram = dualcomplex::persistence(&fractions)?;
-            return Ok(Run {
-                polylines: Vec::new(),
-                soup: None,
-                warnings: Vec::new(),
-                fractions,
-                diagram,
-            });
-        }
-        let (mut soup, warnings) = winding::Soup::from_polylines(&self.polylines)?;
+    /// Runs soup → grid → fractions. The diagram follows on the first call of
+    /// [`Run::diagram`].
+    pub fn run(mut self) -> Result<Run, Error> {
+        let polylines = match std::mem::replace(&mut self.source, Source::Geometry(Vec::new())) {
+            Source::Fractions(fractions) => return self.run_on_fractions(fractions),
+            Source::Geometry(p) => p,
+        };
+        let soup_box = vfgrid::BBox::from_points(polylines.iter().flatten().copied());
+        let frame = if soup_box.is_empty() || !soup_box.min.is_finite() || !soup_box.max.is_finite()
+        {
+            // An empty input, or non-finite points, which the soup names below.
+            Frame::IDENTITY
+        } else {
+            match self.bbox {
+                Some(user) if user.min.is_finite() && user.max.is_finite() => {
+                    Frame::of(&soup_box.union(user))
+                }
+                _ => Frame::of(&soup_box),
+            }
+        };
+        let local: Vec<Vec<DVec2>> = polylines
+            .iter()
+            .map(|l| l.iter().map(|&p| frame.to_local(p)).collect())
+            .collect();
+        let (mut soup, warnings) = winding::Soup::from_polylines(&local)?;
+        drop(local);
         if soup.is_empty() {
             return Err(Error::EmptyInput(self.name));
         }
         if self.flip {
             soup = soup.flipped();
         }
-        let bbox = self
-            .bbox
-            .unwrap_or_else(|| soup.bbox())
-            .expanded_by_fraction(self.bbox_expand);
-        let grid = match self.grid {
-            GridSpec::Cells { nx, ny } => vfgrid::Grid::new(bbox, nx, ny)?,
-            GridSpec::CellSize(h) => vfgrid::Grid::from_cell_size(bbox, h)?,
-        }
-        .shifted(self.offset);
-        if grid.nx().saturating_mul(grid.ny()) > self.max_cells {
+        let local_grid = self.local_grid(&frame, &soup_box)?;
+        let cells = local_grid.nx().saturating_mul(local_grid.ny());
+        if cells > self.limits.max_cells {
             return Err(Error::TooManyCells {
-                nx: grid.nx(),
-                ny: grid.ny(),
-                limit: self.max_cells,
+                nx: local_grid.nx(),
+                ny: local_grid.ny(),
+                limit: self.limits.max_cells,
             });
         }
-        let fractions = vfgrid::VolumeFractions::compute(&soup, &grid, self.method)?;
-        let diagram = dualcomplex::persistence(&fractions)?;
+        if let vfgrid::Method::Sampled { k } = self.method {
+            let evaluations = (cells as u128) * (k as u128) * (k as u128);
+            if evaluations > self.limits.max_samples as u128 {
+                return Err(Error::OverLimit {
+                    what: format!("sampling {k} x {k} points in each of {cells} cells"),
+                    needed: format!("{evaluations} winding-number evaluations"),
+                    limit: format!("{}", self.limits.max_samples),
+                    option: "--max-samples",
+                });
+            }
+        }
+        let user_grid = frame.grid_to_user(&local_grid)?;
+        let local = vfgrid::VolumeFractions::compute(&soup, &local_grid, self.method)?;
+        let fractions =
+            vfgrid::VolumeFractions::from_values(user_grid, self.method, local.into_values())?;
         Ok(Run {
-            polylines: self.polylines,
+            polylines,
             soup: Some(soup),
             warnings,
             fractions,
-            diagram,
+            frame,
+            local_grid,
+            diagram: OnceLock::new(),
         })
+    }
+
+    /// A run over given fractions, refusing the settings that only apply to geometry.
+    fn run_on_fractions(self, fractions: vfgrid::VolumeFractions) -> Result<Run, Error> {
+        let g = *fractions.grid();
+        let geometry_only = [
+            (self.flip, "flipping"),
+            (self.offset != DVec2::ZERO, "a grid offset"),
+            (self.bbox.is_some(), "a grid box"),
+            (self.bbox_expand != 0.0, "a box expansion"),
+            (
+                self.method != vfgrid::Method::Given,
+                "a volume-fraction method",
+            ),
+            (self.grid != GridSpec::Given(g), "a grid size"),
+        ];
+        if let Some((_, what)) = geometry_only.iter().find(|(set, _)| *set) {
+            return Err(Error::Request(format!(
+                "{}: {what} does not apply to a volume-fraction grid (it has its own grid and values)",
+                self.name
+            )));
+        }
+        if g.len() > self.limits.max_cells {
+            return Err(Error::TooManyCells {
+                nx: g.nx(),
+                ny: g.ny(),
+                limit: self.limits.max_cells,
+            });
+        }
+        let frame = Frame::of(&g.bbox());
+        let local_grid = vfgrid::Grid::from_origin(
+            frame.to_local(g.origin()),
+            frame.length_to_local(g.cell_size()),
+            g.nx(),
+            g.ny(),
+        )?;
+        Ok(Run {
+            polylines: Vec::new(),
+            soup: None,
+            warnings: Vec::new(),
+            fractions,
+            frame,
+            local_grid,
+            diagram: OnceLock::new(),
+        })
+    }
+
+    /// The grid in the local frame, from the spec in user units.
+    fn local_grid(&self, frame: &Frame, soup_box: &vfgrid::BBox) -> Result<vfgrid::Grid, Error> {
+        if let GridSpec::Given(g) = self.grid {
+            return Ok(vfgrid::Grid::from_origin(
+                frame.to_local(g.origin()),
+                frame.length_to_local(g.cell_size()),
+                g.nx(),
+                g.ny(),
+            )?);
+        }
+        let user_box = self.bbox.unwrap_or(*soup_box);
+        let bbox = frame
+            .box_to_local(&user_box)
+            .expanded_by_fraction(self.bbox_expand);
+        let grid = match self.grid {
+            GridSpec::Cells { nx, ny } => {
+                if nx.saturating_mul(ny) > self.limits.max_cells {
+                    return Err(Error::TooManyCells {
+                        nx,
+                        ny,
+                        limit: self.limits.max_cells,
+                    });
+                }
+                vfgrid::Grid::new(bbox, nx, ny)?
+            }
+            GridSpec::CellSize(h) => {
+                let local_h = frame.length_to_local(h);
+                // Refuse absurd counts before Grid builds anything.
+                let counts = (bbox.size() / local_h).ceil();
+                if counts.is_finite() && counts.x * counts.y > self.limits.max_cells as f64 {
+                    return Err(Error::TooManyCells {
+                        nx: counts.x as usize,
+                        ny: counts.y as usize,
+                        limit: self.limits.max_cells,
+                    });
+                }
+                vfgrid::Grid::from_cell_size(bbox, local_h).map_err(|e| {
+                    // Name the user's cell size, not the local one.
+                    match e.kind() {
+                        vfgrid::ErrorKind::BadCellSize { .. } => Error::Request(format!(
+                            "cell size {} x {} is not finite and positive",
+                            h.x, h.y
+                        )),
+                        _ => Error::Grid(e),
+                    }
+                })?
+            }
+            GridSpec::Given(_) => unreachable!("handled above"),
+        };
+        Ok(grid.shifted(frame.length_to_local(self.offset)))
+    }
+}
+
+/// Checks that `t` is a threshold a user can ask for: a number in `(0, 1]`.
+pub fn check_threshold(t: f64) -> Result<f64, Error> {
+    let (lo, hi) = dualcomplex::THRESHOLDS;
+    if t > lo && t <= hi {
+        Ok(t)
+    } else {
+        Err(Error::BadThreshold(t))
     }
 }
 
 impl Run {
-    /// The cells retained at threshold `t` (`fraction >= t`).
-    pub fn retained(&self, t: f64) -> Result<BitVec, Error> {
-        if !t.is_finite() {
-            return Err(Error::BadThreshold(t));
+    /// The persistence diagram of the fractions clamped to `[0, 1]`, in volume-fraction
+    /// units; computed on the first call (by union-find), then kept.
+    pub fn diagram(&self) -> Result<&dualcomplex::VfDiagram, Error> {
+        if let Some(d) = self.diagram.get() {
+            return Ok(d);
         }
+        let d = dualcomplex::persistence(&self.fractions)?;
+        Ok(self.diagram.get_or_init(|| d))
+    }
+
+    /// True when the diagram has been computed.
+    pub fn has_diagram(&self) -> bool {
+        self.diagram.get().is_some()
+    }
+
+    /// The grid in the local frame (the soup's coordinates).
+    pub fn local_grid(&self) -> &vfgrid::Grid {
+        &self.local_grid
+    }
+
+    /// The cells retained at threshold `t` (`fraction >= t`); `t` must be in `(0, 1]`.
+    pub fn retained(&self, t: f64) -> Result<BitVec, Error> {
+        let t = check_threshold(t)?;
         Ok(self.fractions.values().iter().map(|&v| v >= t).collect())
     }
 
-    /// The quad mesh of the cells retained at `t`, with the volume fraction as cell data.
-    pub fn mesh_at(&self, t: f64) -> Result<quadout::QuadMesh, Error> {
+    /// `[b0, b1]` of the cells retained at `t`, by labelling them (no diagram needed):
+    /// components 8-connected, holes the void regions that do not reach the border.
+    pub fn betti_of_cells(&self, t: f64) -> Result<[usize; 2], Error> {
         let mask = self.retained(t)?;
-        let mut mesh =
-            quadout::QuadMesh::extract(self.fractions.grid(), &mask, quadout::PinchMode::Keep)?;
-        mesh.add_cell_field("volume_fraction", self.fractions.values())?;
-        Ok(mesh)
+        Ok(quadout::defects::cell_betti(self.fractions.grid(), &mask)?)
+    }
+
+    /// Where raw fractions leave `[0, 1]` (overlaps above 1, reversed pieces below 0).
+    pub fn out_of_range(&self) -> vfgrid::OutOfRange {
+        self.fractions.out_of_range()
     }
 }

@@ -57,16 +57,17 @@ fn demo_writes_fractions_pictures_and_meshes() {
 }
 
 #[test]
-fn predicted_betti_numbers_match_the_written_mesh_components() {
+fn predicted_betti_numbers_match_the_retained_cells() {
     let polylines = vfmesh::read_soup_text(fixture("glyphs_sans_clean.txt")).unwrap();
     let run = vfmesh::Pipeline::new(polylines, vfmesh::GridSpec::Cells { nx: 96, ny: 24 })
         .run()
         .unwrap();
-    for t in [0.25, 0.5, 0.75] {
-        let mask = run.retained(t).unwrap();
-        let grid = run.fractions.grid();
-        let (_, components) = vfmesh::quadout::defects::component_labels(grid, &mask).unwrap();
-        assert_eq!(run.diagram.betti(t)[0], components, "b0 at {t}");
+    for t in [0.25, 0.5, 0.75, 1.0] {
+        assert_eq!(
+            run.diagram().unwrap().betti(t),
+            run.betti_of_cells(t).unwrap(),
+            "at {t}"
+        );
     }
 }
 
@@ -102,14 +103,17 @@ fn bad_input_is_one_clear_line_and_exit_code_2() {
     let square = dir.join("square.txt");
     std::fs::write(&square, "0 0 1 0 1 1 0 1 0 0\n").unwrap();
     let s = square.to_str().unwrap();
-    assert_clean_failure(&["persistence", s, "--cells", "0"], "at least one cell");
+    assert_clean_failure(
+        &["persistence", s, "--cells", "0"],
+        "at least one cell per axis",
+    );
     assert_clean_failure(
         &["persistence", s, "--cells", "100000x100000"],
-        "exceeds the limit",
+        "exceed the limit of 1073741824 (see --max-cells)",
     );
     let out = dir.join("mesh.xyz");
     assert_clean_failure(
-        &["mesh", s, "-o", out.to_str().unwrap()],
+        &["mesh", s, "--threshold", "0.5", "-o", out.to_str().unwrap()],
         "unknown mesh format",
     );
 }
@@ -136,7 +140,9 @@ fn malformed_files_of_each_format_are_clear_errors() {
             "mesh",
             square.to_str().unwrap(),
             "--threshold",
-            "2",
+            "1",
+            "--bbox",
+            "2,2,3,3",
             "-o",
             out.to_str().unwrap(),
         ],
@@ -151,7 +157,7 @@ fn malformed_files_of_each_format_are_clear_errors() {
             "-o",
             out.to_str().unwrap(),
         ],
-        "not a finite",
+        "is not in (0, 1]",
     );
     assert!(!out.exists(), "a failed run must not leave a mesh");
 }
@@ -178,8 +184,9 @@ fn demo_meshes_are_read_by_meshio_and_gmsh() {
     let (out, stdout) = run_demo("demo-readers", 96);
     let line = stdout
         .lines()
-        .find(|l| l.contains("mesh.vtu:"))
+        .find(|l| l.contains("mesh.msh:"))
         .expect("the demo reports the mesh");
+    let line = line.split("mesh.msh:").nth(1).unwrap();
     let counts: Vec<usize> = line
         .split([' ', ','])
         .filter_map(|t| t.parse().ok())

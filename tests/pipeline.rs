@@ -53,34 +53,14 @@ fn rounded(v: Value) -> Value {
     }
 }
 
-/// A compact summary of `persistence --json`: the grid, counts, the 6 most persistent pairs,
-/// Betti numbers at a few thresholds.
+/// The summary `persistence --json` prints: the grid, counts, the most persistent pairs,
+/// Betti numbers at 0.5 and 0.15, the widest ranges and the raw out-of-range cells.
 fn persistence_summary(input: &str, cells: &str) -> Value {
-    let d = json_of(&["persistence", input, "--cells", cells]);
-    let pairs = d["pairs"].as_array().unwrap();
-    let persistence =
-        |p: &Value| p["birth"].as_f64().unwrap() - p["death"].as_f64().unwrap_or(f64::NEG_INFINITY);
-    let mut top: Vec<&Value> = pairs.iter().collect();
-    top.sort_by(|a, b| persistence(b).total_cmp(&persistence(a)));
-    let intervals = d["betti_intervals"].as_array().unwrap();
-    let betti_at = |t: f64| -> Value {
-        intervals
-            .iter()
-            .find(|i| {
-                i["at_most"].as_f64().unwrap() >= t && i["above"].as_f64().is_none_or(|a| t > a)
-            })
-            .map(|i| serde_json::json!([i["b0"], i["b1"]]))
-            .unwrap_or(serde_json::json!([0, 0]))
-    };
-    rounded(serde_json::json!({
-        "grid": d["grid"],
-        "threshold_convention": d["threshold_convention"],
-        "pairs": pairs.len(),
-        "zero_persistence": d["zero_persistence"],
-        "most_persistent": top.iter().take(6).collect::<Vec<_>>(),
-        "betti_at_0.5": betti_at(0.5),
-        "betti_at_0.15": betti_at(0.15),
-    }))
+    let mut args = vec!["persistence", input];
+    if cells != "given" {
+        args.extend(["--cells", cells]);
+    }
+    rounded(json_of(&args))
 }
 
 #[test]
@@ -113,12 +93,13 @@ fn persistence_summaries_of_every_input_format() {
     ]);
     insta::assert_yaml_snapshot!(
         "npy_glyphs",
-        persistence_summary(npy.to_str().unwrap(), "1")
+        persistence_summary(npy.to_str().unwrap(), "given")
     );
 }
 
 #[test]
 fn predicted_betti_numbers_equal_those_of_the_written_mesh() {
+    // `persistence --at` predicts from the diagram; `mesh` counts on the mesh it wrote.
     let dir = scratch("predict");
     for (input, cells) in [
         ("chesapeake_lite_messy.txt", "96x160"),
@@ -126,7 +107,15 @@ fn predicted_betti_numbers_equal_those_of_the_written_mesh() {
         ("glyphs_sans_clean.geojson", "120x30"),
         ("chesapeake_lite_messy.svg", "48x80"),
     ] {
-        for t in ["0.2", "0.5", "0.8"] {
+        let p = json_of(&[
+            "persistence",
+            &fixture(input),
+            "--cells",
+            cells,
+            "--at",
+            "0.2,0.5,0.8,1",
+        ]);
+        for (k, t) in ["0.2", "0.5", "0.8", "1"].iter().enumerate() {
             let out = dir.join("m.msh");
             let m = json_of(&[
                 "mesh",
@@ -138,7 +127,7 @@ fn predicted_betti_numbers_equal_those_of_the_written_mesh() {
                 "-o",
                 out.to_str().unwrap(),
             ]);
-            assert_eq!(m["predicted_betti"], m["mesh_betti"], "{input} at {t}");
+            assert_eq!(p["at"][k][1], m["mesh_betti"], "{input} at {t}");
         }
     }
 }
@@ -147,21 +136,33 @@ fn predicted_betti_numbers_equal_those_of_the_written_mesh() {
 fn betti_option_picks_a_threshold_with_those_numbers() {
     let dir = scratch("betti");
     let out = dir.join("m.vtu");
+    let input = fixture("chesapeake_lite_messy.txt");
+    let summary = json_of(&["persistence", &input, "--cells", "96x160"]);
+    let widest = &summary["widest_ranges"][0];
+    let target = format!("{},{}", widest["b0"], widest["b1"]);
     let m = json_of(&[
         "mesh",
-        &fixture("chesapeake_lite_messy.txt"),
+        &input,
         "--cells",
         "96x160",
         "--betti",
-        "1,2",
+        &target,
         "-o",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(m["mesh_betti"], serde_json::json!([1, 2]));
+    assert_eq!(
+        m["mesh_betti"],
+        serde_json::json!([widest["b0"], widest["b1"]])
+    );
+    assert_eq!(
+        m["chosen_interval"], *widest,
+        "the widest range of the summary"
+    );
     let chosen = &m["chosen_interval"];
     let t = m["threshold"].as_f64().unwrap();
     assert!(t <= chosen["at_most"].as_f64().unwrap());
-    assert!(chosen["above"].as_f64().is_none_or(|a| t > a));
+    assert!(t > chosen["above"].as_f64().unwrap());
+    assert_eq!(m["predicted_betti"], m["mesh_betti"]);
 }
 
 #[test]

@@ -4,3 +4,5 @@
 mod cli;
 // Predictions from the diagram against meshes, --betti and --keep, on every input format.
 mod pipeline;
+// One test per reported problem, named after its issue and item.
+mod regression;

@@ -248,7 +248,6 @@ pub fn write_outputs(s: &Summary, out: &Path, elapsed: Option<f64>) -> anyhow::R
     let put = |name: &str, text: &str| -> anyhow::Result<()> {
         let path = out.join(name);
         quadout::write_atomically(&path, |w| {
-            use std::io::Write;
             w.write_all(text.as_bytes())?;
             Ok(())
         })

@@ -243,7 +243,7 @@ impl VfDiagram {
         }
         use rayon::slice::ParallelSliceMut;
         events.par_sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
-        let mut ranges = Vec::new();
+        let mut ranges: Vec<BettiRange> = Vec::new();
         let mut betti = [0isize; 2];
         let mut top = hi;
         let mut k = 0;

@@ -33,14 +33,14 @@ pub fn parse_grid(text: &str) -> Result<(usize, usize, Vec<f64>), Error> {
                 })
                 .collect::<Result<_, _>>()?
         };
-        if let Some(first) = rows.first() {
-            if first.len() != row.len() {
-                return Err(err(format!(
-                    "row has {} values, the first row has {}",
-                    row.len(),
-                    first.len()
-                )));
-            }
+        if let Some(first) = rows.first()
+            && first.len() != row.len()
+        {
+            return Err(err(format!(
+                "row has {} values, the first row has {}",
+                row.len(),
+                first.len()
+            )));
         }
         rows.push(row);
     }

@@ -147,10 +147,10 @@ impl Diagram {
     /// A diagram from intervals (sorted here) and zero-persistence counts per dimension.
     pub fn from_intervals(mut intervals: Vec<Interval>, mut zero_persistence: Vec<usize>) -> Self {
         intervals.par_sort_unstable_by(Interval::sort_key);
-        if let Some(top) = intervals.iter().map(|i| i.dim as usize + 1).max() {
-            if zero_persistence.len() < top {
-                zero_persistence.resize(top, 0);
-            }
+        if let Some(top) = intervals.iter().map(|i| i.dim as usize + 1).max()
+            && zero_persistence.len() < top
+        {
+            zero_persistence.resize(top, 0);
         }
         Diagram {
             intervals,

@@ -97,7 +97,7 @@ proptest! {
         prop_assert!(seen.iter().all(|&s| s == 1));
         // Euler characteristic of the whole complex = alternating sum of essential classes.
         let chi: i64 = m.dims().iter().map(|&d| if d % 2 == 0 { 1 } else { -1 }).sum();
-        let ess: i64 = p.essential.iter().map(|&e| if m.dim(e as usize) % 2 == 0 { 1 } else { -1 }).sum();
+        let ess: i64 = p.essential.iter().map(|&e| if m.dim(e as usize).is_multiple_of(2) { 1 } else { -1 }).sum();
         prop_assert_eq!(chi, ess);
         // Diagram without zero-persistence pairs = with them, minus those.
         let d = Diagram::from_pairing(&m, &p);

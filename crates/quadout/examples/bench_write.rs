@@ -55,7 +55,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         let path = dir.join(format!("bench_{n}_{f}.{ext}"));
         let t = Instant::now();
-        let write = |w: &mut std::io::BufWriter<std::fs::File>| match f {
+        let write = |w: &mut dyn std::io::Write| match f {
             "vtu" => vtu::write(w, &mesh, vtu::Encoding::Appended),
             "vtu_base64" => vtu::write(w, &mesh, vtu::Encoding::Base64),
             "exodus" => exodus::write(w, &mesh, &exodus::Options::default()),

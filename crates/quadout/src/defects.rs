@@ -273,6 +273,20 @@ pub fn fill_holes_except(grid: &Grid, mask: &mut BitSlice, keep: &[usize]) -> Re
     Ok(regions.fill_except(mask, &keep))
 }
 
+/// `[b0, b1]` of the retained cells of `mask` as the union of their closed squares, by
+/// labelling: `b0` the 8-connected components, `b1` the void regions (4-connected) that do
+/// not reach the grid border. `O(cells)`; the numbers a persistence diagram predicts at the
+/// threshold that retained `mask`, computed without it.
+pub fn cell_betti(grid: &Grid, mask: &BitSlice) -> Result<[usize; 2], Error> {
+    let (_, components) = component_labels(grid, mask)?;
+    let holes = VoidRegions::of(grid, mask)?
+        .reaches_border
+        .iter()
+        .filter(|&&b| !b)
+        .count();
+    Ok([components, holes])
+}
+
 /// What [`keep_features`] did.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -310,10 +324,10 @@ pub fn keep_features(
         if kept_count == b0 {
             break;
         }
-        if let Some(&label) = labels.get(seed).filter(|&&l| l != NONE) {
-            if !std::mem::replace(&mut kept[label as usize], true) {
-                kept_count += 1;
-            }
+        if let Some(&label) = labels.get(seed).filter(|&&l| l != NONE)
+            && !std::mem::replace(&mut kept[label as usize], true)
+        {
+            kept_count += 1;
         }
     }
     let mut cells_removed = 0;
@@ -332,10 +346,10 @@ pub fn keep_features(
         if keep.len() == b1 {
             break;
         }
-        if let Some(h) = regions.hole_of(seed) {
-            if !std::mem::replace(&mut chosen[h as usize], true) {
-                keep.push(h);
-            }
+        if let Some(h) = regions.hole_of(seed)
+            && !std::mem::replace(&mut chosen[h as usize], true)
+        {
+            keep.push(h);
         }
     }
     let cells_filled = regions.fill_except(mask, &keep);

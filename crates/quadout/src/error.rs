@@ -67,6 +67,13 @@ pub enum ErrorKind {
     /// Occurs when a file or section would exceed a limit of the format (netCDF-3 sizes).
     #[error("{0}")]
     FormatLimit(String),
+    /// Occurs when an output path holds something that must not be written over (a
+    /// directory, a block device, a socket).
+    #[error("{reason}")]
+    Refused {
+        /// What is there.
+        reason: String,
+    },
     /// Occurs on an I/O failure.
     #[error(transparent)]
     Io(#[from] std::io::Error),

@@ -63,7 +63,7 @@
 //! - `serde`: `Serialize`/`Deserialize` for the reports and mesh metadata types.
 #![deny(missing_docs)]
 
-mod atomic;
+pub mod atomic;
 mod b64;
 pub mod defects;
 mod error;
@@ -72,7 +72,7 @@ mod quality;
 pub mod svg;
 mod write;
 
-pub use atomic::write_atomically;
+pub use atomic::{Staged, write_atomically};
 pub use defects::{
     DefectOptions, DefectReport, KeepReport, PinchResolution, Resolved, VoidRegions, build_mesh,
     keep_features, resolve_defects,

@@ -44,6 +44,10 @@ pub struct SvgOptions {
     /// [`write_cells`] outlines the retained cells in black unless the outline has more
     /// unit edges than this (default 2 000 000).
     pub outline_edge_limit: usize,
+    /// Outline the cells whose fraction leaves `[0, 1]`: above 1 (overlapping or duplicated
+    /// geometry) in vermilion, below 0 (reversed pieces) in purple, runs along a row merged
+    /// (default off).
+    pub mark_out_of_range: bool,
 }
 
 impl Default for SvgOptions {
@@ -55,6 +59,7 @@ impl Default for SvgOptions {
             curve_width: 1.5,
             title: None,
             outline_edge_limit: 2_000_000,
+            mark_out_of_range: false,
         }
     }
 }
@@ -257,6 +262,41 @@ fn draw<W: Write>(w: W, s: &Scene, opt: &SvgOptions) -> Result<(), Error> {
         }
         o.str("</g>\n")?;
     }
+    let mut out_of_range = [0usize; 2];
+    if let (true, Some(f)) = (opt.mark_out_of_range, s.fractions) {
+        o.str("<g fill=\"none\" stroke-width=\"1.5\">\n")?;
+        for (k, (colour, test)) in [
+            ("#d55e00", (|v: f64| v > 1.0) as fn(f64) -> bool),
+            ("#7b3294", |v: f64| v < 0.0),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            for j in 0..ny {
+                let mut i = 0;
+                while i < nx {
+                    if !test(f[j * nx + i]) {
+                        i += 1;
+                        continue;
+                    }
+                    let start = i;
+                    while i < nx && test(f[j * nx + i]) {
+                        i += 1;
+                    }
+                    out_of_range[k] += i - start;
+                    let p = to_px(g.node(start, j + 1));
+                    o.fmt(format_args!(
+                        "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" stroke=\"{colour}\"/>\n",
+                        p.x,
+                        p.y,
+                        (cx * (i - start) as f64).max(2.0),
+                        cy.max(2.0)
+                    ))?;
+                }
+            }
+        }
+        o.str("</g>\n")?;
+    }
     if !s.curves.is_empty() {
         o.fmt(format_args!(
             "<g fill=\"none\" stroke=\"#d62728\" stroke-width=\"{}\" stroke-linejoin=\"round\">\n",
@@ -282,6 +322,12 @@ fn draw<W: Write>(w: W, s: &Scene, opt: &SvgOptions) -> Result<(), Error> {
     legend.push(format!(
         "{nx} x {ny} cells; shade = volume fraction 0 (white) to 1 (blue)"
     ));
+    if opt.mark_out_of_range {
+        legend.push(format!(
+            "fraction above 1 (vermilion): {} cells; below 0 (purple): {} cells",
+            out_of_range[0], out_of_range[1]
+        ));
+    }
     if let Some(d) = s.defects {
         legend.push(format!(
             "pinch points (magenta): {}; filled cells (green): {}; small components (orange): {}",

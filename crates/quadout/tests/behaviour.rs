@@ -158,7 +158,6 @@ fn failed_atomic_write_leaves_the_old_file() {
     let path = dir.path().join("mesh.obj");
     std::fs::write(&path, "good\n").unwrap();
     let err = quadout::write_atomically(&path, |w| -> Result<(), quadout::Error> {
-        use std::io::Write;
         w.write_all(b"partial")?;
         Err(std::io::Error::other("disk on fire").into())
     })
@@ -166,7 +165,6 @@ fn failed_atomic_write_leaves_the_old_file() {
     assert_eq!(err.path(), Some(path.as_path()));
     assert_eq!(std::fs::read_to_string(&path).unwrap(), "good\n");
     quadout::write_atomically(&path, |w| {
-        use std::io::Write;
         w.write_all(b"new\n")?;
         Ok(())
     })

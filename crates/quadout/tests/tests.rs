@@ -22,3 +22,7 @@ mod invariants;
 
 /// Targeted behaviour: errors, fill iteration, quality after moving nodes, atomic writes.
 mod behaviour;
+
+/// What an output path holds: files replaced atomically, links followed, devices and FIFOs
+/// written through, directories refused, stale temporaries removed.
+mod atomic;

@@ -3,24 +3,32 @@
 //! # Format
 //! - The array: float64 (`<f8`), C order, shape `(ny, nx)`; row `j` is the `j`-th row of cells
 //!   from `ymin` upward, column `i` the `i`-th from `xmin` (the layout of [`crate::Grid`]).
+//!   Every value must be finite; raw fractions may leave `[0, 1]`.
 //! - The sidecar `NAME.npy.json`: `{"bbox": [xmin, ymin, xmax, ymax], "cells": [nx, ny],
 //!   "method": "exact" | "sampled" | "given", "samples": k}` (`samples` only for sampled).
+//!   A UTF-8 byte-order mark is allowed.
 //! - A bare `.npy` without a sidecar is a unit-spaced grid with its lower-left corner at the
 //!   origin.
 //!
-//! This crate reads and writes streams; the caller opens files (and should write through a
-//! temporary file and rename).
+//! The reader is strict: `.npy` versions 1 to 3, a header dictionary with exactly `descr`,
+//! `fortran_order` and `shape`, the data exactly as long as the shape says (no trailing
+//! bytes), read in chunks straight into the values (the file is never held in memory
+//! twice). This crate reads and writes streams; the caller opens files (and should write
+//! through a temporary file and rename).
 
 use std::io::{Read, Write};
 
 use glam::DVec2;
-use npyz::WriterBuilder;
 use serde_json::{Value, json};
 
 use crate::{BBox, Error, ErrorKind, Grid, Method, VolumeFractions};
 
-/// Arrays with more cells than this (2^30, 8 GiB of float64) are refused.
-pub const MAX_NPY_CELLS: usize = 1 << 30;
+/// Arrays with more cells than this (2^31, 16 GiB of float64) are refused before anything is
+/// allocated.
+pub const MAX_NPY_CELLS: usize = 1 << 31;
+
+/// Headers longer than this are refused (numpy writes under 200 bytes).
+const MAX_HEADER_BYTES: usize = 1 << 16;
 
 fn format_error(msg: impl Into<String>) -> Error {
     Error::new(ErrorKind::Format(msg.into()))
@@ -29,13 +37,52 @@ fn format_error(msg: impl Into<String>) -> Error {
 /// Writes the values as a float64 `.npy` array of shape `(ny, nx)`.
 pub fn write_npy<W: Write>(out: W, fractions: &VolumeFractions) -> Result<(), Error> {
     let grid = fractions.grid();
-    let mut writer = npyz::WriteOptions::new()
-        .default_dtype()
-        .shape(&[grid.ny() as u64, grid.nx() as u64])
-        .writer(out)
-        .begin_nd()?;
-    writer.extend(fractions.values().iter().copied())?;
-    writer.finish()?;
+    write_f64_array(
+        out,
+        &[grid.ny(), grid.nx()],
+        fractions.values().iter().copied(),
+    )
+}
+
+/// Writes a C-order float64 (`<f8`) `.npy` array of `shape` from `values` (row-major, exactly
+/// `shape.iter().product()` of them), streaming: version 1.0, header padded to 64 bytes as
+/// numpy does.
+pub fn write_f64_array<W: Write>(
+    mut out: W,
+    shape: &[usize],
+    values: impl IntoIterator<Item = f64>,
+) -> Result<(), Error> {
+    let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+    let shape_text = match dims.len() {
+        1 => format!("({},)", dims[0]),
+        _ => format!("({})", dims.join(", ")),
+    };
+    let mut header = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape_text}, }}");
+    // magic (6) + version (2) + length (2) + header + '\n', a multiple of 64.
+    let unpadded = 10 + header.len() + 1;
+    header.push_str(&" ".repeat(unpadded.next_multiple_of(64) - unpadded));
+    header.push('\n');
+    let len = u16::try_from(header.len()).map_err(|_| format_error("shape too long"))?;
+    out.write_all(b"\x93NUMPY\x01\x00")?;
+    out.write_all(&len.to_le_bytes())?;
+    out.write_all(header.as_bytes())?;
+    let expected: usize = shape.iter().product();
+    let mut written = 0usize;
+    let mut buf = Vec::with_capacity(1 << 16);
+    for v in values {
+        buf.extend_from_slice(&v.to_le_bytes());
+        written += 1;
+        if buf.len() >= 1 << 16 {
+            out.write_all(&buf)?;
+            buf.clear();
+        }
+    }
+    out.write_all(&buf)?;
+    if written != expected {
+        return Err(format_error(format!(
+            "array of shape {shape:?} needs {expected} values, {written} were given"
+        )));
+    }
     Ok(())
 }
 
@@ -48,37 +95,262 @@ pub fn sidecar_json(fractions: &VolumeFractions) -> String {
         "cells": [grid.nx(), grid.ny()],
         "method": fractions.method().name(),
     });
-    if let Method::Sampled { k } = fractions.method() {
+    if let Some(k) = fractions.method().samples() {
         value["samples"] = json!(k);
     }
     serde_json::to_string_pretty(&value).expect("a JSON value always serializes")
 }
 
+/// What a `.npy` header declares.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Header {
+    /// The dtype string, e.g. `<f8`.
+    pub descr: String,
+    /// True for Fortran (column-major) order.
+    pub fortran_order: bool,
+    /// The shape.
+    pub shape: Vec<usize>,
+}
+
+impl Header {
+    /// Elements of the array (the product of the shape; 1 for a scalar), `None` on overflow.
+    pub fn len(&self) -> Option<usize> {
+        self.shape.iter().try_fold(1usize, |a, &d| a.checked_mul(d))
+    }
+
+    /// True when the array has no element.
+    pub fn is_empty(&self) -> bool {
+        self.len() == Some(0)
+    }
+}
+
+/// Reads and checks a `.npy` header, leaving `input` at the first data byte.
+pub fn read_header<R: Read>(input: &mut R) -> Result<Header, Error> {
+    let not_npy = |what: &str| format_error(format!("not a readable .npy file: {what}"));
+    let mut magic = [0u8; 8];
+    read_exactly(input, &mut magic).map_err(|_| not_npy("shorter than its magic string"))?;
+    if &magic[..6] != b"\x93NUMPY" {
+        return Err(not_npy("no \\x93NUMPY magic string"));
+    }
+    let len = match magic[6] {
+        1 => {
+            let mut b = [0u8; 2];
+            read_exactly(input, &mut b).map_err(|_| not_npy("truncated header length"))?;
+            u16::from_le_bytes(b) as usize
+        }
+        2 | 3 => {
+            let mut b = [0u8; 4];
+            read_exactly(input, &mut b).map_err(|_| not_npy("truncated header length"))?;
+            u32::from_le_bytes(b) as usize
+        }
+        v => return Err(not_npy(&format!("unknown format version {v}"))),
+    };
+    if len > MAX_HEADER_BYTES {
+        return Err(not_npy(&format!("header of {len} bytes")));
+    }
+    let mut text = vec![0u8; len];
+    read_exactly(input, &mut text).map_err(|_| not_npy("truncated header"))?;
+    let text = std::str::from_utf8(&text).map_err(|_| not_npy("header is not text"))?;
+    parse_header(text).map_err(|e| not_npy(&format!("header {}: {e}", clip(text.trim()))))
+}
+
+/// At most 80 characters of `text`, for error messages.
+fn clip(text: &str) -> String {
+    match text.char_indices().nth(80) {
+        Some((k, _)) => format!("{}…", &text[..k]),
+        None => text.to_string(),
+    }
+}
+
+fn read_exactly<R: Read>(input: &mut R, buf: &mut [u8]) -> std::io::Result<()> {
+    input.read_exact(buf)
+}
+
+/// Parses numpy's header dictionary: `{'descr': '<f8', 'fortran_order': False,
+/// 'shape': (ny, nx), }`, keys in any order, single or double quotes.
+fn parse_header(text: &str) -> Result<Header, String> {
+    let mut p = Tokens {
+        s: text.as_bytes(),
+        k: 0,
+    };
+    p.expect(b'{')?;
+    let (mut descr, mut fortran, mut shape) = (None, None, None);
+    loop {
+        p.skip_space();
+        if p.eat(b'}') {
+            break;
+        }
+        let key = p.string()?;
+        p.expect(b':')?;
+        match key.as_str() {
+            "descr" => descr = Some(p.string()?),
+            "fortran_order" => fortran = Some(p.boolean()?),
+            "shape" => shape = Some(p.tuple()?),
+            other => return Err(format!("unexpected key {other:?}")),
+        }
+        p.skip_space();
+        if !p.eat(b',') {
+            p.expect(b'}')?;
+            break;
+        }
+    }
+    p.skip_space();
+    if p.k != p.s.len() {
+        return Err("text after the dictionary".into());
+    }
+    Ok(Header {
+        descr: descr.ok_or("no 'descr'")?,
+        fortran_order: fortran.ok_or("no 'fortran_order'")?,
+        shape: shape.ok_or("no 'shape'")?,
+    })
+}
+
+struct Tokens<'a> {
+    s: &'a [u8],
+    k: usize,
+}
+
+impl Tokens<'_> {
+    fn skip_space(&mut self) {
+        while self.k < self.s.len() && self.s[self.k].is_ascii_whitespace() {
+            self.k += 1;
+        }
+    }
+
+    fn eat(&mut self, c: u8) -> bool {
+        self.skip_space();
+        if self.s.get(self.k) == Some(&c) {
+            self.k += 1;
+            true
+        } else {
+            false
+        }
+    }
+
+    fn expect(&mut self, c: u8) -> Result<(), String> {
+        if self.eat(c) {
+            Ok(())
+        } else {
+            Err(format!("expected '{}'", c as char))
+        }
+    }
+
+    fn string(&mut self) -> Result<String, String> {
+        self.skip_space();
+        let quote = match self.s.get(self.k) {
+            Some(&q @ (b'\'' | b'"')) => q,
+            _ => return Err("expected a quoted string".into()),
+        };
+        let start = self.k + 1;
+        let end = self.s[start..]
+            .iter()
+            .position(|&c| c == quote)
+            .ok_or("unterminated string")?;
+        self.k = start + end + 1;
+        Ok(String::from_utf8_lossy(&self.s[start..start + end]).into_owned())
+    }
+
+    fn word(&mut self) -> &[u8] {
+        self.skip_space();
+        let start = self.k;
+        while self.k < self.s.len() && self.s[self.k].is_ascii_alphanumeric() {
+            self.k += 1;
+        }
+        &self.s[start..self.k]
+    }
+
+    fn boolean(&mut self) -> Result<bool, String> {
+        match self.word() {
+            b"True" => Ok(true),
+            b"False" => Ok(false),
+            _ => Err("expected True or False".into()),
+        }
+    }
+
+    fn tuple(&mut self) -> Result<Vec<usize>, String> {
+        self.expect(b'(')?;
+        let mut dims = Vec::new();
+        loop {
+            if self.eat(b')') {
+                break;
+            }
+            let word = self.word();
+            let text = std::str::from_utf8(word).map_err(|_| "bad shape")?;
+            let d: usize = text
+                .strip_suffix('L')
+                .unwrap_or(text)
+                .parse()
+                .map_err(|_| format!("shape entry {text:?} is not a size"))?;
+            dims.push(d);
+            if !self.eat(b',') {
+                self.expect(b')')?;
+                break;
+            }
+        }
+        Ok(dims)
+    }
+}
+
+/// Reads exactly `n` little-endian float64 values after the header, then checks that the
+/// input ends there. Chunked: memory is the values plus 1 MiB.
+pub fn read_f64_data<R: Read>(input: &mut R, n: usize) -> Result<Vec<f64>, Error> {
+    const CHUNK: usize = 1 << 17;
+    let mut values = Vec::new();
+    values
+        .try_reserve_exact(n)
+        .map_err(|_| format_error(format!("cannot allocate {n} values")))?;
+    let mut buf = vec![0u8; CHUNK * 8];
+    let mut left = n;
+    while left > 0 {
+        let take = left.min(CHUNK);
+        let bytes = &mut buf[..take * 8];
+        read_exactly(input, bytes).map_err(|e| {
+            format_error(format!(
+                "array data is truncated or unreadable after {} of {n} values: {e}",
+                n - left
+            ))
+        })?;
+        values.extend(
+            bytes
+                .chunks_exact(8)
+                .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes"))),
+        );
+        left -= take;
+    }
+    let mut probe = [0u8; 1];
+    match input.read(&mut probe) {
+        Ok(0) => Ok(values),
+        Ok(_) => Err(format_error(format!(
+            "trailing bytes after the {n} values the shape declares"
+        ))),
+        Err(e) => Err(e.into()),
+    }
+}
+
 /// Reads a `.npy` array of shape `(ny, nx)` and, if given, its sidecar JSON text.
 ///
 /// Errors (never panics) on a file that is not `.npy`, a dtype other than float64, a shape
-/// that is not 2-D, Fortran order, a sidecar that is not valid JSON or disagrees with the
-/// array's shape, or non-finite geometry.
-pub fn read_npy<R: Read>(input: R, sidecar: Option<&str>) -> Result<VolumeFractions, Error> {
-    let npy = npyz::NpyFile::new(input)
-        .map_err(|e| format_error(format!("not a readable .npy file: {e}")))?;
-    let shape = npy.shape().to_vec();
-    if shape.len() != 2 {
+/// that is not 2-D, Fortran order, truncated data or trailing bytes, a non-finite value (the
+/// error names its cell), a sidecar that is not valid JSON or disagrees with the array's
+/// shape, or non-finite geometry.
+pub fn read_npy<R: Read>(mut input: R, sidecar: Option<&str>) -> Result<VolumeFractions, Error> {
+    let header = read_header(&mut input)?;
+    if header.shape.len() != 2 {
         return Err(format_error(format!(
-            "array has shape {shape:?}; a volume-fraction grid has shape (ny, nx)"
+            "array has shape {:?}; a volume-fraction grid has shape (ny, nx)",
+            header.shape
         )));
     }
-    if npy.order() != npyz::Order::C {
+    if header.fortran_order {
         return Err(format_error("array is in Fortran order; expected C order"));
     }
-    let dtype = npy.dtype();
-    if dtype != npyz::DType::new_scalar("<f8".parse().expect("a valid type string")) {
+    if header.descr != "<f8" {
         return Err(format_error(format!(
             "array dtype is {}; expected float64 ('<f8')",
-            dtype.descr()
+            header.descr
         )));
     }
-    let (ny, nx) = (shape[0] as usize, shape[1] as usize);
+    let (ny, nx) = (header.shape[0], header.shape[1]);
     // A header can claim any shape; refuse absurd ones before allocating for them.
     let cells = (ny as u128) * (nx as u128);
     if cells > MAX_NPY_CELLS as u128 {
@@ -87,9 +359,6 @@ pub fn read_npy<R: Read>(input: R, sidecar: Option<&str>) -> Result<VolumeFracti
             limit: MAX_NPY_CELLS as u128,
         }));
     }
-    let values: Vec<f64> = npy
-        .into_vec()
-        .map_err(|e| format_error(format!("array data is truncated or unreadable: {e}")))?;
     let (grid, method) = match sidecar {
         None => (
             Grid::new(
@@ -101,10 +370,22 @@ pub fn read_npy<R: Read>(input: R, sidecar: Option<&str>) -> Result<VolumeFracti
         ),
         Some(text) => parse_sidecar(text, nx, ny)?,
     };
+    let values = read_f64_data(&mut input, nx * ny)?;
+    if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+        return Err(format_error(format!(
+            "cell [{}, {}] (row {}, column {} of the array) holds {}; fractions must be finite",
+            k % nx,
+            k / nx,
+            k / nx,
+            k % nx,
+            values[k]
+        )));
+    }
     VolumeFractions::from_values(grid, method, values)
 }
 
 fn parse_sidecar(text: &str, nx: usize, ny: usize) -> Result<(Grid, Method), Error> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let value: Value = serde_json::from_str(text)
         .map_err(|e| format_error(format!("sidecar is not valid JSON: {e}")))?;
     let numbers = |key: &str, len: usize| -> Result<Vec<f64>, Error> {
@@ -157,20 +438,51 @@ mod tests {
             .unwrap()
     }
 
+    fn bytes_of(vf: &VolumeFractions) -> Vec<u8> {
+        let mut bytes = Vec::new();
+        write_npy(&mut bytes, vf).unwrap();
+        bytes
+    }
+
     #[test]
     fn round_trip_keeps_values_and_geometry() {
         let vf = sample();
-        let mut bytes = Vec::new();
-        write_npy(&mut bytes, &vf).unwrap();
+        let bytes = bytes_of(&vf);
+        assert_eq!(bytes.len(), 128 + 6 * 8, "header padded to 64 bytes");
         let back = read_npy(&bytes[..], Some(&sidecar_json(&vf))).unwrap();
         assert_eq!(back, vf);
+        // A sidecar saved with a byte-order mark reads the same.
+        let bom = format!("\u{feff}{}", sidecar_json(&vf));
+        assert_eq!(read_npy(&bytes[..], Some(&bom)).unwrap(), vf);
+    }
+
+    #[test]
+    fn numpy_headers_of_every_version_and_spelling_parse() {
+        for text in [
+            "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 3), }",
+            "{\"shape\": (2,3), \"descr\": \"<f8\", \"fortran_order\": False}",
+            "{'descr':'<f8','fortran_order':True,'shape':(7,)}",
+            "{'descr': '<f8', 'fortran_order': False, 'shape': (), }",
+        ] {
+            let h = parse_header(text).unwrap();
+            assert_eq!(h.descr, "<f8");
+            assert!(matches!(h.shape.len(), 0..=2));
+        }
+        for bad in [
+            "{'descr': '<f8', 'fortran_order': False}",
+            "{'descr': '<f8', 'fortran_order': Maybe, 'shape': (2, 3)}",
+            "{'descr': '<f8', 'fortran_order': False, 'shape': (2, -3)}",
+            "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 3), 'x': 1}",
+            "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 3)} junk",
+            "{'descr: '<f8'",
+        ] {
+            assert!(parse_header(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]
     fn bare_npy_is_a_unit_grid() {
-        let mut bytes = Vec::new();
-        write_npy(&mut bytes, &sample()).unwrap();
-        let back = read_npy(&bytes[..], None).unwrap();
+        let back = read_npy(&bytes_of(&sample())[..], None).unwrap();
         assert_eq!(
             back.grid().bbox(),
             BBox::new(DVec2::ZERO, DVec2::new(3.0, 2.0))
@@ -185,10 +497,13 @@ mod tests {
             err.to_string().starts_with("not a readable .npy file"),
             "{err}"
         );
-        let mut bytes = Vec::new();
-        write_npy(&mut bytes, &sample()).unwrap();
+        let bytes = bytes_of(&sample());
         let err = read_npy(&bytes[..bytes.len() - 8], None).unwrap_err();
         assert!(err.to_string().contains("truncated"), "{err}");
+        let mut long = bytes.clone();
+        long.push(0);
+        let err = read_npy(&long[..], None).unwrap_err();
+        assert!(err.to_string().contains("trailing bytes"), "{err}");
         let err = read_npy(
             &bytes[..],
             Some(r#"{"bbox": [0, 0, 1, 1], "cells": [4, 2]}"#),
@@ -202,13 +517,26 @@ mod tests {
         assert!(err.to_string().contains("not valid JSON"), "{err}");
         // A header claiming 10^12 cells is refused before any allocation.
         let mut huge = Vec::new();
-        npyz::WriteOptions::<f64>::new()
-            .default_dtype()
-            .shape(&[1_000_000, 1_000_000])
-            .writer(&mut huge)
-            .begin_nd()
-            .unwrap();
+        write_f64_array(&mut huge, &[1_000_000, 1_000_000], std::iter::empty()).unwrap_err();
         let err = read_npy(&huge[..], None).unwrap_err();
         assert!(err.to_string().contains("exceeds the limit"), "{err}");
+    }
+
+    #[test]
+    fn non_finite_fractions_are_refused_naming_the_cell() {
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            let grid = Grid::new(BBox::new(DVec2::ZERO, DVec2::ONE), 3, 2).unwrap();
+            let vf = VolumeFractions::from_values(
+                grid,
+                Method::Given,
+                vec![0.0, 0.5, 1.0, 0.25, bad, 0.0],
+            )
+            .unwrap();
+            let err = read_npy(&bytes_of(&vf)[..], None).unwrap_err().to_string();
+            assert!(
+                err.contains("cell [1, 1]") && err.contains("finite"),
+                "{err}"
+            );
+        }
     }
 }

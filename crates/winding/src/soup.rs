@@ -198,15 +198,15 @@ impl Soup {
             let mut chain: Vec<DVec2> = Vec::with_capacity(line.len());
             for (vi, &p) in line.iter().enumerate() {
                 let local = p - origin;
-                if let Some(&last) = chain.last() {
-                    if last == local {
-                        stats.zero_length_dropped += 1;
-                        warnings.push(Warning::ZeroLengthSegment {
-                            polyline: pi,
-                            segment: vi - 1,
-                        });
-                        continue;
-                    }
+                if let Some(&last) = chain.last()
+                    && last == local
+                {
+                    stats.zero_length_dropped += 1;
+                    warnings.push(Warning::ZeroLengthSegment {
+                        polyline: pi,
+                        segment: vi - 1,
+                    });
+                    continue;
                 }
                 chain.push(local);
             }

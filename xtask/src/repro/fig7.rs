@@ -326,7 +326,7 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
     }
 
     // Claims, one joint.
-    let even = |m: u32| m % 2 == 0;
+    let even = |m: u32| m.is_multiple_of(2);
     let alternates = joint.iter().all(|l| l.b0 == if even(l.m) { 1 } else { 2 });
     let windows_agree = joint.iter().all(|l| l.full_b0.is_none_or(|b| b == l.b0));
     let positions_ok = joint.iter().all(|l| {

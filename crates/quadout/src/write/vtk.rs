@@ -138,14 +138,14 @@ fn scalars<W: Write>(o: &mut Out<W>, f: &Field, bin: bool) -> std::io::Result<()
 
 /// Errors when an integer field has a value outside `i32`.
 pub(crate) fn check_i32(f: &Field, format: &'static str) -> Result<(), Error> {
-    if let FieldData::I64(v) = &f.data {
-        if let Some(&x) = v.iter().find(|&&x| i32::try_from(x).is_err()) {
-            return Err(Error::new(ErrorKind::ValueOutOfRange {
-                field: f.name.clone(),
-                value: x,
-                format,
-            }));
-        }
+    if let FieldData::I64(v) = &f.data
+        && let Some(&x) = v.iter().find(|&&x| i32::try_from(x).is_err())
+    {
+        return Err(Error::new(ErrorKind::ValueOutOfRange {
+            field: f.name.clone(),
+            value: x,
+            format,
+        }));
     }
     Ok(())
 }

@@ -1,0 +1,170 @@
+//! The frame the pipeline computes in, so that any finite input of positive extent works.
+//!
+//! Coordinates a user can type span the whole `f64` range: a coastline in metres near the
+//! origin, a part at 1e-300, data offset by 1e16, a box spanning ±1e308. The crates compute
+//! with products and differences of coordinates, which underflow, overflow or lose every
+//! digit at such extremes. The facade therefore maps the input into a *local frame* before
+//! computing: `local = (p − centre) · 2^−k`, with `centre` the middle of the input's box and
+//! `2^k` the power of two nearest its extent, so the local box is about `[−1, 1]²`. Volume
+//! fractions, persistence and mesh topology do not change under this similarity; the scale is
+//! a power of two, so scaling itself is exact. Results go back to user units at the end
+//! ([`Frame::grid_to_user`]), which is refused when the user-unit grid cannot be represented
+//! (cells finer than the coordinates' resolution, or a grid wider than the largest double).
+
+use glam::DVec2;
+use vfgrid::{BBox, Grid};
+
+use crate::Error;
+
+/// The similarity between user coordinates and the local frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// Centre of the input, user units.
+    centre: DVec2,
+    /// The frame's unit is `2^exp` user units.
+    exp: i32,
+}
+
+/// `x · 2^exp` without intermediate overflow or underflow of the factor.
+fn scale_pow2(mut x: f64, mut exp: i32) -> f64 {
+    // 2^±1000 are normal numbers; step in chunks of them.
+    while exp > 1000 {
+        x *= 2f64.powi(1000);
+        exp -= 1000;
+    }
+    while exp < -1000 {
+        x *= 2f64.powi(-1000);
+        exp += 1000;
+    }
+    x * 2f64.powi(exp)
+}
+
+impl Frame {
+    /// The identity frame (centre 0, unit 1).
+    pub const IDENTITY: Frame = Frame {
+        centre: DVec2::ZERO,
+        exp: 0,
+    };
+
+    /// The frame of a box of finite corners: centred on it, unit the power of two nearest
+    /// its larger extent (1 for a point). Computed without overflow for any finite box.
+    pub fn of(bbox: &BBox) -> Frame {
+        // Halves first: (max − min) of two finite numbers can overflow, their halves cannot.
+        let half = bbox.max * 0.5 - bbox.min * 0.5;
+        let centre = bbox.min * 0.5 + bbox.max * 0.5;
+        let extent = half.x.max(half.y);
+        // The unit 2^exp is the power of two just above the half extent, so the local box
+        // lies within [−1, 1]² and spans at least half of it in its longer axis.
+        let exp = if extent > 0.0 && extent.is_finite() {
+            extent.log2().floor() as i32 + 1
+        } else {
+            0
+        };
+        Frame { centre, exp }
+    }
+
+    /// The user-unit length of one local unit, `2^exp`, as an exponent.
+    pub fn exponent(&self) -> i32 {
+        self.exp
+    }
+
+    /// A user point in the local frame.
+    pub fn to_local(&self, p: DVec2) -> DVec2 {
+        // Scale before subtracting: p and centre are finite, their scaled values cannot
+        // overflow, and their difference is the local coordinate.
+        DVec2::new(
+            scale_pow2(p.x, -self.exp) - scale_pow2(self.centre.x, -self.exp),
+            scale_pow2(p.y, -self.exp) - scale_pow2(self.centre.y, -self.exp),
+        )
+    }
+
+    /// A user length (or vector) in local units.
+    pub fn length_to_local(&self, v: DVec2) -> DVec2 {
+        DVec2::new(scale_pow2(v.x, -self.exp), scale_pow2(v.y, -self.exp))
+    }
+
+    /// A local length in user units.
+    pub fn length_to_user(&self, l: f64) -> f64 {
+        scale_pow2(l, self.exp)
+    }
+
+    /// A local area in user units.
+    pub fn area_to_user(&self, a: f64) -> f64 {
+        scale_pow2(scale_pow2(a, self.exp), self.exp)
+    }
+
+    /// A local point in user coordinates (may be infinite when it lies beyond `f64`).
+    pub fn to_user(&self, p: DVec2) -> DVec2 {
+        DVec2::new(
+            scale_pow2(p.x, self.exp) + self.centre.x,
+            scale_pow2(p.y, self.exp) + self.centre.y,
+        )
+    }
+
+    /// A user box in the local frame.
+    pub fn box_to_local(&self, b: &BBox) -> BBox {
+        BBox::new(self.to_local(b.min), self.to_local(b.max))
+    }
+
+    /// The user-unit grid of a local grid, or an error naming the problem when user
+    /// coordinates cannot hold it: every grid line must be a distinct finite number, which
+    /// needs cells of at least 2^−40 of the largest coordinate (40 of the 52 bits of a double
+    /// for position, the rest for the cell) and the whole grid within the range of `f64`.
+    pub fn grid_to_user(&self, local: &Grid) -> Result<Grid, Error> {
+        let origin = self.to_user(local.origin());
+        let cell = DVec2::new(
+            scale_pow2(local.cell_size().x, self.exp),
+            scale_pow2(local.cell_size().y, self.exp),
+        );
+        let far = origin + cell * DVec2::new(local.nx() as f64, local.ny() as f64);
+        let unrepresentable = |why: String| Error::Unrepresentable(why);
+        if !(origin.is_finite() && far.is_finite() && cell.is_finite()) {
+            return Err(unrepresentable(format!(
+                "the grid spans [{:e}, {:e}] x [{:e}, {:e}], beyond the range of double precision",
+                origin.x, far.x, origin.y, far.y
+            )));
+        }
+        let reach = origin.abs().max(far.abs());
+        for (h, r, axis) in [(cell.x, reach.x, "x"), (cell.y, reach.y, "y")] {
+            if h < r * 2f64.powi(-40) || h < f64::MIN_POSITIVE * 2f64.powi(52) {
+                return Err(unrepresentable(format!(
+                    "cells of {h:e} in {axis} at coordinates up to {r:e} cannot be told apart in \
+                     double precision; translate the input nearer the origin or use larger cells"
+                )));
+            }
+        }
+        Grid::from_origin(origin, cell, local.nx(), local.ny()).map_err(Error::Grid)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_frame_maps_any_finite_box_to_about_the_unit_box() {
+        for (lo, hi) in [
+            (DVec2::new(0.0, 0.0), DVec2::new(4.0, 4.0)),
+            (DVec2::splat(-1e308), DVec2::splat(1e308)),
+            (DVec2::splat(1e-300), DVec2::splat(3e-300)),
+            (DVec2::new(1e16, 1e16), DVec2::new(1e16 + 64.0, 1e16 + 64.0)),
+            (DVec2::new(1.6e308, 1.6e308), DVec2::new(1.7e308, 1.75e308)),
+        ] {
+            let f = Frame::of(&BBox::new(lo, hi));
+            for p in [lo, hi] {
+                let q = f.to_local(p);
+                assert!(q.abs().max_element() <= 1.0 && q.is_finite(), "{p} -> {q}");
+            }
+            let q = f.to_local(hi) - f.to_local(lo);
+            assert!(q.max_element() >= 1.0, "{lo}..{hi} -> extent {q}");
+        }
+    }
+
+    #[test]
+    fn a_power_of_two_scale_round_trips_exactly() {
+        let f = Frame::of(&BBox::new(DVec2::ZERO, DVec2::new(3.0, 1.0)));
+        for p in [DVec2::new(0.5, 0.25), DVec2::new(3.0, 1.0), DVec2::ZERO] {
+            assert_eq!(f.to_user(f.to_local(p)), p);
+        }
+    }
+}

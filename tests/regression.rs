@@ -1,0 +1,311 @@
+//! One test per reported problem, named after its issue and item (`i9_1` is issue 9, item 1),
+//! each running the binary as a user would.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn vfmesh() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_vfmesh"))
+}
+
+fn fixture(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/real")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vfmesh-regression-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn run(args: &[&str]) -> Output {
+    vfmesh().args(args).arg("--quiet").output().unwrap()
+}
+
+fn ok_json(args: &[&str]) -> serde_json::Value {
+    let out = vfmesh()
+        .args(args)
+        .args(["--quiet", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn square(dir: &Path) -> String {
+    let path = dir.join("square.txt");
+    std::fs::write(&path, "0 0 4 0 4 4 0 4 0 0\n1 1 1 3 3 3 3 1 1 1\n").unwrap();
+    path.display().to_string()
+}
+
+// See: issue 9.1. On the messy Chesapeake (rings that wind twice) `--betti` chose 1.3556.
+#[test]
+fn i9_1_betti_targets_never_choose_a_threshold_outside_the_unit_interval() {
+    let dir = scratch("i9_1");
+    let input = fixture("chesapeake_lite_messy.txt");
+    let out = dir.join("m.vtu");
+    let summary = ok_json(&["persistence", &input, "--cells", "256"]);
+    for r in summary["widest_ranges"].as_array().unwrap() {
+        let (above, at_most) = (r["above"].as_f64().unwrap(), r["at_most"].as_f64().unwrap());
+        assert!(0.0 <= above && above < at_most && at_most <= 1.0, "{r}");
+    }
+    // Every target the diagram offers, and the one of the report.
+    let mut targets = vec![(2, 0)];
+    for r in summary["widest_ranges"].as_array().unwrap() {
+        targets.push((r["b0"].as_u64().unwrap(), r["b1"].as_u64().unwrap()));
+    }
+    for (b0, b1) in targets {
+        let betti = format!("{b0},{b1}");
+        let m = vfmesh()
+            .args(["mesh", &input, "--cells", "256", "--betti", &betti, "-o"])
+            .arg(&out)
+            .args(["--json", "--quiet"])
+            .output()
+            .unwrap();
+        if !m.status.success() {
+            assert!(
+                stderr(&m).contains("no threshold in (0, 1] gives"),
+                "{}",
+                stderr(&m)
+            );
+            continue;
+        }
+        let m: serde_json::Value = serde_json::from_slice(&m.stdout).unwrap();
+        let t = m["threshold"].as_f64().unwrap();
+        assert!(t > 0.0 && t <= 1.0, "--betti {betti} chose {t}");
+        assert_eq!(
+            m["mesh_betti"],
+            serde_json::json!([b0, b1]),
+            "--betti {betti}"
+        );
+    }
+    for bad in ["1.3556", "0", "-0.1", "inf", "NaN"] {
+        let r = run(&[
+            "mesh",
+            &input,
+            "--cells",
+            "64",
+            "--threshold",
+            bad,
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(r.status.code(), Some(2), "--threshold {bad}");
+        assert!(stderr(&r).contains("is not in (0, 1]"), "{}", stderr(&r));
+    }
+    let r = run(&["persistence", &input, "--cells", "64", "--at", "1.5"]);
+    assert!(stderr(&r).contains("is not in (0, 1]"), "{}", stderr(&r));
+}
+
+// See: issue 9.1. The defects of the input that push fractions out of [0, 1] are reported.
+#[test]
+fn i9_1_inspect_and_fractions_report_cells_outside_the_unit_interval() {
+    let dir = scratch("i9_1b");
+    // Two overlapping squares (2 inside the overlap) and a reversed one (-1 inside it).
+    let input = dir.join("overlap.txt");
+    std::fs::write(
+        &input,
+        "0 0 4 0 4 4 0 4 0 0\n2 2 6 2 6 6 2 6 2 2\n10 0 10 4 14 4 14 0 10 0\n",
+    )
+    .unwrap();
+    let input = input.display().to_string();
+    let i = ok_json(&["inspect", &input, "--cells", "14x6"]);
+    assert_eq!(i["out_of_range"]["above_one"], 4, "{i}");
+    assert_eq!(i["out_of_range"]["max"][0], 2.0);
+    assert_eq!(i["out_of_range"]["below_zero"], 16);
+    assert_eq!(i["out_of_range"]["min"][0], -1.0);
+    let text = String::from_utf8(run(&["inspect", &input, "--cells", "14x6"]).stdout).unwrap();
+    assert!(text.contains("4 cells above 1"), "{text}");
+    assert!(text.contains("16 cells below 0"), "{text}");
+    let npy = dir.join("vf.npy");
+    let svg = dir.join("vf.svg");
+    let f = ok_json(&[
+        "fractions",
+        &input,
+        "--cells",
+        "14x6",
+        "-o",
+        npy.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(f["out_of_range"]["above_one"], 4);
+    // The raw values stay in the .npy, and the picture outlines them.
+    let back = vfmesh::vfgrid::npy::read_npy(std::fs::File::open(&npy).unwrap(), None).unwrap();
+    assert!(back.values().contains(&2.0) && back.values().contains(&-1.0));
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert!(picture.contains("above 1 (vermilion): 4 cells; below 0 (purple): 16 cells"));
+}
+
+// See: issue 9.2. "unexpected argument '-9' found".
+#[test]
+fn i9_2_negative_numbers_are_option_values() {
+    let dir = scratch("i9_2");
+    let sq = square(&dir);
+    let out = dir.join("vf.npy");
+    let f = ok_json(&[
+        "fractions",
+        &sq,
+        "--bbox",
+        "-90.5,-93.0,90.5,93.0",
+        "--offset",
+        "-1,-2.5",
+        "--cells",
+        "8",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        f["grid"]["bbox"],
+        serde_json::json!([-91.5, -95.5, 89.5, 90.5])
+    );
+    let f = ok_json(&[
+        "fractions",
+        &sq,
+        "--bbox-expand",
+        "-0.25",
+        "--cells",
+        "4",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(f["grid"]["bbox"], serde_json::json!([1.0, 1.0, 3.0, 3.0]));
+}
+
+// See: issue 9.3. "cell size 0 x 0 is not finite and positive: cell size 0 x 0 is not ...".
+#[test]
+fn i9_3_errors_print_once() {
+    let dir = scratch("i9_3");
+    let sq = square(&dir);
+    let missing = dir.join("missing.txt");
+    for args in [
+        vec!["persistence", &sq, "--cell-size", "0"],
+        vec!["persistence", &sq, "--cell-size", "1e-320"],
+        vec!["persistence", missing.to_str().unwrap()],
+        vec!["persistence", &sq, "--samples", "0"],
+    ] {
+        let r = run(&args);
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        let e = stderr(&r);
+        let message = e.trim().trim_start_matches("vfmesh: error: ");
+        // No clause of the message repeats.
+        let clauses: Vec<&str> = message.split(": ").collect();
+        for (k, c) in clauses.iter().enumerate() {
+            assert!(!clauses[k + 1..].contains(c), "{args:?} repeats {c:?}: {e}");
+        }
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+    }
+}
+
+// See: issue 9.4. `persistence ... --json | head -1` panicked (exit 101).
+#[test]
+fn i9_4_a_closed_pipe_ends_quietly() {
+    for json in [true, false] {
+        let mut cmd = vfmesh();
+        cmd.args([
+            "persistence",
+            &fixture("chesapeake_lite_messy.txt"),
+            "--cells",
+            "128",
+            "-q",
+        ]);
+        if json {
+            cmd.arg("--json");
+        }
+        let mut child = cmd
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Close the reading end before the command writes a byte.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        assert_eq!(stderr(&out), "", "nothing printed on a closed pipe");
+    }
+}
+
+// See: issue 11.6. Writing to a full standard output panicked.
+#[cfg(target_os = "linux")]
+#[test]
+fn i11_6_a_full_stdout_is_a_one_line_error() {
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let out = vfmesh()
+        .args([
+            "persistence",
+            &fixture("chesapeake_lite_messy.txt"),
+            "--cells",
+            "32",
+            "-q",
+        ])
+        .stdout(full)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let e = stderr(&out);
+    assert!(e.contains("No space left on device"), "{e}");
+    assert_eq!(e.trim().lines().count(), 1, "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+}
+
+// See: issue 9.5. Options silently ignored.
+#[test]
+fn i9_5_options_that_do_not_apply_are_refused() {
+    let dir = scratch("i9_5");
+    let sq = square(&dir);
+    let out = dir.join("m.vtu");
+    let o = out.to_str().unwrap();
+    let r = run(&["mesh", &sq, "--threshold", "0.5", "--betti", "1,1", "-o", o]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(stderr(&r).contains("cannot be used with"), "{}", stderr(&r));
+    let npy = dir.join("vf.npy");
+    ok_json(&[
+        "fractions",
+        &sq,
+        "--cells",
+        "8",
+        "-o",
+        npy.to_str().unwrap(),
+    ]);
+    let n = npy.to_str().unwrap();
+    for (option, value) in [
+        ("--cells", Some("16")),
+        ("--samples", Some("4")),
+        ("--offset", Some("0.1,0.1")),
+        ("--flip", None),
+        ("--bbox", Some("0,0,1,1")),
+        ("--cell-size", Some("0.5")),
+    ] {
+        let mut args = vec!["persistence", n, option];
+        args.extend(value);
+        let r = run(&args);
+        assert_eq!(r.status.code(), Some(2), "{option}");
+        assert!(
+            stderr(&r).contains("does not apply to a .npy input"),
+            "{option}: {}",
+            stderr(&r)
+        );
+    }
+    let r = run(&["persistence", &sq, "--svg-tolerance", "0.1"]);
+    assert!(
+        stderr(&r).contains("applies to SVG input only"),
+        "{}",
+        stderr(&r)
+    );
+}
