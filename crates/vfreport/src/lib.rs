@@ -1,0 +1,199 @@
+//! One self-contained interactive HTML file in which an analyst sees the threshold filtration
+//! of a volume-fraction grid and chooses the topology of the mesh.
+//!
+//! [`write_html`] embeds the fractions, the persistence diagram, the threshold ranges of
+//! constant Betti numbers and the input curves (simplified for drawing) compactly in one page
+//! with inline script and style: no network, no external file. In the page a threshold slider
+//! and number field update the retained cells and the live `(b0, b1)` at once; clicking a
+//! point of the persistence diagram or a bar of the barcode highlights the feature's cells;
+//! choosing a target `(b0, b1)` jumps to the widest range that gives it; and the page prints
+//! the `vfmesh mesh … --threshold T` command for the current choice.
+//!
+//! # Conventions
+//! - **Clamped fractions.** The report is built on fractions clamped to `[0, 1]`, as the
+//!   product's filtration and threshold choices are. [`ReportInput::new`] takes the *raw*
+//!   fractions (clamped here; cells outside `[0, 1]` are shown as input defects: above 1 from
+//!   overlaps, below 0 from reversed pieces) or already clamped ones (then no defect is
+//!   shown), and the diagram **of the clamped fractions** ([`clamped_diagram`]). Each
+//!   feature's birth and death are checked against the clamped fraction of its cell, so a
+//!   diagram of the raw values is refused ([`ErrorKind::DiagramMismatch`]).
+//! - **Thresholds.** A cell is retained at `t` iff its (clamped) fraction `>= t`; thresholds
+//!   are in `(0, 1]`, where clamped and raw fractions retain the same cells. The page's live
+//!   `(b0, b1)` counts the features with `birth >= t` and (`death` essential or `t > death`),
+//!   in `f64` on the embedded values: [`dualcomplex::VfDiagram::betti`] exactly.
+//! - **Cells** are `[i, j]`, column from `xmin`, row from `ymin` (y up), index `j * nx + i`,
+//!   as [`vfgrid::Grid`]; the page draws row 0 at the bottom. Retained cells touching at a
+//!   corner are connected, void cells only through edges, and outside the grid is void
+//!   (`phom::grid2d`): the page's highlights are [`dualcomplex::component_at`] and
+//!   [`dualcomplex::hole_at`], computed in the page by flood fill on the embedded fractions.
+//! - **Ranges and targets** follow the facade's `BettiInterval` and `interval_for_betti`
+//!   ([`ranges`]): the widest range with the requested numbers, at its midpoint (or its top
+//!   for the last range).
+//! - **Large grids.** Up to [`ReportOptions::max_exact_cells`] cells every fraction is
+//!   embedded; views wider than [`ReportOptions::max_view_side`] show blocks (a block is
+//!   drawn retained when any of its cells is, the field as the block mean), as the page says.
+//!   Above the limit only block maxima and means are embedded: `(b0, b1)` stay exact, cell
+//!   highlights are replaced by markers of the birth and death cells.
+//!
+//! # Example
+//! ```
+//! use glam::DVec2;
+//! use vfgrid::{BBox, Grid, Method, VolumeFractions};
+//! use vfreport::{MeshCommand, ReportInput, ReportOptions};
+//!
+//! // A ring around a hole on a 3 × 3 grid; one cell overlaps (raw fraction 1.2).
+//! let grid = Grid::new(BBox::new(DVec2::ZERO, DVec2::splat(3.0)), 3, 3)?;
+//! let raw = vec![0.9, 1.2, 0.9, 0.9, 0.2, 0.9, 0.9, 0.9, 0.9];
+//! let fractions = VolumeFractions::from_values(grid, Method::Given, raw)?;
+//! let diagram = vfreport::clamped_diagram(&fractions)?;
+//! assert_eq!(diagram.betti(0.5), [1, 1]);
+//!
+//! let input = ReportInput::new(&fractions, &diagram)
+//!     .title("ring")
+//!     .command(MeshCommand::new("ring.txt", ["--cells", "3"]));
+//! let mut html = Vec::new();
+//! vfreport::write_html(&mut html, &input, &ReportOptions::default())?;
+//!
+//! let data = vfreport::Embedded::from_html(std::str::from_utf8(&html)?)?;
+//! assert_eq!(data.meta.defects.above_one, 1);
+//! assert_eq!(data.f64s("fractions").map(|f| f[1]), Some(1.0)); // clamped
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![deny(missing_docs)]
+
+mod command;
+pub mod embed;
+mod error;
+mod html;
+pub mod ranges;
+pub mod simplify;
+
+use std::io::Write;
+
+use dualcomplex::VfDiagram;
+use glam::DVec2;
+use vfgrid::VolumeFractions;
+
+pub use command::{MeshCommand, format_threshold, shell_quote};
+pub use embed::Embedded;
+pub use error::{Error, ErrorKind};
+pub use ranges::{ThresholdRange, threshold_ranges, widest_range};
+
+/// What a report shows: the fractions, their diagram, and optionally the input curves, a
+/// title and the command line that made the grid.
+#[derive(Clone, Debug)]
+pub struct ReportInput<'a> {
+    fractions: &'a VolumeFractions,
+    diagram: &'a VfDiagram,
+    polylines: &'a [Vec<DVec2>],
+    title: Option<String>,
+    command: Option<MeshCommand>,
+}
+
+impl<'a> ReportInput<'a> {
+    /// A report of `fractions` (raw or clamped; see the crate's conventions) and `diagram`,
+    /// the diagram of the fractions clamped to `[0, 1]` ([`clamped_diagram`]).
+    pub fn new(fractions: &'a VolumeFractions, diagram: &'a VfDiagram) -> Self {
+        ReportInput {
+            fractions,
+            diagram,
+            polylines: &[],
+            title: None,
+            command: None,
+        }
+    }
+
+    /// The input curves, in the grid's coordinates, drawn over the fraction field
+    /// (simplified by Douglas–Peucker to [`ReportOptions::curve_tolerance`]; non-finite
+    /// points are skipped).
+    pub fn polylines(mut self, polylines: &'a [Vec<DVec2>]) -> Self {
+        self.polylines = polylines;
+        self
+    }
+
+    /// The page's title (the input's name, say).
+    pub fn title(mut self, title: impl Into<String>) -> Self {
+        self.title = Some(title.into());
+        self
+    }
+
+    /// The command line pieces for the page's `vfmesh mesh …` line.
+    pub fn command(mut self, command: MeshCommand) -> Self {
+        self.command = Some(command);
+        self
+    }
+}
+
+/// How a report is laid out.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct ReportOptions {
+    /// Douglas–Peucker tolerance for drawing the curves, in cells (of the smaller cell
+    /// side after scaling each axis to cells). Default 0.25: below what a view shows.
+    pub curve_tolerance: f64,
+    /// Widest view in pixels per axis before cells are shown in blocks. Default 1024.
+    pub max_view_side: usize,
+    /// Largest grid whose fractions are all embedded. Default 2²² (2048²). Above it only
+    /// block maxima and means are.
+    pub max_exact_cells: usize,
+    /// Most persistent features per dimension shown in the barcode. Default 30.
+    pub barcode_features: usize,
+    /// The threshold the page opens at, in `(0, 1]`. Default 0.5.
+    pub initial_threshold: f64,
+}
+
+impl Default for ReportOptions {
+    fn default() -> Self {
+        ReportOptions {
+            curve_tolerance: 0.25,
+            max_view_side: 1024,
+            max_exact_cells: 1 << 22,
+            barcode_features: 30,
+            initial_threshold: 0.5,
+        }
+    }
+}
+
+/// The fractions clamped to `[0, 1]` (`-0.0` written `0.0`); NaN is an error naming the cell.
+pub fn clamp_fractions(fractions: &VolumeFractions) -> Result<Vec<f64>, Error> {
+    let nx = fractions.grid().nx();
+    fractions
+        .values()
+        .iter()
+        .enumerate()
+        .map(|(c, &v)| {
+            if v.is_nan() {
+                Err(ErrorKind::NotANumber {
+                    i: c % nx,
+                    j: c / nx,
+                }
+                .into())
+            } else {
+                Ok(v.clamp(0.0, 1.0) + 0.0)
+            }
+        })
+        .collect()
+}
+
+/// The diagram a report needs: [`dualcomplex::persistence_of`] of the fractions clamped to
+/// `[0, 1]`.
+pub fn clamped_diagram(fractions: &VolumeFractions) -> Result<VfDiagram, Error> {
+    let g = fractions.grid();
+    Ok(dualcomplex::persistence_of(
+        g.nx(),
+        g.ny(),
+        &clamp_fractions(fractions)?,
+    )?)
+}
+
+/// Writes the report of `input` as one self-contained HTML file.
+///
+/// Errors when a fraction is NaN, when the diagram is not that of the clamped fractions,
+/// when an option is out of range, or when writing fails.
+pub fn write_html(
+    w: impl Write,
+    input: &ReportInput,
+    options: &ReportOptions,
+) -> Result<(), Error> {
+    html::write(w, input, options)
+}

@@ -1,0 +1,281 @@
+//! The page in a real browser: Debian's `chromium`, headless, driven by Playwright
+//! (`playwright-core` from npm, `tests/browser/`), every network request blocked. Checks the
+//! displayed (b0, b1) against `VfDiagram::betti`, the drawn kept cells against
+//! `fraction >= t`, the most persistent hole's highlight against `dualcomplex::hole_at`, the
+//! essential component's against `component_at`, targets against `widest_range`, the
+//! command, and times slider redraws at 1024². Screenshots go to
+//! `target/vfreport-screenshots/`.
+//!
+//! Needs `node`, `/usr/bin/chromium` (or `VFREPORT_CHROMIUM`) and `npm ci` run in
+//! `tests/browser/`. Without them the test fails when `VFMESH_REQUIRE_PEERS=1` (CI) and is
+//! skipped loudly otherwise.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::Instant;
+
+use serde_json::{Value, json};
+use vfreport::ReportOptions;
+
+use crate::util::{Case, fnv, target_dir};
+
+/// True when the peer can run; panics when it cannot and CI requires it.
+fn peer_available(what: &str, ok: bool) -> bool {
+    if !ok {
+        let msg = format!("{what} is not available");
+        if std::env::var("VFMESH_REQUIRE_PEERS").as_deref() == Ok("1") {
+            panic!("{msg} and VFMESH_REQUIRE_PEERS=1");
+        }
+        // Straight to the stderr handle: libtest captures `eprintln!` of passing tests.
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr(),
+            "\n*** SKIPPED: {msg}; install it (see .ci/run) to run this test ***\n"
+        );
+    }
+    ok
+}
+
+fn harness_dir() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/browser"))
+}
+
+fn chromium() -> String {
+    std::env::var("VFREPORT_CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into())
+}
+
+fn peers_available() -> bool {
+    let node = Command::new("node")
+        .arg("--version")
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    let browser = Path::new(&chromium()).exists();
+    let modules = harness_dir().join("node_modules/playwright-core").exists();
+    peer_available("node", node)
+        && peer_available(&format!("chromium at {}", chromium()), browser)
+        && peer_available(
+            "playwright-core (run `npm ci` in crates/vfreport/tests/browser)",
+            modules,
+        )
+}
+
+/// The expectations for one report: thresholds, a hole, the essential component, targets.
+fn expectations(
+    case: &Case,
+    html: &Path,
+    name: &str,
+    thresholds: &[f64],
+    timing: bool,
+    exact: bool,
+) -> Value {
+    let (nx, ny) = (case.nx(), case.ny());
+    let kept = |t: f64| {
+        let cells: Vec<usize> = (0..nx * ny).filter(|&c| case.clamped[c] >= t).collect();
+        json!({"count": cells.len(), "fnv": fnv(cells)})
+    };
+    let at = |t: f64| {
+        let mut e =
+            json!({"t": t, "betti": case.diagram.betti(t), "command": case.command.render(t)});
+        if exact {
+            e["kept"] = kept(t);
+        }
+        e
+    };
+    let ranges = vfreport::threshold_ranges(&case.diagram);
+    let lowest = case.clamped.iter().copied().fold(f64::INFINITY, f64::min);
+
+    // Thresholds: the given ones (slider steps) alternating with exact event values and
+    // range midpoints, which only the number field can reach.
+    let mut ts = Vec::new();
+    let events: Vec<f64> = ranges
+        .iter()
+        .filter(|r| r.is_reachable())
+        .map(|r| r.at_most)
+        .collect();
+    let pick = |k: usize| events[(k * 7919) % events.len()];
+    for (k, &t) in thresholds.iter().enumerate() {
+        ts.push(at(t));
+        if !events.is_empty() {
+            let e = pick(k);
+            ts.push(at(if k % 2 == 0 {
+                e
+            } else {
+                ranges
+                    .iter()
+                    .find(|r| r.at_most == e)
+                    .unwrap()
+                    .representative_threshold()
+            }));
+        }
+    }
+    // Slider entries are the even ones: keep the slider values first in each pair.
+    let arrow = {
+        let from = 0.5;
+        let k = ranges
+            .iter()
+            .position(|r| from <= r.at_most && r.above.is_none_or(|a| from > a));
+        k.and_then(|k| ranges[k + 1..].iter().find(|r| r.is_reachable()))
+            .map(|next| json!({"from": from, "to": at(next.representative_threshold())}))
+    };
+
+    let iv = case.diagram.intervals();
+    let hole = case.most_persistent(1).map(|k| {
+        let h = iv[k];
+        let death = h.death.expect("holes die");
+        // At 0.5 when present there, else the middle of its range.
+        let t = if h.birth >= 0.5 && 0.5 > death {
+            0.5
+        } else {
+            0.5 * (h.birth + death)
+        };
+        let cells = dualcomplex::hole_at(nx, ny, &case.clamped, t, h.death_cell.unwrap())
+            .expect("hole_at")
+            .expect("a hole alive at t");
+        let idx = |v: &[[usize; 2]]| v.iter().map(|&[i, j]| j * nx + i).collect::<Vec<_>>();
+        json!({
+            "feature": k, "t": t, "birth": h.birth, "death": death,
+            "click": if name.contains("glyphs") { "barcode" } else { "diagram" },
+            "interior": if exact { json!(idx(&cells.interior)) } else { Value::Null },
+            "boundary": idx(&cells.boundary),
+        })
+    });
+    let component = exact.then(|| {
+        let k = case.most_persistent(0).expect("a component");
+        let t = 0.3;
+        let cells = dualcomplex::component_at(nx, ny, &case.clamped, t, iv[k].birth_cell).unwrap();
+        json!({"feature": k, "t": t, "count": cells.len(), "fnv": fnv(cells.iter().map(|&[i, j]| j * nx + i))})
+    });
+
+    // Targets: the pair at 0.15 through the select, the pair at 0.5 through the fields, and
+    // an unachievable one.
+    let mut targets = Vec::new();
+    for (t, via) in [(0.15, "select"), (0.5, "fields")] {
+        let [b0, b1] = case.diagram.betti(t);
+        if let Some(r) =
+            vfreport::widest_range(&ranges, lowest, b0, b1).filter(|r| r.is_reachable())
+        {
+            targets
+                .push(json!({"b0": b0, "b1": b1, "via": via, "t": r.representative_threshold()}));
+        }
+    }
+    let last_t = targets.last().and_then(|t| t["t"].as_f64()).unwrap_or(0.5);
+    targets.push(json!({"b0": 99999, "b1": 77777, "via": "fields", "t": null, "before": last_t}));
+
+    let mut page_says = vec![];
+    if !exact {
+        page_says.push("Downsampled view".to_string());
+        page_says.push("b0 and b1 are exact".to_string());
+    }
+    json!({
+        "name": name,
+        "html": html,
+        "thresholds": ts,
+        "arrow": arrow,
+        "ranges": ranges,
+        "hole": hole,
+        "component": component,
+        "targets": targets,
+        "timing": if timing { json!((0..24).map(|k| 0.02 + 0.04 * k as f64).map(|t| (t * 2000.0).round() / 2000.0).collect::<Vec<_>>()) } else { Value::Null },
+        "page_says": page_says,
+    })
+}
+
+#[test]
+fn reports_in_chromium() {
+    if !peers_available() {
+        return;
+    }
+    let out = target_dir("vfreport-browser");
+    let shots = target_dir("vfreport-screenshots");
+    let slider = [0.05, 0.15, 0.3, 0.5, 0.77, 0.95];
+    let mut reports = Vec::new();
+    let mut sizes = Vec::new();
+    let cases: [(&str, usize, usize, &str, bool); 4] = [
+        (
+            "chesapeake_lite_messy.txt",
+            256,
+            256,
+            "chesapeake_lite_messy_256",
+            false,
+        ),
+        (
+            "glyphs_sans_clean.txt",
+            192,
+            48,
+            "glyphs_sans_clean_192x48",
+            false,
+        ),
+        (
+            "chesapeake_lite_messy.txt",
+            1024,
+            1024,
+            "chesapeake_lite_messy_1024",
+            true,
+        ),
+        (
+            "glyphs_sans_clean.txt",
+            384,
+            96,
+            "glyphs_sans_clean_blocks",
+            false,
+        ),
+    ];
+    for (file, nx, ny, name, timing) in cases {
+        let built = Instant::now();
+        let case = Case::new(file, nx, ny);
+        let mut options = ReportOptions::default();
+        let exact = !name.ends_with("blocks");
+        if !exact {
+            options.max_exact_cells = 10_000;
+            options.max_view_side = 128;
+        }
+        let html = case.html(&options);
+        let path = out.join(format!("{name}.html"));
+        std::fs::write(&path, &html).expect("write report");
+        sizes.push(format!(
+            "{name}: {} bytes ({:.1} s to build)",
+            html.len(),
+            built.elapsed().as_secs_f64()
+        ));
+        reports.push(expectations(&case, &path, name, &slider, timing, exact));
+    }
+    let spec = json!({"chromium": chromium(), "screenshots": shots, "reports": reports});
+    let spec_path = out.join("expectations.json");
+    std::fs::write(&spec_path, spec.to_string()).expect("write expectations");
+
+    let started = Instant::now();
+    let run = Command::new("node")
+        .arg(harness_dir().join("check_reports.mjs"))
+        .arg(&spec_path)
+        .current_dir(harness_dir())
+        .output()
+        .expect("run node");
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    let summary = format!(
+        "report sizes:\n  {}\nbrowser checks took {:.1} s\n{}",
+        sizes.join("\n  "),
+        started.elapsed().as_secs_f64(),
+        stdout
+            .lines()
+            .filter(|l| !l.starts_with("ok "))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    std::fs::write(
+        out.join("summary.txt"),
+        format!("{summary}\n--- full output\n{stdout}"),
+    )
+    .ok();
+    {
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr(), "{summary}");
+    }
+    assert!(
+        run.status.success(),
+        "browser checks failed\n--- stdout\n{stdout}\n--- stderr\n{stderr}"
+    );
+    let ok = stdout.lines().filter(|l| l.starts_with("ok ")).count();
+    assert!(ok >= 60, "only {ok} checks ran\n{stdout}");
+}

@@ -1,0 +1,233 @@
+// Drives vfreport's HTML reports in Debian's chromium, headless, with every network request
+// blocked, and checks what the page shows against expectations computed by the library
+// (written by tests/browser.rs). Usage: node check_reports.mjs EXPECTATIONS.json
+//
+// Prints one line per check ("ok ..." or "FAIL ..."), a JSON line "metrics {...}", and the
+// closing line "N passed, N failed". Exit code 0 only when every check passed.
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { pathToFileURL } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const spec = JSON.parse(fs.readFileSync(process.argv[2], 'utf8'));
+let passed = 0, failed = 0;
+const metrics = {};
+function check(ok, what, detail) {
+  if (ok) { passed++; console.log('ok ' + what); }
+  else { failed++; console.log('FAIL ' + what + (detail === undefined ? '' : ': ' + detail)); }
+  return ok;
+}
+const sameBits = (a, b) => Object.is(a, b);
+
+const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'vfreport-chromium-'));
+const context = await chromium.launchPersistentContext(profile, {
+  executablePath: spec.chromium,
+  headless: true,
+  viewport: { width: 1400, height: 1000 },
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+    '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+});
+
+async function runReport(r) {
+  const page = await context.newPage();
+  const fileUrl = pathToFileURL(r.html).href;
+  const blocked = [];
+  const errors = [];
+  page.on('console', (m) => { if (m.type() === 'error') errors.push('console: ' + m.text()); });
+  page.on('pageerror', (e) => errors.push('pageerror: ' + e.message));
+  await page.route('**', (route) => {
+    const url = route.request().url();
+    if (url === fileUrl) return route.continue();
+    blocked.push(url);
+    return route.abort();
+  });
+  page.on('request', (req) => { if (req.url() !== fileUrl && !blocked.includes(req.url())) blocked.push(req.url()); });
+
+  const name = r.name;
+  await page.goto(fileUrl);
+  const ready = await page.evaluate(() => window.vfreport.ready);
+  check(ready === true, name + ': page loaded its embedded data', await page.textContent('#load-error'));
+  if (!ready) { await page.close(); return; }
+  await page.evaluate(() => window.vfreport.rendered());
+
+  const live = async () => ({
+    b0: Number(await page.textContent('#live-b0')),
+    b1: Number(await page.textContent('#live-b1')),
+    state: await page.evaluate(() => window.vfreport.state()),
+  });
+  const expectAt = async (e, how) => {
+    const got = await live();
+    check(sameBits(got.state.t, e.t) && got.b0 === e.betti[0] && got.b1 === e.betti[1],
+      `${name}: ${how} t = ${e.t}: displayed (b0, b1) = (${got.b0}, ${got.b1}) is VfDiagram::betti`,
+      `page t = ${got.state.t}, expected (${e.betti})`);
+    await page.evaluate(() => window.vfreport.rendered());
+    if (e.kept) {
+      const k = await page.evaluate(() => window.vfreport.keptPixels());
+      check(k.count === e.kept.count && k.fnv === e.kept.fnv, `${name}: t = ${e.t}: drawn kept cells are exactly fraction >= t (${e.kept.count})`,
+        JSON.stringify(k) + ' vs ' + JSON.stringify(e.kept));
+    }
+    const cmd = await page.textContent('#command');
+    if (e.command) check(cmd === e.command, `${name}: t = ${e.t}: mesh command`, cmd + ' vs ' + e.command);
+    return got;
+  };
+
+  // Redraw timing (reported, loosely bounded): slider input events to the drawn frame.
+  const timing = async (label) => {
+    if (!r.timing) return;
+    const times = await page.evaluate(async (ts) => {
+      const slider = document.getElementById('t-slider');
+      const frame = [], work = [];
+      for (const t of ts) {
+        const t0 = performance.now();
+        slider.value = String(t);
+        slider.dispatchEvent(new Event('input', { bubbles: true }));
+        await window.vfreport.rendered();
+        frame.push(performance.now() - t0);
+        work.push(window.vfreport.state().lastRenderMs);
+      }
+      return { frame, work };
+    }, r.timing);
+    const sorted = (a) => [...a].sort((x, y) => x - y);
+    const med = (a) => sorted(a)[Math.floor(a.length / 2)];
+    const max = (a) => sorted(a)[a.length - 1];
+    const m = { frame_median_ms: med(times.frame), frame_max_ms: max(times.frame), render_median_ms: med(times.work), render_max_ms: max(times.work) };
+    metrics[name + ' ' + label] = m;
+    check(m.frame_max_ms < 1000, `${name}: slider redraw ${label} under 1 s (median ${m.frame_median_ms.toFixed(1)} ms to the frame, ${m.render_median_ms.toFixed(1)} ms drawing)`, JSON.stringify(m));
+  };
+  await timing('(nothing selected)');
+
+  // 1. Thresholds: half through the slider, half typed into the number field.
+  for (const [n, e] of r.thresholds.entries()) {
+    if (n % 2 === 0) {
+      await page.locator('#t-slider').evaluate((el, t) => { el.value = String(t); el.dispatchEvent(new Event('input', { bubbles: true })); }, e.t);
+      // The slider snaps to its step: the page must use the value it shows.
+      const shown = Number(await page.inputValue('#t-slider'));
+      check(sameBits(shown, e.t), `${name}: slider shows ${e.t}`, String(shown));
+      await expectAt(e, 'slider');
+    } else {
+      await page.fill('#t-number', String(e.t));
+      await page.press('#t-number', 'Enter');
+      await expectAt(e, 'number field');
+    }
+  }
+
+  // 2. Keyboard on the slider: from the initial threshold, ArrowLeft steps to the next lower range.
+  if (r.arrow) {
+    await page.fill('#t-number', String(r.arrow.from));
+    await page.press('#t-number', 'Enter');
+    await page.focus('#t-slider');
+    await page.keyboard.press('ArrowLeft');
+    await expectAt(r.arrow.to, 'ArrowLeft on the slider:');
+  }
+
+  // 3. A real mouse drag on the slider: whatever t it lands on, (b0, b1) is the range's.
+  {
+    const box = await page.locator('#t-slider').boundingBox();
+    await page.mouse.move(box.x + box.width * 0.2, box.y + box.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(box.x + box.width * 0.62, box.y + box.height / 2, { steps: 12 });
+    await page.mouse.up();
+    const got = await live();
+    const t = got.state.t;
+    const range = r.ranges.find((q) => t <= q.at_most && (q.above === null || t > q.above));
+    const want = range ? [range.b0, range.b1] : [0, 0];
+    check(got.b0 === want[0] && got.b1 === want[1], `${name}: mouse drag to t = ${t}: (b0, b1) is that of its range`, `(${got.b0}, ${got.b1}) vs (${want})`);
+  }
+
+  // 4. The most persistent hole: move to a threshold where it is present, click it.
+  if (r.hole) {
+    const h = r.hole;
+    await page.fill('#t-number', String(h.t));
+    await page.press('#t-number', 'Enter');
+    if (h.click === 'diagram') {
+      // Components and holes overlap near (1, 0): show the holes only, as an analyst would.
+      await page.uncheck('#show-h0');
+      await page.locator('#diagram').scrollIntoViewIfNeeded();
+      const p = await page.evaluate((k) => window.vfreport.diagramPoint(k), h.feature);
+      await page.mouse.click(p.x, p.y);
+      await page.check('#show-h0');
+    } else {
+      await page.click(`#barcode .bar[data-feature="${h.feature}"]`);
+    }
+    const st = await page.evaluate(() => window.vfreport.state());
+    check(st.selected === h.feature, `${name}: clicking the most persistent hole (${h.click}) selects feature ${h.feature}`, String(st.selected));
+    const hl = await page.evaluate(() => window.vfreport.highlight());
+    if (h.interior === null) {
+      check(hl === null, `${name}: no cell highlight without exact fractions`, JSON.stringify(hl && hl.kind));
+    } else {
+      const same = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]);
+      check(hl && hl.kind === 'hole' && same(hl.interior, h.interior), `${name}: highlighted void cells = hole_at interior (${h.interior.length} cells)`,
+        hl && `${hl.kind}, ${hl.interior.length} cells`);
+      check(hl && same(hl.boundary, h.boundary), `${name}: highlighted cells around = hole_at boundary (${h.boundary.length} cells)`, hl && String(hl.boundary.length));
+    }
+    const text = await page.textContent('#feature-text');
+    check(text.includes(String(h.birth)) && text.includes(String(h.death)), `${name}: feature panel shows birth ${h.birth} and death ${h.death}`, text);
+    await page.evaluate(() => window.vfreport.rendered());
+    await page.evaluate(() => window.scrollTo(0, 0));
+    const shot = path.join(spec.screenshots, name + '.png');
+    await page.screenshot({ path: shot, fullPage: true });
+    console.log('screenshot ' + shot);
+    await timing('(hole selected)');
+  }
+
+  // 5. The essential component at one threshold: its cells are component_at's.
+  if (r.component) {
+    const c = r.component;
+    await page.fill('#t-number', String(c.t));
+    await page.press('#t-number', 'Enter');
+    await page.click(`#barcode .bar[data-feature="${c.feature}"]`);
+    const hl = await page.evaluate(() => {
+      const h = window.vfreport.highlight();
+      if (!h) return null;
+      let fnv = 0x811c9dc5;
+      for (const x of h.interior) for (let s = 0; s < 32; s += 8) { fnv ^= (x >>> s) & 0xff; fnv = Math.imul(fnv, 0x01000193) >>> 0; }
+      return { kind: h.kind, count: h.interior.length, fnv: fnv >>> 0 };
+    });
+    check(hl && hl.kind === 'component' && hl.count === c.count && hl.fnv === c.fnv,
+      `${name}: highlighted component = component_at (${c.count} cells)`, JSON.stringify(hl));
+    await timing('(component selected)');
+  }
+
+  // 6. Targets: choosing (b0, b1) jumps to the widest range's threshold.
+  for (const tg of r.targets) {
+    if (tg.via === 'select') {
+      await page.selectOption('#target', `${tg.b0},${tg.b1}`);
+    } else {
+      await page.fill('#target-b0', String(tg.b0));
+      await page.fill('#target-b1', String(tg.b1));
+      await page.click('#target-go');
+    }
+    const got = await live();
+    if (tg.t === null) {
+      check(sameBits(got.state.t, tg.before), `${name}: unachievable target (${tg.b0}, ${tg.b1}) leaves t alone`, String(got.state.t));
+      const msg = await page.textContent('#target-msg');
+      check(/No threshold/.test(msg), `${name}: unachievable target says so`, msg);
+    } else {
+      check(sameBits(got.state.t, tg.t) && got.b0 === tg.b0 && got.b1 === tg.b1,
+        `${name}: target (${tg.b0}, ${tg.b1}) via ${tg.via} jumps to t = ${tg.t}`, `t = ${got.state.t}, (${got.b0}, ${got.b1})`);
+    }
+  }
+
+  // 8. What the page says about itself.
+  for (const s of r.page_says || []) {
+    const body = await page.textContent('body');
+    check(body.includes(s), `${name}: page says "${s}"`);
+  }
+
+  check(errors.length === 0, `${name}: no console or page errors`, errors.join(' | '));
+  check(blocked.length === 0, `${name}: no network request attempted`, blocked.join(', '));
+  await page.close();
+}
+
+try {
+  for (const r of spec.reports) await runReport(r);
+} catch (e) {
+  check(false, 'the script ran to the end', e.stack);
+} finally {
+  await context.close();
+  fs.rmSync(profile, { recursive: true, force: true });
+}
+console.log('metrics ' + JSON.stringify(metrics));
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed === 0 ? 0 : 1);
