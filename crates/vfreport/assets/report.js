@@ -77,7 +77,7 @@
     dim: null, birth: null, death: null, bcell: null, dcell: null, nf: 0,
     ranges: [], lowest: 0,
     t: 0.5, b: [0, 0], rangeIndex: -1,
-    axis: 'fraction',
+    axis: 'fraction', zoom: 1, win: { i0: 0, j0: 0, w: 1, h: 1 }, center: [0, 0],
     selected: -1, mask: null, highlight: null,
     renderQueued: false, renderedT: NaN, lastRenderMs: NaN, waiters: [],
   };
@@ -175,14 +175,31 @@
   }
 
   // ---------------------------------------------------------------- views
+  // Each view draws an offscreen image of one pixel per view cell (S.vw × S.vh, row 0 at the
+  // top = grid row ny − 1) into a display canvas through the window S.win (in grid cells), so
+  // that zooming is one drawImage; overlays map cells to display pixels through the same window.
   const views = {};
 
   function makeView(id) {
     const base = $(id), over = $(id + '-over');
-    base.width = S.vw; base.height = S.vh;
-    const ctx = base.getContext('2d');
-    const img = ctx.createImageData(S.vw, S.vh);
-    return { base, over, ctx, img, px: new Uint32Array(img.data.buffer), octx: over.getContext('2d'), W: 0, H: 0 };
+    const src = document.createElement('canvas');
+    src.width = S.vw; src.height = S.vh;
+    const sctx = src.getContext('2d');
+    const img = sctx.createImageData(S.vw, S.vh);
+    return { base, over, src, sctx, ctx: base.getContext('2d'), img, px: new Uint32Array(img.data.buffer), octx: over.getContext('2d'), W: 0, H: 0 };
+  }
+
+  const cellX = (v, i) => (i - S.win.i0) * v.W / S.win.w;
+  const cellY = (v, j) => v.H - (j - S.win.j0) * v.H / S.win.h;
+
+  function blit(v) {
+    if (!v.W) return;
+    const b = S.block, win = S.win;
+    const sw = win.w / b, sh = win.h / b;
+    v.ctx.imageSmoothingEnabled = v.W < sw;
+    v.ctx.imageSmoothingQuality = 'high';
+    v.ctx.clearRect(0, 0, v.W, v.H);
+    v.ctx.drawImage(v.src, win.i0 / b, S.vh - (win.j0 + win.h) / b, sw, sh, 0, 0, v.W, v.H);
   }
 
   // Display size: fit the figure's width and at most 640 px tall, keeping the grid's aspect.
@@ -194,14 +211,32 @@
     if (h > 640) { h = 640; w = Math.round(h / aspect); }
     const dpr = window.devicePixelRatio || 1;
     for (const v of [views.field, views.retained]) {
-      v.base.style.width = w + 'px'; v.base.style.height = h + 'px';
-      v.base.style.imageRendering = w >= S.vw ? 'pixelated' : 'auto';
-      v.over.style.width = w + 'px'; v.over.style.height = h + 'px';
-      v.over.width = Math.round(w * dpr); v.over.height = Math.round(h * dpr);
-      v.W = v.over.width; v.H = v.over.height; v.cssW = w; v.cssH = h;
+      for (const c of [v.base, v.over]) {
+        c.style.width = w + 'px'; c.style.height = h + 'px';
+        c.width = Math.round(w * dpr); c.height = Math.round(h * dpr);
+      }
+      v.W = v.base.width; v.H = v.base.height; v.cssW = w; v.cssH = h;
+      blit(v);
     }
     drawFieldOverlay();
     drawRetainedOverlay();
+  }
+
+  // Zoom z around cell (ci, cj): a window of nx/z × ny/z cells inside the grid.
+  function setWindow(z, ci, cj) {
+    const w = S.nx / z, h = S.ny / z;
+    const i0 = Math.min(Math.max(ci - w / 2, 0), S.nx - w), j0 = Math.min(Math.max(cj - h / 2, 0), S.ny - h);
+    S.zoom = z;
+    S.win = { i0, j0, w, h };
+    S.center = [i0 + w / 2, j0 + h / 2];
+    blit(views.field); blit(views.retained);
+    drawFieldOverlay(); drawRetainedOverlay();
+  }
+
+  function featureCenter(k) {
+    const c = S.dim[k] === 1 && S.dcell[k] !== NO_CELL ? S.dcell[k] : S.bcell[k];
+    const [i, j] = cellOf(c);
+    return [i + 0.5, j + 0.5];
   }
 
   function renderField(showDefects) {
@@ -219,7 +254,8 @@
         }
       }
     }
-    v.ctx.putImageData(v.img, 0, 0);
+    v.sctx.putImageData(v.img, 0, 0);
+    blit(v);
   }
 
   function renderRetained() {
@@ -229,17 +265,18 @@
       const row = (vh - 1 - j) * vw, src = j * vw;
       for (let i = 0; i < vw; i++) px[row + i] = val[src + i] >= t ? on : off;
     }
-    v.ctx.putImageData(v.img, 0, 0);
+    v.sctx.putImageData(v.img, 0, 0);
+    blit(v);
   }
 
   function drawCurves(v) {
-    const ctx = v.octx, sx = v.W / S.nx, sy = v.H / S.ny;
+    const ctx = v.octx;
     const len = S.curveLen, xy = S.curveXy;
     const path = new Path2D();
     let p = 0;
     for (let k = 0; k < len.length; k++) {
       for (let m = 0; m < len[k]; m++, p++) {
-        const x = xy[2 * p] * sx, y = v.H - xy[2 * p + 1] * sy;
+        const x = cellX(v, xy[2 * p]), y = cellY(v, xy[2 * p + 1]);
         if (m === 0) path.moveTo(x, y); else path.lineTo(x, y);
       }
     }
@@ -251,6 +288,7 @@
 
   function drawFieldOverlay() {
     const v = views.field;
+    if (!v || !v.W) return;
     v.octx.clearRect(0, 0, v.W, v.H);
     if ($('show-curves').checked) drawCurves(v);
   }
@@ -261,7 +299,7 @@
   function drawRetainedOverlay() {
     const v = views.retained;
     if (!v || !v.W) return;
-    const ctx = v.octx, W = v.W, H = v.H;
+    const ctx = v.octx, W = v.W, H = v.H, win = S.win;
     ctx.clearRect(0, 0, W, H);
     if ($('show-curves-retained').checked) drawCurves(v);
     const k = S.selected;
@@ -272,9 +310,9 @@
       const out = new Uint32Array(img.data.buffer);
       const lab = new Uint8Array(W * H);
       const col = new Int32Array(W);
-      for (let x = 0; x < W; x++) col[x] = Math.min(S.nx - 1, Math.floor((x + 0.5) * S.nx / W));
+      for (let x = 0; x < W; x++) col[x] = Math.min(S.nx - 1, Math.floor(win.i0 + (x + 0.5) * win.w / W));
       for (let y = 0; y < H; y++) {
-        const j = Math.min(S.ny - 1, Math.floor((H - y - 0.5) * S.ny / H));
+        const j = Math.min(S.ny - 1, Math.floor(win.j0 + (H - y - 0.5) * win.h / H));
         const base = j * S.nx;
         for (let x = 0; x < W; x++) lab[y * W + x] = m[base + col[x]];
       }
@@ -300,8 +338,8 @@
 
   function marker(v, c, shape) {
     const ctx = v.octx, [i, j] = cellOf(c);
-    const sx = v.W / S.nx, sy = v.H / S.ny, dpr = window.devicePixelRatio || 1;
-    const x = (i + 0.5) * sx, y = v.H - (j + 0.5) * sy;
+    const sx = v.W / S.win.w, sy = v.H / S.win.h, dpr = window.devicePixelRatio || 1;
+    const x = cellX(v, i + 0.5), y = cellY(v, j + 0.5);
     const r = Math.max(7 * dpr, 0.7 * Math.max(sx, sy));
     ctx.beginPath();
     if (shape === 'circle') ctx.arc(x, y, r, 0, 2 * Math.PI); else ctx.rect(x - r, y - r, 2 * r, 2 * r);
@@ -309,10 +347,15 @@
     ctx.lineWidth = 2 * dpr; ctx.strokeStyle = '#000'; ctx.stroke();
   }
 
-  function hoverCell(v, ev) {
+  function eventCell(v, ev) {
     const rect = v.base.getBoundingClientRect();
-    const i = Math.floor((ev.clientX - rect.left) / rect.width * S.nx);
-    const j = Math.floor((rect.bottom - ev.clientY) / rect.height * S.ny);
+    const i = Math.floor(S.win.i0 + (ev.clientX - rect.left) / rect.width * S.win.w);
+    const j = Math.floor(S.win.j0 + (rect.bottom - ev.clientY) / rect.height * S.win.h);
+    return [i, j];
+  }
+
+  function hoverCell(v, ev) {
+    const [i, j] = eventCell(v, ev);
     if (i < 0 || j < 0 || i >= S.nx || j >= S.ny) { $('hover').textContent = '\u00a0'; return; }
     let text;
     if (S.f) {
@@ -323,6 +366,7 @@
       const bi = Math.floor(i / S.block), bj = Math.floor(j / S.block), b = bj * S.vw + bi;
       text = 'block of cells near [' + i + ', ' + j + ']: max fraction ' + S.viewMax[b] + ', mean ' + fmt(S.viewMean[b]);
     }
+    if (S.zoom > 1) text += ' · click to centre the zoom here';
     $('hover').textContent = text;
   }
 
@@ -397,6 +441,7 @@
   function select(k) {
     S.selected = k;
     computeHighlight();
+    if (k >= 0 && S.zoom > 1) { const [ci, cj] = featureCenter(k); setWindow(S.zoom, ci, cj); }
     drawRetainedOverlay();
     drawDiagram();
     updateBarcodeState();
@@ -829,10 +874,18 @@
       if (k < 0) return;
       setThreshold(isEssential(k) ? S.birth[k] : 0.5 * (S.birth[k] + S.death[k]), 'feature');
     });
-    for (const v of [views.field, views.retained]) v.base.addEventListener('mousemove', (ev) => hoverCell(v, ev));
+    for (const v of [views.field, views.retained]) {
+      v.base.addEventListener('mousemove', (ev) => hoverCell(v, ev));
+      v.base.addEventListener('click', (ev) => { if (S.zoom > 1) { const [i, j] = eventCell(v, ev); setWindow(S.zoom, i + 0.5, j + 0.5); } });
+    }
+    $('zoom').addEventListener('change', (ev) => {
+      const z = Number(ev.target.value);
+      const [ci, cj] = S.selected >= 0 ? featureCenter(S.selected) : S.center;
+      setWindow(z, ci, cj);
+    });
     let pending = null;
     new ResizeObserver(() => { clearTimeout(pending); pending = setTimeout(layoutViews, 60); }).observe($('field-fig'));
-    for (const id of ['t-slider', 't-number', 'target', 'target-b0', 'target-b1', 'target-go', 'copy']) $(id).disabled = false;
+    for (const id of ['t-slider', 't-number', 'target', 'target-b0', 'target-b1', 'target-go', 'copy', 'zoom']) $(id).disabled = false;
   }
 
   // Block views of exact fractions: a block is kept when any of its cells is (max), the field
@@ -905,6 +958,7 @@
 
     views.field = makeView('field');
     views.retained = makeView('retained');
+    S.win = { i0: 0, j0: 0, w: S.nx, h: S.ny }; S.center = [S.nx / 2, S.ny / 2];
     renderField(false);
     buildRanges();
     buildTargets();
@@ -917,13 +971,13 @@
   // Read-only hooks for automation (the browser test): what the page shows, where to click.
   window.vfreport = {
     ready: null,
-    state: () => ({ t: S.t, b0: S.b[0], b1: S.b[1], rangeIndex: S.rangeIndex, selected: S.selected, renderedT: S.renderedT, lastRenderMs: S.lastRenderMs, axis: S.axis }),
+    state: () => ({ t: S.t, b0: S.b[0], b1: S.b[1], rangeIndex: S.rangeIndex, selected: S.selected, renderedT: S.renderedT, lastRenderMs: S.lastRenderMs, axis: S.axis, zoom: S.zoom, win: { ...S.win } }),
     highlight: highlightLists,
     diagramPoint: (k) => { const r = $('diagram').getBoundingClientRect(); return { x: r.left + D.xy[2 * k], y: r.top + D.xy[2 * k + 1] }; },
     rendered: () => new Promise((resolve) => { if (!S.renderQueued && S.renderedT === S.t) resolve(); else { S.waiters.push(resolve); scheduleRender(); } }),
     // Kept pixels of the retained view as drawn: count and FNV-1a of their cell indices.
     keptPixels: () => {
-      const v = views.retained, data = new Uint32Array(v.ctx.getImageData(0, 0, S.vw, S.vh).data.buffer);
+      const v = views.retained, data = new Uint32Array(v.sctx.getImageData(0, 0, S.vw, S.vh).data.buffer);
       let count = 0, h = 0x811c9dc5;
       for (let j = 0; j < S.vh; j++) {
         for (let i = 0; i < S.vw; i++) {

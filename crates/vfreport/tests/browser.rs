@@ -135,6 +135,7 @@ fn expectations(
         let idx = |v: &[[usize; 2]]| v.iter().map(|&[i, j]| j * nx + i).collect::<Vec<_>>();
         json!({
             "feature": k, "t": t, "birth": h.birth, "death": death,
+            "death_cell": h.death_cell.map(|[i, j]| j * nx + i),
             "click": if name.contains("glyphs") { "barcode" } else { "diagram" },
             "interior": if exact { json!(idx(&cells.interior)) } else { Value::Null },
             "boundary": idx(&cells.boundary),
@@ -170,6 +171,7 @@ fn expectations(
     json!({
         "name": name,
         "html": html,
+        "nx": nx,
         "thresholds": ts,
         "arrow": arrow,
         "ranges": ranges,

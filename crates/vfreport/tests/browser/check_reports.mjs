@@ -164,10 +164,27 @@ async function runReport(r) {
     const text = await page.textContent('#feature-text');
     check(text.includes(String(h.birth)) && text.includes(String(h.death)), `${name}: feature panel shows birth ${h.birth} and death ${h.death}`, text);
     await page.evaluate(() => window.vfreport.rendered());
+    // A viewport as tall as the page rather than fullPage: Chromium's beyond-viewport capture
+    // resets the scroll position of the ranges table.
     await page.evaluate(() => window.scrollTo(0, 0));
+    const height = await page.evaluate(() => document.documentElement.scrollHeight);
+    await page.setViewportSize({ width: 1400, height });
+    await page.evaluate(() => window.vfreport.rendered());
     const shot = path.join(spec.screenshots, name + '.png');
-    await page.screenshot({ path: shot, fullPage: true });
+    await page.screenshot({ path: shot });
+    await page.setViewportSize({ width: 1400, height: 1000 });
     console.log('screenshot ' + shot);
+    // Zoomed in on the hole: the window holds its death cell, the highlight is unchanged.
+    await page.selectOption('#zoom', '8');
+    await page.evaluate(() => window.vfreport.rendered());
+    const z = await page.evaluate(() => window.vfreport.state());
+    const [di, dj] = [h.death_cell % r.nx, Math.floor(h.death_cell / r.nx)];
+    check(z.zoom === 8 && z.win.i0 <= di && di < z.win.i0 + z.win.w && z.win.j0 <= dj && dj < z.win.j0 + z.win.h,
+      `${name}: zoom 8x is centred on the selected hole`, JSON.stringify(z.win));
+    const hz = await page.evaluate(() => window.vfreport.highlight());
+    if (h.interior !== null) check(hz && hz.interior.length === h.interior.length, `${name}: zooming keeps the highlight`);
+    await page.locator('#retained-fig').screenshot({ path: path.join(spec.screenshots, name + '-zoom.png') });
+    await page.selectOption('#zoom', '1');
     await timing('(hole selected)');
   }
 
