@@ -66,10 +66,14 @@ impl MeshCommand {
     }
 }
 
-/// The shortest decimal that reads back as exactly `t` (Rust's `Display` for `f64`; the page
-/// uses JavaScript's `String(t)`, which may use an exponent but reads back as the same `f64`).
+/// The shortest decimal that reads back as exactly `t`, written as the page writes it
+/// (JavaScript's `String(t)`): plain digits, or `1.5e-7` style below `1e-6`.
 pub fn format_threshold(t: f64) -> String {
-    format!("{t}")
+    if t != 0.0 && t.abs() < 1e-6 {
+        format!("{t:e}")
+    } else {
+        format!("{t}")
+    }
 }
 
 /// `s` quoted for a POSIX shell when it holds anything but `[A-Za-z0-9_./,:=+@%^-]`.
@@ -109,7 +113,17 @@ mod tests {
 
     #[test]
     fn thresholds_read_back_exactly() {
-        for t in [0.1 + 0.2, 1.0 / 3.0, 5e-324, 0.999_999_999_999_999_9, 1e-7] {
+        assert_eq!(format_threshold(1.5e-7), "1.5e-7");
+        assert_eq!(format_threshold(1e-6), "0.000001");
+        assert_eq!(format_threshold(0.5), "0.5");
+        for t in [
+            0.1 + 0.2,
+            1.0 / 3.0,
+            5e-324,
+            0.999_999_999_999_999_9,
+            1e-7,
+            9.99e-7,
+        ] {
             let s = format_threshold(t);
             assert_eq!(s.parse::<f64>().map(f64::to_bits), Ok(t.to_bits()), "{s}");
         }

@@ -109,6 +109,9 @@ fn expectations(
             }));
         }
     }
+    // The slider's lowest step, and a threshold the page prints with an exponent (number field).
+    ts.push(at(0.0005));
+    ts.push(at(3e-7));
     // Slider entries are the even ones: keep the slider values first in each pair.
     let arrow = {
         let from = 0.5;
