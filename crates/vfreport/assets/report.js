@@ -634,7 +634,7 @@
     root.setAttribute('viewBox', '0 0 ' + BC.W + ' ' + H);
     svg('line', { x1: X(0), x2: X(1), y1: H - 18, y2: H - 18, stroke: '#999' }, root);
     for (let q = 0; q <= 4; q++) svg('text', { x: X(q / 4), y: H - 5, 'text-anchor': 'middle' }, root).textContent = String(q / 4);
-    BC.line = svg('line', { x1: 0, x2: 0, y1: BC.T, y2: H - 18, stroke: '#1d1d1f', 'stroke-width': 1.2 }, root);
+    BC.line = svg('line', { x1: 0, x2: 0, y1: BC.T, y2: H - 18, stroke: '#1d1d1f', 'stroke-width': 1.2, 'pointer-events': 'none' }, root);
     BC.X = X;
     updateBarcodeState();
   }

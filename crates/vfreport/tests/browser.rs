@@ -123,33 +123,61 @@ fn expectations(
     };
 
     let iv = case.diagram.intervals();
-    let hole = case.most_persistent(1).map(|k| {
+    // The most persistent hole at 0.5 when present there, else the middle of its range; then at
+    // the lowest fraction of the kept cells around it (a threshold equal to a cell's fraction:
+    // that cell must count as kept, not void).
+    let idx = |v: &[[usize; 2]]| v.iter().map(|&[i, j]| j * nx + i).collect::<Vec<usize>>();
+    let mut holes = Vec::new();
+    if let Some(k) = case.most_persistent(1) {
         let h = iv[k];
         let death = h.death.expect("holes die");
-        // At 0.5 when present there, else the middle of its range.
-        let t = if h.birth >= 0.5 && 0.5 > death {
+        let t_mid = if h.birth >= 0.5 && 0.5 > death {
             0.5
         } else {
             0.5 * (h.birth + death)
         };
-        let cells = dualcomplex::hole_at(nx, ny, &case.clamped, t, h.death_cell.unwrap())
-            .expect("hole_at")
-            .expect("a hole alive at t");
-        let idx = |v: &[[usize; 2]]| v.iter().map(|&[i, j]| j * nx + i).collect::<Vec<_>>();
-        json!({
-            "feature": k, "t": t, "birth": h.birth, "death": death,
-            "death_cell": h.death_cell.map(|[i, j]| j * nx + i),
-            "click": if name.contains("glyphs") { "barcode" } else { "diagram" },
-            "interior": if exact { json!(idx(&cells.interior)) } else { Value::Null },
-            "boundary": idx(&cells.boundary),
-        })
-    });
-    let component = exact.then(|| {
+        let dc = h.death_cell.unwrap();
+        let at_t = |t: f64| {
+            dualcomplex::hole_at(nx, ny, &case.clamped, t, dc)
+                .expect("hole_at")
+                .expect("a hole alive at t")
+        };
+        let first = at_t(t_mid);
+        let edge = idx(&first.boundary)
+            .iter()
+            .map(|&c| case.clamped[c])
+            .fold(f64::INFINITY, f64::min);
+        let mut ts = vec![t_mid];
+        if edge <= h.birth && edge > death && edge != t_mid {
+            ts.push(edge);
+        }
+        for (n, t) in ts.into_iter().enumerate() {
+            let cells = at_t(t);
+            holes.push(json!({
+                "feature": k, "t": t, "birth": h.birth, "death": death,
+                "death_cell": dc[1] * nx + dc[0],
+                "click": if name.contains("glyphs") { "barcode" } else { "diagram" },
+                "interior": if exact { json!(idx(&cells.interior)) } else { Value::Null },
+                "boundary": idx(&cells.boundary),
+                "screenshot": n == 0,
+            }));
+        }
+    }
+    // The essential component at 0.3, and at the lowest fraction of its cells there.
+    let mut components = Vec::new();
+    if exact {
         let k = case.most_persistent(0).expect("a component");
-        let t = 0.3;
-        let cells = dualcomplex::component_at(nx, ny, &case.clamped, t, iv[k].birth_cell).unwrap();
-        json!({"feature": k, "t": t, "count": cells.len(), "fnv": fnv(cells.iter().map(|&[i, j]| j * nx + i))})
-    });
+        let at_t =
+            |t: f64| dualcomplex::component_at(nx, ny, &case.clamped, t, iv[k].birth_cell).unwrap();
+        let low = idx(&at_t(0.3))
+            .iter()
+            .map(|&c| case.clamped[c])
+            .fold(f64::INFINITY, f64::min);
+        for t in [0.3, low] {
+            let cells = idx(&at_t(t));
+            components.push(json!({"feature": k, "t": t, "count": cells.len(), "fnv": fnv(cells)}));
+        }
+    }
 
     // Targets: the pair at 0.15 through the select, the pair at 0.5 through the fields, and
     // an unachievable one.
@@ -178,8 +206,8 @@ fn expectations(
         "thresholds": ts,
         "arrow": arrow,
         "ranges": ranges,
-        "hole": hole,
-        "component": component,
+        "holes": holes,
+        "components": components,
         "targets": targets,
         "timing": if timing { json!((0..24).map(|k| 0.02 + 0.04 * k as f64).map(|t| (t * 2000.0).round() / 2000.0).collect::<Vec<_>>()) } else { Value::Null },
         "page_says": page_says,

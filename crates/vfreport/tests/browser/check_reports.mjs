@@ -136,8 +136,7 @@ async function runReport(r) {
   }
 
   // 4. The most persistent hole: move to a threshold where it is present, click it.
-  if (r.hole) {
-    const h = r.hole;
+  for (const h of r.holes) {
     await page.fill('#t-number', String(h.t));
     await page.press('#t-number', 'Enter');
     if (h.click === 'diagram') {
@@ -157,12 +156,13 @@ async function runReport(r) {
       check(hl === null, `${name}: no cell highlight without exact fractions`, JSON.stringify(hl && hl.kind));
     } else {
       const same = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]);
-      check(hl && hl.kind === 'hole' && same(hl.interior, h.interior), `${name}: highlighted void cells = hole_at interior (${h.interior.length} cells)`,
+      check(hl && hl.kind === 'hole' && same(hl.interior, h.interior), `${name}: t = ${h.t}: highlighted void cells = hole_at interior (${h.interior.length} cells)`,
         hl && `${hl.kind}, ${hl.interior.length} cells`);
       check(hl && same(hl.boundary, h.boundary), `${name}: highlighted cells around = hole_at boundary (${h.boundary.length} cells)`, hl && String(hl.boundary.length));
     }
     const text = await page.textContent('#feature-text');
     check(text.includes(String(h.birth)) && text.includes(String(h.death)), `${name}: feature panel shows birth ${h.birth} and death ${h.death}`, text);
+    if (!h.screenshot) continue;
     await page.evaluate(() => window.vfreport.rendered());
     // A viewport as tall as the page rather than fullPage: Chromium's beyond-viewport capture
     // resets the scroll position of the ranges table.
@@ -188,9 +188,8 @@ async function runReport(r) {
     await timing('(hole selected)');
   }
 
-  // 5. The essential component at one threshold: its cells are component_at's.
-  if (r.component) {
-    const c = r.component;
+  // 5. The essential component: its cells are component_at's.
+  for (const c of r.components) {
     await page.fill('#t-number', String(c.t));
     await page.press('#t-number', 'Enter');
     await page.click(`#barcode .bar[data-feature="${c.feature}"]`);
@@ -202,8 +201,8 @@ async function runReport(r) {
       return { kind: h.kind, count: h.interior.length, fnv: fnv >>> 0 };
     });
     check(hl && hl.kind === 'component' && hl.count === c.count && hl.fnv === c.fnv,
-      `${name}: highlighted component = component_at (${c.count} cells)`, JSON.stringify(hl));
-    await timing('(component selected)');
+      `${name}: t = ${c.t}: highlighted component = component_at (${c.count} cells)`, JSON.stringify(hl));
+    if (c.t === 0.3) await timing('(component selected)');
   }
 
   // 6. Targets: choosing (b0, b1) jumps to the widest range's threshold.
