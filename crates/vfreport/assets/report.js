@@ -975,6 +975,13 @@
     highlight: highlightLists,
     diagramPoint: (k) => { const r = $('diagram').getBoundingClientRect(); return { x: r.left + D.xy[2 * k], y: r.top + D.xy[2 * k + 1] }; },
     rendered: () => new Promise((resolve) => { if (!S.renderQueued && S.renderedT === S.t) resolve(); else { S.waiters.push(resolve); scheduleRender(); } }),
+    // Pixels of the field view drawn as input defects: [raw > 1, raw < 0].
+    defectPixels: () => {
+      const v = views.field, data = new Uint32Array(v.sctx.getImageData(0, 0, S.vw, S.vh).data.buffer);
+      let above = 0, below = 0;
+      for (const p of data) { if (p === COL.above) above++; else if (p === COL.below) below++; }
+      return [above, below];
+    },
     // Kept pixels of the retained view as drawn: count and FNV-1a of their cell indices.
     keptPixels: () => {
       const v = views.retained, data = new Uint32Array(v.sctx.getImageData(0, 0, S.vw, S.vh).data.buffer);

@@ -211,6 +211,10 @@ fn expectations(
         "targets": targets,
         "timing": if timing { json!((0..24).map(|k| 0.02 + 0.04 * k as f64).map(|t| (t * 2000.0).round() / 2000.0).collect::<Vec<_>>()) } else { Value::Null },
         "page_says": page_says,
+        "defects": (exact && case.fractions.values().iter().any(|&v| !(0.0..=1.0).contains(&v))).then(|| {
+            let raw = case.fractions.values();
+            [raw.iter().filter(|&&v| v > 1.0).count(), raw.iter().filter(|&&v| v < 0.0).count()]
+        }),
     })
 }
 

@@ -225,6 +225,19 @@ async function runReport(r) {
     }
   }
 
+  // 7. Input defects: the cells drawn as raw > 1 and raw < 0 are the library's count.
+  if (r.defects) {
+    await page.check('#show-defects');
+    const got = await page.evaluate(() => window.vfreport.defectPixels());
+    check(got[0] === r.defects[0] && got[1] === r.defects[1], `${name}: input defects drawn: ${r.defects[0]} cells above 1, ${r.defects[1]} below 0`, JSON.stringify(got));
+    await page.uncheck('#show-defects');
+  }
+
+  // The copy button answers (the clipboard itself may be unavailable headless: then it selects).
+  await page.click('#copy');
+  const copied = await page.textContent('#copy-msg');
+  check(/Copied|Selected/.test(copied), `${name}: copy button answers`, copied);
+
   // 8. What the page says about itself.
   for (const s of r.page_says || []) {
     const body = await page.textContent('body');
