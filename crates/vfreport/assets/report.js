@@ -850,7 +850,10 @@
     $('copy').addEventListener('click', async () => {
       const text = $('command').textContent;
       let ok = false;
-      try { await navigator.clipboard.writeText(text); ok = true; } catch (e) { ok = false; }
+      $('copy-msg').textContent = '';
+      // The clipboard may ask for permission and never answer (headless): give it a second.
+      const timeout = new Promise((_, reject) => setTimeout(() => reject(new Error('clipboard timeout')), 1000));
+      try { await Promise.race([navigator.clipboard.writeText(text), timeout]); ok = true; } catch (e) { ok = false; }
       if (!ok) {
         const range = document.createRange(); range.selectNodeContents($('command'));
         const sel = window.getSelection(); sel.removeAllRanges(); sel.addRange(range);

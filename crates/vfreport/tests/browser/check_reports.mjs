@@ -235,6 +235,7 @@ async function runReport(r) {
 
   // The copy button answers (the clipboard itself may be unavailable headless: then it selects).
   await page.click('#copy');
+  await page.waitForFunction(() => document.getElementById('copy-msg').textContent !== '', null, { timeout: 5000 }).catch(() => {});
   const copied = await page.textContent('#copy-msg');
   check(/Copied|Selected/.test(copied), `${name}: copy button answers`, copied);
 
