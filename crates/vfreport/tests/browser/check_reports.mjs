@@ -142,7 +142,7 @@ async function runReport(r) {
     if (h.click === 'diagram') {
       // Components and holes overlap near (1, 0): show the holes only, as an analyst would.
       await page.uncheck('#show-h0');
-      await page.locator('#diagram').scrollIntoViewIfNeeded();
+      await page.evaluate(() => document.getElementById('diagram').scrollIntoView({ block: 'center' })); // clear of the sticky controls
       const p = await page.evaluate((k) => window.vfreport.diagramPoint(k), h.feature);
       await page.mouse.click(p.x, p.y);
       await page.check('#show-h0');
@@ -231,6 +231,22 @@ async function runReport(r) {
     const got = await page.evaluate(() => window.vfreport.defectPixels());
     check(got[0] === r.defects[0] && got[1] === r.defects[1], `${name}: input defects drawn: ${r.defects[0]} cells above 1, ${r.defects[1]} below 0`, JSON.stringify(got));
     await page.uncheck('#show-defects');
+  }
+
+  // The note's figure-3 axes: a click on the hole's point still picks it.
+  if (r.holes.length) {
+    const h = r.holes[0];
+    await page.selectOption('#axis', 'one-minus');
+    await page.uncheck('#show-h0');
+    await page.click('#feature-clear');
+    await page.evaluate(() => document.getElementById('diagram').scrollIntoView({ block: 'center' }));
+    const p = await page.evaluate((k) => window.vfreport.diagramPoint(k), h.feature);
+    await page.mouse.click(p.x, p.y);
+    const st = await page.evaluate(() => window.vfreport.state());
+    check(st.axis === 'one-minus' && st.selected === h.feature, `${name}: in 1 − fraction axes the hole's point still selects it`, JSON.stringify([st.axis, st.selected]));
+    await page.locator('.plots').screenshot({ path: path.join(spec.screenshots, name + '-one-minus.png') });
+    await page.check('#show-h0');
+    await page.selectOption('#axis', 'fraction');
   }
 
   // The copy button answers (the clipboard itself may be unavailable headless: then it selects).
