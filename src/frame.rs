@@ -4,10 +4,11 @@
 //! origin, a part at 1e-300, data offset by 1e16, a box spanning ±1e308. The crates compute
 //! with products and differences of coordinates, which underflow, overflow or lose every
 //! digit at such extremes. The facade therefore maps the input into a *local frame* before
-//! computing: `local = (p − centre) · 2^−k`, with `centre` the middle of the input's box and
-//! `2^k` the power of two nearest its extent, so the local box is about `[−1, 1]²`. Volume
-//! fractions, persistence and mesh topology do not change under this similarity; the scale is
-//! a power of two, so scaling itself is exact. Results go back to user units at the end
+//! computing: `local = (p − centre) · 2^−k`, with `2^k` the power of two just above the input
+//! box's half extent and `centre` a whole number of such units near the box's middle (zero
+//! when the box is near the origin), so the local box lies within a few units of the origin.
+//! Volume fractions, persistence and mesh topology do not change under this similarity, and
+//! the map is exact (see [`Frame::of`]). Results go back to user units at the end
 //! ([`Frame::grid_to_user`]), which is refused when the user-unit grid cannot be represented
 //! (cells finer than the coordinates' resolution, or a grid wider than the largest double).
 
@@ -46,19 +47,34 @@ impl Frame {
         exp: 0,
     };
 
-    /// The frame of a box of finite corners: centred on it, unit the power of two nearest
-    /// its larger extent (1 for a point). Computed without overflow for any finite box.
+    /// The frame of a box of finite corners: unit the power of two just above its larger
+    /// half extent (1 for a point); centred on it when the box lies far from the origin (more
+    /// than 16 units away), else not translated at all. Computed without overflow for any
+    /// finite box.
+    ///
+    /// # Exactness
+    /// The centre is a whole number of units, so [`Frame::to_local`] is exact for every point
+    /// of the box: the subtraction is exact (both terms are multiples of the point's last
+    /// bit, and the difference is small) and the scaling is by a power of two. A box near the
+    /// origin is only scaled, so every later rounding is the untransformed one, scaled.
     pub fn of(bbox: &BBox) -> Frame {
         // Halves first: (max − min) of two finite numbers can overflow, their halves cannot.
         let half = bbox.max * 0.5 - bbox.min * 0.5;
-        let centre = bbox.min * 0.5 + bbox.max * 0.5;
+        let middle = bbox.min * 0.5 + bbox.max * 0.5;
         let extent = half.x.max(half.y);
-        // The unit 2^exp is the power of two just above the half extent, so the local box
-        // lies within [−1, 1]² and spans at least half of it in its longer axis.
         let exp = if extent > 0.0 && extent.is_finite() {
             extent.log2().floor() as i32 + 1
         } else {
             0
+        };
+        let in_units = DVec2::new(scale_pow2(middle.x, -exp), scale_pow2(middle.y, -exp));
+        let centre = if in_units.abs().max_element() <= 16.0 {
+            DVec2::ZERO
+        } else {
+            DVec2::new(
+                scale_pow2(in_units.x.round(), exp),
+                scale_pow2(in_units.y.round(), exp),
+            )
         };
         Frame { centre, exp }
     }
@@ -153,7 +169,10 @@ mod tests {
             let f = Frame::of(&BBox::new(lo, hi));
             for p in [lo, hi] {
                 let q = f.to_local(p);
-                assert!(q.abs().max_element() <= 1.0 && q.is_finite(), "{p} -> {q}");
+                assert!(q.abs().max_element() <= 18.0 && q.is_finite(), "{p} -> {q}");
+                if (hi - lo).is_finite() {
+                    assert_eq!(f.to_user(q), p, "exact round trip of {p}");
+                }
             }
             let q = f.to_local(hi) - f.to_local(lo);
             assert!(q.max_element() >= 1.0, "{lo}..{hi} -> extent {q}");

@@ -5,11 +5,12 @@
 //! - GeoJSON (RFC 7946) orders polygon exteriors counter-clockwise and holes clockwise (the
 //!   right-hand rule), so a valid polygon winds +1 inside and 0 in its holes. LineStrings
 //!   keep their direction; the domain should be on their left.
-//! - SVG's user space has y *down*. vfmesh maps it to y up by negating y, so a ring that is
-//!   clockwise on screen is counter-clockwise (+1) here; the shared fixtures, drawn inside
-//!   `scale(1,-1)`, come back in their own y-up coordinates. Curves are flattened to
-//!   polylines within a stated tolerance. usvg stores coordinates in `f32`: about 7
-//!   significant digits.
+//! - SVG's user space has y *down*. vfmesh maps it to y up by negating y, which keeps what
+//!   the eye sees: a ring that runs counter-clockwise on screen is counter-clockwise here and
+//!   winds +1 (its path, read in SVG's own y-down numbers, has negative shoelace area). The
+//!   shared fixtures, drawn inside `scale(1,-1)`, come back in their own y-up coordinates.
+//!   Curves are flattened to polylines within a stated tolerance. usvg stores coordinates in
+//!   `f32`: about 7 significant digits.
 //! - Wrongly oriented input (most of the domain winds −1) is reported by
 //!   [`orientation_verdict`]; `Pipeline::flip` reverses it.
 //!
@@ -628,6 +629,19 @@ mod tests {
         assert!(err.contains("unknown geometry type \"Circle\""), "{err}");
         let err = parse_geojson("{", "t.geojson").unwrap_err().to_string();
         assert!(err.contains("not valid GeoJSON"), "{err}");
+    }
+
+    #[test]
+    fn a_ring_counter_clockwise_on_screen_winds_plus_one() {
+        // On screen (y down) (0, 4) is the bottom-left corner: the path runs right along the
+        // bottom, up the right side and left along the top, counter-clockwise to the eye.
+        let text = r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10">
+          <path d="M 0 4 L 4 4 L 4 0 L 0 0 Z"/></svg>"#;
+        let lines = parse_svg(text, "t.svg", &ReadOptions::default()).unwrap();
+        let (soup, _) = winding::Soup::from_polylines(&lines).unwrap();
+        let inside = glam::DVec2::new(2.0, -2.0);
+        assert!((soup.winding_number(inside) - 1.0).abs() < 1e-12);
+        assert_eq!(orientation_verdict(&soup), Orientation::Positive);
     }
 
     #[test]

@@ -6,3 +6,5 @@ mod cli;
 mod pipeline;
 // One test per reported problem, named after its issue and item.
 mod regression;
+// ARCHITECTURE.md kept true: every source file named, every named path real.
+mod tidy;

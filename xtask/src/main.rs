@@ -23,7 +23,18 @@ tasks:
   help               this text
 ";
 
-fn main() -> anyhow::Result<()> {
+fn main() -> std::process::ExitCode {
+    match run_task() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(err) => {
+            // One line, as the CLI prints errors: no backtrace, whatever RUST_BACKTRACE says.
+            eprintln!("xtask: error: {}", format!("{err:#}").replace('\n', " "));
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run_task() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         None | Some("help") | Some("--help") | Some("-h") => {
@@ -33,7 +44,7 @@ fn main() -> anyhow::Result<()> {
         Some("bench") => bench(&args[1..]),
         Some("ci") => ci(),
         Some("repro-counterexamples") => repro::run(&args[1..], &project_root()),
-        Some(other) => bail!("unknown task `{other}`\n\n{HELP}"),
+        Some(other) => bail!("unknown task `{other}` (`cargo xtask help` lists the tasks)"),
     }
 }
 

@@ -107,7 +107,7 @@ struct Cell {
 }
 
 fn one(
-    soup: &winding::Soup,
+    soup: &pipeline::Geometry,
     g: f64,
     s: f64,
     h: f64,

@@ -75,7 +75,12 @@ struct Level {
     m: Measured,
 }
 
-fn level(soup: &winding::Soup, theta: f64, n: usize, params: &Params) -> anyhow::Result<Level> {
+fn level(
+    soup: &pipeline::Geometry,
+    theta: f64,
+    n: usize,
+    params: &Params,
+) -> anyhow::Result<Level> {
     let grid = Grid::new(BBox::new(DVec2::ZERO, DVec2::ONE), n, n).context("figure 5 grid")?;
     let m = pipeline::measure(soup, grid, params.method)?;
     let bridged: Vec<usize> = (0..n)

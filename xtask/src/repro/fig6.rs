@@ -66,7 +66,7 @@ struct Level {
     reason = "one call site per study; a struct would only rename the arguments"
 )]
 fn level(
-    soup: &winding::Soup,
+    soup: &pipeline::Geometry,
     alpha: f64,
     phi: f64,
     h0: f64,
@@ -149,12 +149,100 @@ fn wedge_part(alpha: f64, phi: f64, reach: f64) -> [DVec2; 3] {
     ]
 }
 
+/// The direction `φ` folded into `[0, π/4]` by the square's symmetries (a cell looks the same
+/// to a strip at `φ`, `−φ`, `π/2 − φ` and `φ + π/2`).
+pub fn fold(phi: f64) -> f64 {
+    let q = phi.rem_euclid(std::f64::consts::FRAC_PI_2);
+    q.min(std::f64::consts::FRAC_PI_2 - q)
+}
+
+/// The narrowest straight strip, along direction `φ`, that can cover half of a unit square:
+/// the band's lower end in units of `h`.
+///
+/// The square's cross-section along the strip's normal is a trapezoid: ramps of length
+/// `sin φ` and a plateau of length `cos φ − sin φ` at height `1 / cos φ` (φ folded into
+/// `[0, π/4]`); a strip covers most when centred on it.
+/// - **Thin strip** (`tan φ <= 1/2`): the half-covering strip fits on the plateau, running
+///   from one side of the square to the opposite side: `w = cos φ / 2`.
+/// - **Corner-clipped** (`1/2 <= tan φ <= 1`): it reaches into the ramps, cutting the
+///   corners: `w = cos φ + sin φ − √(sin 2φ)`, which is `√2 − 1` at `φ = π/4`.
+///
+/// The two agree at `tan φ = 1/2` (`w = 1/√5`). The thin-strip formula alone,
+/// `(1/2) max(|cos φ|, |sin φ|)`, is too low beyond `tan φ = 1/2`: `0.354` instead of
+/// `0.414` at `π/4`.
+pub fn half_cover_width(phi: f64) -> f64 {
+    let phi = fold(phi);
+    let (s, c) = phi.sin_cos();
+    if 2.0 * s <= c {
+        0.5 * c
+    } else {
+        c + s - (2.0 * phi).sin().sqrt()
+    }
+}
+
+/// Directions of the lower-end study: `[0, π/4]` in 32 steps, plus the change of regime at
+/// `tan φ = 1/2`.
+fn lower_end_directions() -> Vec<f64> {
+    let mut phis: Vec<f64> = (0..=32)
+        .map(|k| f64::from(k) * std::f64::consts::FRAC_PI_4 / 32.0)
+        .collect();
+    phis.push(0.5f64.atan());
+    phis.sort_by(f64::total_cmp);
+    phis
+}
+
+/// The measured lower end at direction `φ`, in units of `h cot α`: the smallest distance
+/// from the apex, along the bisector, of a cell centred on the bisector that the pipeline
+/// retains (exact fraction `>= 1/2`), by bisection on the distance. A cell centred on the
+/// bisector is the best placed (the strip's cross-section profile is symmetric), so no
+/// grid of this cell size retains a cell nearer the apex.
+fn measured_lower_end(alpha: f64, phi: f64, params: &Params) -> anyhow::Result<f64> {
+    let cot = 1.0 / alpha.tan();
+    let h = LENGTH / (4.0 * cot);
+    let geometry = soup(&[wedge(alpha, phi)])?;
+    let u = DVec2::new(phi.cos(), phi.sin());
+    let fraction = |d: f64| -> anyhow::Result<f64> {
+        let centre = u * d * h * cot;
+        let cell = Grid::from_origin(centre - DVec2::splat(0.5 * h), DVec2::splat(h), 1, 1)
+            .context("lower-end cell")?;
+        pipeline::cell_fraction(&geometry, &cell, 0, 0, params.method)
+    };
+    let (mut lo, mut hi) = (0.2, 1.2);
+    anyhow::ensure!(
+        fraction(lo)? < pipeline::THRESHOLD && fraction(hi)? >= pipeline::THRESHOLD,
+        "the lower-end bracket [{lo}, {hi}] does not bracket the half-filled cell at phi = {phi}"
+    );
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if fraction(mid)? >= pipeline::THRESHOLD {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(hi)
+}
+
+/// One direction of the lower-end study.
+struct LowerEnd {
+    phi: f64,
+    predicted: f64,
+    thin_strip: f64,
+    measured: f64,
+}
+
+/// Apex angle of the lower-end study.
+const LOWER_END_ALPHA_DEG: f64 = 2.0;
+
 /// Apex angle and bisector directions of the orientation study (the band's lower end).
 const ORIENTATION_ALPHA_DEG: f64 = 2.0;
-const ORIENTATIONS: [f64; 4] = [
+const ORIENTATIONS: [f64; 7] = [
     0.05,
     0.3,
     std::f64::consts::FRAC_PI_8,
+    0.5,
+    0.6,
+    0.7,
     std::f64::consts::FRAC_PI_4,
 ];
 
@@ -166,7 +254,7 @@ struct Orientation {
     with_spurious: usize,
     low: f64,
     high: f64,
-    /// `(1/2) max(|cos φ|, |sin φ|)`: below this a strip cannot half-fill a cell.
+    /// [`half_cover_width`]: below this a strip cannot half-fill a cell.
     predicted_low: f64,
 }
 
@@ -198,7 +286,7 @@ fn orientations(params: &Params) -> anyhow::Result<Vec<Orientation>> {
             with_spurious: with,
             low,
             high,
-            predicted_low: 0.5 * phi.cos().abs().max(phi.sin().abs()),
+            predicted_low: half_cover_width(phi),
         });
     }
     Ok(out)
@@ -460,10 +548,10 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
         findings.push(format!(
             "Claim 6.2 fails at its lower end, by a few per cent: {} of {spurious_total} spurious \
              components have cell centres below the note's band (lowest {:.3} cot alpha): {}. A strip of width w crossing a cell along \
-             direction phi fills half of it once w >= (h/2) max(|cos phi|, |sin phi|), here \
-             {:.3} h (phi = {PHI} rad), so the band's lower end is (1/2) max(|cos phi|, \
-             |sin phi|) cot alpha rather than (1/2) cot alpha (the orientation study confirms \
-             it to within 0.005). The upper end holds: the highest spurious centre is at {:.3} cot alpha.",
+             direction phi fills half of it once w >= w(phi) h, here {:.3} h (phi = {PHI} rad: \
+             w = cos phi / 2, a strip from side to side), so the band's lower end is \
+             w(phi) cot alpha rather than (1/2) cot alpha (see the lower-end study below for \
+             w over all directions). The upper end holds: the highest spurious centre is at {:.3} cot alpha.",
             centres_outside.len(),
             band.0,
             if centres_outside.len() > 4 {
@@ -471,7 +559,7 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
             } else {
                 centres_outside.join("; ")
             },
-            0.5 * PHI.cos().abs().max(PHI.sin().abs()),
+            half_cover_width(PHI),
             band.1
         ));
     }
@@ -510,16 +598,16 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
             "phi (rad)",
             "grids with spurious",
             "spurious centres / cot alpha",
-            "predicted lower end (1/2) max(|cos phi|, |sin phi|)",
+            "lower end w(phi)",
         ],
         &orient_rows,
     ));
     markdown.push('\n');
     findings.push(
         format!(
-            "The lower end of the band depends on the wedge's direction, as (1/2) max(|cos phi|, \
-         |sin phi|) cot alpha predicts: at alpha = {ORIENTATION_ALPHA_DEG} deg the lowest \
-         spurious cell centre is {} (predicted lower end in brackets).",
+            "Spurious components sit at or above the band's lower end w(phi) cot alpha in every \
+         direction: at alpha = {ORIENTATION_ALPHA_DEG} deg the lowest spurious cell centre is {} \
+         (w(phi) in brackets).",
             orient
                 .iter()
                 .map(|o| if o.with_spurious > 0 {
@@ -541,6 +629,79 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
         } else {
             ""
         },
+    );
+    let lower_alpha = LOWER_END_ALPHA_DEG.to_radians();
+    let lower: Vec<LowerEnd> = lower_end_directions()
+        .into_iter()
+        .map(|phi| {
+            Ok(LowerEnd {
+                phi,
+                predicted: half_cover_width(phi),
+                thin_strip: 0.5 * phi.cos().abs().max(phi.sin().abs()),
+                measured: measured_lower_end(lower_alpha, phi, params)?,
+            })
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let worst = lower
+        .iter()
+        .map(|l| (l.measured - l.predicted).abs())
+        .fold(0.0, f64::max);
+    let thin_worst = lower
+        .iter()
+        .map(|l| (l.measured - l.thin_strip).abs())
+        .fold(0.0, f64::max);
+    markdown.push_str(&format!(
+        "\nLower end of the band by direction (alpha = {LOWER_END_ALPHA_DEG} deg): the nearest \
+         distance from the apex, in h cot alpha, at which a cell centred on the bisector is \
+         retained (exact fractions, bisection), against the exact lower end \
+         w(phi) = cos phi / 2 for tan phi <= 1/2 and cos phi + sin phi - sqrt(sin 2 phi) for \
+         1/2 <= tan phi <= 1 (phi folded into [0, pi/4]), and the thin-strip formula \
+         (1/2) max(|cos phi|, |sin phi|) that holds only in the first regime:\n\n"
+    ));
+    let lower_rows: Vec<Vec<String>> = lower
+        .iter()
+        .map(|l| {
+            vec![
+                format!("{:.4}", l.phi),
+                if 2.0 * l.phi.sin() <= l.phi.cos() {
+                    "thin strip".into()
+                } else {
+                    "corner-clipped".into()
+                },
+                format!("{:.4}", l.predicted),
+                format!("{:.4}", l.thin_strip),
+                format!("{:.4}", l.measured),
+                format!("{:+.4}", l.measured - l.predicted),
+            ]
+        })
+        .collect();
+    markdown.push_str(&pipeline::table(
+        &[
+            "phi (rad)",
+            "regime",
+            "exact lower end w(phi)",
+            "thin-strip formula",
+            "measured",
+            "measured - exact",
+        ],
+        &lower_rows,
+    ));
+    markdown.push('\n');
+    findings.push(format!(
+        "The band's lower end is w(phi) cot alpha with w(phi) = cos phi / 2 while a half-filling \
+         strip runs from one side of a cell to the opposite side (tan phi <= 1/2, phi folded into \
+         [0, pi/4]) and w(phi) = cos phi + sin phi - sqrt(sin 2 phi) beyond, where it clips the \
+         corners ({:.4} at pi/4, not the thin-strip {:.4}). Over {} directions sampled across the \
+         whole of [0, pi/4] the pipeline's nearest retained cell agrees with w(phi) to {worst:.1e} \
+         (alpha = {LOWER_END_ALPHA_DEG} deg); the thin-strip formula alone is off by up to \
+         {thin_worst:.3}.",
+        half_cover_width(std::f64::consts::FRAC_PI_4),
+        0.5 * std::f64::consts::FRAC_1_SQRT_2,
+        lower.len()
+    ));
+    anyhow::ensure!(
+        worst < 2e-3,
+        "the measured lower end departs from w(phi) by {worst:.2e}: the formula or the pipeline is wrong"
     );
     let claims = vec![
         Claim {
@@ -611,6 +772,13 @@ pub fn run(params: &Params) -> anyhow::Result<Figure> {
                 "spurious_over_cot_alpha": if o.with_spurious > 0 { json!([r9(o.low), r9(o.high)]) } else { json!(null) },
                 "predicted_lower_end": r9(o.predicted_low),
             })).collect::<Vec<_>>(),
+            "lower_end_study": lower.iter().map(|l| json!({
+                "alpha_deg": LOWER_END_ALPHA_DEG,
+                "phi": r9(l.phi),
+                "exact": r9(l.predicted),
+                "thin_strip": r9(l.thin_strip),
+                "measured": (l.measured * 1e5).round() / 1e5,
+            })).collect::<Vec<_>>(),
         }),
         markdown,
         pictures: vec![(
@@ -636,5 +804,92 @@ fn spread(s: &[Spurious], cot: f64) -> String {
 impl Level {
     fn h0_over_h(&self, h0: f64) -> u32 {
         (h0 / self.h).round() as u32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The area of the unit square `[0, 1]²` inside the strip `|(p − centre)·n| <= w/2` with
+    /// normal `n = (−sin φ, cos φ)`, by Sutherland–Hodgman clipping: independent of the
+    /// cross-section argument behind [`half_cover_width`].
+    fn strip_area(phi: f64, offset: f64, w: f64) -> f64 {
+        let n = DVec2::new(-phi.sin(), phi.cos());
+        let mut poly = vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(0.0, 1.0),
+        ];
+        for (sign, limit) in [(1.0, offset + 0.5 * w), (-1.0, -(offset - 0.5 * w))] {
+            let inside = |p: DVec2| sign * p.dot(n) <= limit;
+            let mut out = Vec::new();
+            for k in 0..poly.len() {
+                let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+                if inside(a) {
+                    out.push(a);
+                }
+                if inside(a) != inside(b) {
+                    let (fa, fb) = (sign * a.dot(n) - limit, sign * b.dot(n) - limit);
+                    out.push(a + (b - a) * (fa / (fa - fb)));
+                }
+            }
+            poly = out;
+        }
+        let n = poly.len();
+        (0..n)
+            .map(|k| poly[k].perp_dot(poly[(k + 1) % n]))
+            .sum::<f64>()
+            * 0.5
+    }
+
+    /// The largest area a strip of width `w` at direction `φ` covers, over its offsets.
+    fn best_area(phi: f64, w: f64) -> f64 {
+        let n = DVec2::new(-phi.sin(), phi.cos());
+        let corners = [DVec2::ZERO, DVec2::X, DVec2::ONE, DVec2::Y].map(|p| p.dot(n));
+        let (lo, hi) = corners
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &c| {
+                (a.min(c), b.max(c))
+            });
+        (0..=4000)
+            .map(|k| strip_area(phi, lo + (hi - lo) * f64::from(k) / 4000.0, w))
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn the_lower_end_formula_holds_over_every_direction() {
+        // 257 directions over the whole of [0, π/4] (both ends and the change of regime
+        // included), and their images under the square's symmetries.
+        let mut phis: Vec<f64> = (0..=256)
+            .map(|k| f64::from(k) * std::f64::consts::FRAC_PI_4 / 256.0)
+            .collect();
+        phis.push(0.5f64.atan());
+        for &phi in &phis {
+            let w = half_cover_width(phi);
+            // Half covered at w, not at any narrower strip.
+            assert!(
+                (best_area(phi, w) - 0.5).abs() < 1e-6,
+                "phi = {phi}: {}",
+                best_area(phi, w)
+            );
+            assert!(best_area(phi, w - 1e-3) < 0.5, "phi = {phi}");
+            for image in [
+                -phi,
+                std::f64::consts::FRAC_PI_2 - phi,
+                phi + std::f64::consts::FRAC_PI_2,
+                phi + 3.0,
+            ] {
+                assert!((half_cover_width(image) - half_cover_width(fold(image))).abs() < 1e-15);
+            }
+        }
+        // The regimes meet continuously, and the diagonal is √2 − 1.
+        let b = 0.5f64.atan();
+        assert!((half_cover_width(b) - 1.0 / 5f64.sqrt()).abs() < 1e-15);
+        let diag = half_cover_width(std::f64::consts::FRAC_PI_4);
+        assert!((diag - (2f64.sqrt() - 1.0)).abs() < 1e-15);
+        // Where the thin-strip formula is wrong: beyond tan φ = 1/2 it is too low.
+        assert!(0.5 * std::f64::consts::FRAC_PI_4.cos() < diag - 0.05);
     }
 }

@@ -26,7 +26,7 @@
 use anyhow::{Context, ensure};
 use glam::DVec2;
 use serde_json::json;
-use vfgrid::{Grid, Method, VolumeFractions};
+use vfgrid::Grid;
 
 use super::pipeline::{self, Measured, Panel, ring, soup};
 use super::{Claim, Figure, Params};
@@ -114,20 +114,6 @@ fn window(x: f64, m: u32, top: bool) -> anyhow::Result<Grid> {
     Grid::from_origin(DVec2::new((k - 4.0) * h, y0), DVec2::splat(h), 9, 6).context("window")
 }
 
-/// The fraction of one cell of `grid` for `soup`.
-fn cell_fraction(
-    soup: &winding::Soup,
-    grid: &Grid,
-    i: usize,
-    j: usize,
-    method: Method,
-) -> anyhow::Result<f64> {
-    let one = Grid::from_origin(grid.node(i, j), grid.cell_size(), 1, 1).context("cell")?;
-    Ok(VolumeFractions::compute(soup, &one, method)
-        .context("cell fraction")?
-        .values()[0])
-}
-
 struct JointLevel {
     m: u32,
     /// Where the corner sits along its square's bottom edge, in cells.
@@ -177,9 +163,9 @@ impl TwoLevel {
 }
 
 fn joint_level(
-    both: &winding::Soup,
-    left: &winding::Soup,
-    right: &winding::Soup,
+    both: &pipeline::Geometry,
+    left: &pipeline::Geometry,
+    right: &pipeline::Geometry,
     m: u32,
     params: &Params,
 ) -> anyhow::Result<(JointLevel, Measured)> {
@@ -197,8 +183,8 @@ fn joint_level(
         JointLevel {
             m,
             position: CORNER / h(m) - k,
-            left: cell_fraction(left, &grid, 4, 0, params.method)?,
-            right: cell_fraction(right, &grid, 4, 0, params.method)?,
+            left: pipeline::cell_fraction(left, &grid, 4, 0, params.method)?,
+            right: pipeline::cell_fraction(right, &grid, 4, 0, params.method)?,
             total: w.get(4, 0),
             b0: w.betti[0],
             full_b0,
@@ -208,8 +194,8 @@ fn joint_level(
 }
 
 fn two_level(
-    two: &winding::Soup,
-    block: &winding::Soup,
+    two: &pipeline::Geometry,
+    block: &pipeline::Geometry,
     m: u32,
     params: &Params,
 ) -> anyhow::Result<(TwoLevel, Option<Measured>)> {

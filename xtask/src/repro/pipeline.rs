@@ -1,10 +1,10 @@
 //! The real pipeline on exact geometry, and the pictures: every figure goes through here.
 //!
-//! `winding::Soup` of closed rings → `vfgrid::VolumeFractions` (exact or sampled) →
-//! `dualcomplex::persistence` (Betti numbers at [`THRESHOLD`]) and, as a cross-check,
+//! Closed rings → [`vfmesh::Pipeline`] on a given grid (exact or sampled volume fractions) →
+//! its diagram (Betti numbers at [`THRESHOLD`]) and, as a cross-check,
 //! `quadout::defects::component_labels` of the retained cells. The two component counts
-//! must agree, or the run is an error: the repro measures the pipeline, it does not
-//! re-implement it.
+//! must agree, or the run is an error: the repro measures the product's pipeline, it does
+//! not re-implement it.
 
 use anyhow::{Context, bail, ensure};
 use bitvec::prelude::{BitSlice, BitVec};
@@ -12,7 +12,8 @@ use dualcomplex::VfDiagram;
 use glam::DVec2;
 use quadout::defects::{DefectReport, SmallComponent};
 use quadout::svg::SvgOptions;
-use vfgrid::{Grid, Method, VolumeFractions};
+use vfgrid::{Grid, Method};
+use vfmesh::{GridSpec, Pipeline};
 use winding::Soup;
 
 /// A cell is retained when its fraction is `>=` this (the note's one-half).
@@ -37,14 +38,42 @@ pub fn ring(points: &[DVec2]) -> Vec<DVec2> {
     r
 }
 
-/// A soup of closed rings; any warning is an error (the constructions are clean).
-pub fn soup(rings: &[Vec<DVec2>]) -> anyhow::Result<Soup> {
-    let (soup, warnings) = Soup::from_polylines(rings).context("building the soup")?;
+/// A construction: closed rings, checked clean once (any soup warning is an error).
+#[derive(Clone, Debug)]
+pub struct Geometry {
+    rings: Vec<Vec<DVec2>>,
+}
+
+/// The construction of `rings`; any warning is an error (the constructions are clean).
+pub fn soup(rings: &[Vec<DVec2>]) -> anyhow::Result<Geometry> {
+    let (_, warnings) = Soup::from_polylines(rings).context("building the soup")?;
     ensure!(
         warnings.is_empty(),
         "construction soup has warnings: {warnings:?}"
     );
-    Ok(soup)
+    Ok(Geometry {
+        rings: rings.to_vec(),
+    })
+}
+
+/// The product's pipeline on `grid`.
+fn run(geometry: &Geometry, grid: Grid, method: Method) -> anyhow::Result<vfmesh::Run> {
+    Pipeline::new(geometry.rings.clone(), GridSpec::Given(grid))
+        .method(method)
+        .run()
+        .context("the pipeline")
+}
+
+/// The volume fraction of one cell `(i, j)` of `grid`, through the pipeline.
+pub fn cell_fraction(
+    geometry: &Geometry,
+    grid: &Grid,
+    i: usize,
+    j: usize,
+    method: Method,
+) -> anyhow::Result<f64> {
+    let one = Grid::from_origin(grid.node(i, j), grid.cell_size(), 1, 1).context("cell")?;
+    Ok(run(geometry, one, method)?.fractions.values()[0])
 }
 
 /// What the pipeline says about one grid.
@@ -81,18 +110,14 @@ impl Measured {
     }
 }
 
-/// Volume fractions of `soup` on `grid` by `method`, then the topology of the retained cells.
-pub fn measure(soup: &Soup, grid: Grid, method: Method) -> anyhow::Result<Measured> {
-    let vf = VolumeFractions::compute(soup, &grid, method).context("volume fractions")?;
-    analyse(vf)
-}
-
-/// The topology of the retained cells of `vf`, by persistence and by component labels.
-pub fn analyse(vf: VolumeFractions) -> anyhow::Result<Measured> {
-    let grid = *vf.grid();
-    let diagram = dualcomplex::persistence(&vf).context("persistence")?;
+/// Volume fractions of `geometry` on `grid` by `method`, then the topology of the retained
+/// cells.
+pub fn measure(geometry: &Geometry, grid: Grid, method: Method) -> anyhow::Result<Measured> {
+    let run = run(geometry, grid, method)?;
+    let diagram = run.diagram().context("persistence")?.clone();
     let betti = diagram.betti(THRESHOLD);
-    let values = vf.into_values();
+    let grid = *run.fractions.grid();
+    let values = run.fractions.into_values();
     let mask: BitVec = values.iter().map(|&f| f >= THRESHOLD).collect();
     let (labels, count) =
         quadout::defects::component_labels(&grid, &mask).context("component labels")?;
