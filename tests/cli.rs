@@ -3,21 +3,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-fn vfmesh() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_vfmesh"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("vfmesh-test-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures/real")
-        .join(name)
-}
+use crate::util::{fixture, peer_available, scratch, vfmesh};
 
 /// Runs `vfmesh demo` into a fresh directory; returns it and what the demo printed.
 fn run_demo(name: &str, cells: usize) -> (PathBuf, String) {
@@ -160,23 +146,6 @@ fn malformed_files_of_each_format_are_clear_errors() {
         "is not in (0, 1]",
     );
     assert!(!out.exists(), "a failed run must not leave a mesh");
-}
-
-/// True when the peer runs; with `VFMESH_REQUIRE_PEERS=1` (CI) a missing peer fails.
-fn peer_available(what: &str, probe: &mut Command) -> bool {
-    let ok = probe.output().map(|o| o.status.success()).unwrap_or(false);
-    if !ok {
-        assert!(
-            std::env::var("VFMESH_REQUIRE_PEERS").as_deref() != Ok("1"),
-            "{what} is missing and VFMESH_REQUIRE_PEERS=1"
-        );
-        use std::io::Write;
-        let _ = writeln!(
-            std::io::stderr(),
-            "\n*** SKIPPED: {what} missing; see .ci/run ***\n"
-        );
-    }
-    ok
 }
 
 #[test]

@@ -1,39 +1,9 @@
 //! The CLI on every input format: JSON summaries (insta), predicted Betti numbers against
 //! the written meshes, `--betti` and `--keep`.
 
-use std::path::PathBuf;
-use std::process::Command;
-
 use serde_json::Value;
 
-fn fixture(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures/real")
-        .join(name)
-        .display()
-        .to_string()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("vfmesh-pipeline-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn json_of(args: &[&str]) -> Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_vfmesh"))
-        .args(args)
-        .arg("--json")
-        .arg("--quiet")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+use crate::util::{fixture, json_of, scratch};
 
 /// Rounds every float to 9 significant digits so snapshots do not hinge on the last bits.
 fn rounded(v: Value) -> Value {

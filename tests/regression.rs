@@ -1,55 +1,9 @@
 //! One test per reported problem, named after its issue and item (`i9_1` is issue 9, item 1),
 //! each running the binary as a user would.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Stdio;
 
-fn vfmesh() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_vfmesh"))
-}
-
-fn fixture(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures/real")
-        .join(name)
-        .display()
-        .to_string()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("vfmesh-regression-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn run(args: &[&str]) -> Output {
-    vfmesh().args(args).arg("--quiet").output().unwrap()
-}
-
-fn ok_json(args: &[&str]) -> serde_json::Value {
-    let out = vfmesh()
-        .args(args)
-        .args(["--quiet", "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn square(dir: &Path) -> String {
-    let path = dir.join("square.txt");
-    std::fs::write(&path, "0 0 4 0 4 4 0 4 0 0\n1 1 1 3 3 3 3 1 1 1\n").unwrap();
-    path.display().to_string()
-}
+use crate::util::{fixture, json_of as ok_json, run, scratch, square, stderr, vfmesh};
 
 // See: issue 9.1. On the messy Chesapeake (rings that wind twice) `--betti` chose 1.3556.
 #[test]

@@ -1,5 +1,8 @@
 //! Integration tests of the `vfmesh` binary and pipeline. One module per topic.
 
+// Helpers: the binary, fixtures, scratch directories, JSON, peers.
+mod util;
+
 // Running the CLI on fixtures and on bad input.
 mod cli;
 // Predictions from the diagram against meshes, --betti and --keep, on every input format.
