@@ -4,7 +4,9 @@
 // Conventions (as the Rust side): cell [i, j] has index j*nx + i, row 0 at the bottom; a cell
 // is kept at t iff its clamped fraction >= t; a feature is present iff birth >= t and
 // (essential or t > death), compared in double precision; kept cells are 8-connected, void
-// cells 4-connected, outside the grid is void.
+// cells 4-connected, outside the grid is void. The threshold ranges of constant (b0, b1) are
+// dualcomplex's VfDiagram::ranges(), read from the data (a partition of (0, 1], from the top
+// down); targets and the arrow keys only choose among them.
 'use strict';
 
 (function () {
@@ -75,7 +77,7 @@
     viewMax: null, viewMean: null, vw: 0, vh: 0, block: 1,
     defects: null,
     dim: null, birth: null, death: null, bcell: null, dcell: null, nf: 0,
-    ranges: [], lowest: 0,
+    ranges: [], // dualcomplex's VfDiagram::ranges(): partition (0, 1] from the top down
     t: 0.5, b: [0, 0], rangeIndex: -1,
     axis: 'fraction', zoom: 1, win: { i0: 0, j0: 0, w: 1, h: 1 }, center: [0, 0],
     selected: -1, mask: null, highlight: null,
@@ -99,25 +101,28 @@
     return [b0, b1];
   }
 
+  // The range holding t (above < t <= at_most), by bisection: the ranges are ordered from
+  // the highest down and partition (0, 1], so every valid threshold has one.
   function rangeIndexAt(t) {
-    for (let k = 0; k < S.ranges.length; k++) {
-      const r = S.ranges[k];
-      if (t <= r.at_most && (r.above === null || t > r.above)) return k;
-    }
-    return -1;
+    const R = S.ranges;
+    let lo = 0, hi = R.length;
+    while (lo < hi) { const m = (lo + hi) >> 1; if (t > R[m].above) hi = m; else lo = m + 1; }
+    return lo < R.length && t <= R[lo].at_most ? lo : -1;
   }
 
-  const reachable = (r) => r.at_most > 0;
-  const representative = (r) => (r.above === null ? r.at_most : 0.5 * (r.above + r.at_most));
-  const width = (r) => r.at_most - (r.above === null ? S.lowest : r.above);
+  // As dualcomplex::BettiRange::{representative_threshold, width}.
+  const representative = (r) => 0.5 * (r.above + r.at_most);
+  const width = (r) => r.at_most - r.above;
+  const rangeText = (r, f = fmt) => '(' + f(r.above) + ', ' + f(r.at_most) + ']';
 
-  // The widest range with (b0, b1); of equal widths the last, as Rust's Iterator::max_by.
+  // The widest range with (b0, b1); of equal widths the first (highest), as
+  // dualcomplex::widest_with and vfmesh mesh --betti.
   function widest(b0, b1) {
     let best = null, bw = -Infinity;
     for (const r of S.ranges) {
       if (r.b0 !== b0 || r.b1 !== b1) continue;
       const w = width(r);
-      if (best === null || !(w < bw)) { best = r; bw = w; }
+      if (best === null || w > bw) { best = r; bw = w; }
     }
     return best;
   }
@@ -133,9 +138,7 @@
     $('live-b0').textContent = String(S.b[0]);
     $('live-b1').textContent = String(S.b[1]);
     const r = S.ranges[S.rangeIndex];
-    $('live-range').textContent = r
-      ? 'range (' + (r.above === null ? '−∞' : fmt(r.above)) + ', ' + fmt(r.at_most) + ']'
-      : 'above every birth: nothing kept';
+    $('live-range').textContent = r ? 'range ' + rangeText(r) : '';
     $('t-caption').textContent = String(t);
     if (source !== 'number') $('t-number').value = String(t);
     if (source !== 'slider') $('t-slider').value = String(t);
@@ -662,15 +665,13 @@
     BT.X = X; BT.Y = Y;
     svg('rect', { x: BT.L, y: BT.T, width: BT.W - BT.L - BT.R, height: BT.H - BT.B - BT.T, fill: 'none', stroke: '#999' }, root);
     for (const [d, colour, dash] of [[0, COL.h0, ''], [1, COL.h1, '5 3']]) {
-      // From the top of the grid's range (u of fraction 1), the ranges in order, to fraction 0.
-      let path = 'M' + X(U(1)).toFixed(2) + ',' + Y(0).toFixed(2);
-      if (S.ranges.length) path += 'H' + X(U(S.ranges[0].at_most)).toFixed(2);
-      for (const r of S.ranges) {
-        const b = d === 0 ? r.b0 : r.b1;
-        const lo = r.above === null ? 0 : Math.max(0, r.above);
-        path += 'V' + Y(b).toFixed(2) + 'H' + X(U(lo)).toFixed(2);
-      }
-      svg('path', { d: path, fill: 'none', stroke: colour, 'stroke-width': 1.6, 'stroke-dasharray': dash }, root);
+      // The ranges partition (0, 1] from the top down: one step each, from fraction 1 (the
+      // first range's top) to 0 (the last range's bottom).
+      if (!S.ranges.length) continue;
+      const b = (r) => (d === 0 ? r.b0 : r.b1);
+      let path = 'M' + X(U(S.ranges[0].at_most)).toFixed(2) + ',' + Y(b(S.ranges[0])).toFixed(2);
+      for (const r of S.ranges) path += 'V' + Y(b(r)).toFixed(2) + 'H' + X(U(r.above)).toFixed(2);
+      svg('path', { d: path, fill: 'none', stroke: colour, 'stroke-width': 1.6, 'stroke-dasharray': dash, 'data-dim': String(d) }, root);
     }
     for (let q = 0; q <= 4; q++) svg('text', { x: X(q / 4), y: BT.H - BT.B + 14, 'text-anchor': 'middle' }, root).textContent = String(q / 4);
     svg('text', { x: BT.L - 4, y: BT.T + 8, 'text-anchor': 'end' }, root).textContent = String(bmax);
@@ -706,20 +707,15 @@
     const r = S.ranges[k];
     const tr = document.createElement('tr');
     tr.setAttribute('aria-rowindex', String(k + 2));
-    if (!reachable(r)) tr.className = 'unreachable';
     if (k === S.rangeIndex) { tr.classList.add('current'); tr.setAttribute('aria-current', 'true'); }
-    const cells = [r.above === null ? '−∞ (every cell)' : fmt(r.above), fmt(r.at_most), fmt(width(r)), r.b0, r.b1];
+    const cells = [fmt(r.above), fmt(r.at_most), fmt(width(r)), r.b0, r.b1];
     for (const c of cells) { const td = document.createElement('td'); td.textContent = String(c); tr.appendChild(td); }
     const td = document.createElement('td');
-    if (reachable(r)) {
-      const b = document.createElement('button');
-      b.type = 'button'; b.textContent = 'use';
-      b.setAttribute('aria-label', 'Use t = ' + representative(r) + ' (b0 = ' + r.b0 + ', b1 = ' + r.b1 + ')');
-      b.addEventListener('click', () => setThreshold(representative(r), 'range'));
-      td.appendChild(b);
-    } else {
-      td.textContent = 't ≤ 0: not a threshold';
-    }
+    const b = document.createElement('button');
+    b.type = 'button'; b.textContent = 'use';
+    b.setAttribute('aria-label', 'Use t = ' + representative(r) + ' (b0 = ' + r.b0 + ', b1 = ' + r.b1 + ')');
+    b.addEventListener('click', () => setThreshold(representative(r), 'range'));
+    td.appendChild(b);
     tr.appendChild(td);
     tr.title = 'above ' + r.above + ', at most ' + r.at_most;
     return tr;
@@ -773,7 +769,8 @@
       const key = r.b0 + ',' + r.b1;
       if (!pairs.has(key)) pairs.set(key, widest(r.b0, r.b1));
     }
-    const list = [...pairs.entries()].filter(([, r]) => reachable(r)).sort((a, b) => width(b[1]) - width(a[1]));
+    // Widest first; equally wide pairs in the order of their first range (sort is stable).
+    const list = [...pairs.entries()].sort((a, b) => width(b[1]) - width(a[1]));
     const sel = $('target');
     const first = document.createElement('option');
     first.value = ''; first.textContent = 'choose (' + list.length + ' achievable, widest first)';
@@ -781,7 +778,7 @@
     for (const [key, r] of list) {
       const o = document.createElement('option');
       o.value = key;
-      o.textContent = '(' + r.b0 + ', ' + r.b1 + '): (' + (r.above === null ? '−∞' : fmt(r.above)) + ', ' + fmt(r.at_most) + '], width ' + fmt(width(r));
+      o.textContent = '(' + r.b0 + ', ' + r.b1 + '): ' + rangeText(r) + ', width ' + fmt(width(r));
       opts.push(o);
     }
     sel.replaceChildren(...opts);
@@ -791,10 +788,9 @@
     const msg = $('target-msg');
     const r = widest(b0, b1);
     if (!r) { msg.textContent = 'No threshold gives b0 = ' + b0 + ', b1 = ' + b1 + ' (see the select for the achievable pairs).'; return false; }
-    if (!reachable(r)) { msg.textContent = '(' + b0 + ', ' + b1 + ') occurs only with every cell kept (t ≤ 0), which is not a threshold.'; return false; }
     const t = representative(r);
     setThreshold(t, 'target');
-    msg.textContent = 'Widest range with b0 = ' + b0 + ', b1 = ' + b1 + ': (' + (r.above === null ? '−∞' : r.above) + ', ' + r.at_most + '], t = ' + t + '.';
+    msg.textContent = 'Widest range with b0 = ' + b0 + ', b1 = ' + b1 + ': ' + rangeText(r, String) + ', t = ' + t + '.';
     $('target-b0').value = String(b0); $('target-b1').value = String(b1);
     return true;
   }
@@ -806,10 +802,9 @@
     slider.addEventListener('keydown', (ev) => {
       let t = null;
       const k = S.rangeIndex;
+      // Arrows: the midpoint of the next lower / higher range; past the first range, t = 1.
       if (ev.key === 'ArrowLeft' || ev.key === 'ArrowDown') {
-        for (let m = (k < 0 && S.t > (S.ranges[0] ? S.ranges[0].at_most : 0)) ? 0 : k + 1; m < S.ranges.length; m++) {
-          if (reachable(S.ranges[m])) { t = representative(S.ranges[m]); break; }
-        }
+        if (k >= 0 && k + 1 < S.ranges.length) t = representative(S.ranges[k + 1]);
       } else if (ev.key === 'ArrowRight' || ev.key === 'ArrowUp') {
         if (k > 0) t = representative(S.ranges[k - 1]);
         else if (k === 0) t = 1;
@@ -923,10 +918,9 @@
     S.dim = arrays.dim; S.birth = arrays.birth; S.death = arrays.death; S.bcell = arrays.birth_cell; S.dcell = arrays.death_cell;
     S.nf = S.dim.length;
     S.ranges = Array.from(arrays.range_at_most, (at_most, k) => ({
-      at_most, above: Number.isNaN(arrays.range_above[k]) ? null : arrays.range_above[k], b0: arrays.range_b0[k], b1: arrays.range_b1[k],
+      at_most, above: arrays.range_above[k], b0: arrays.range_b0[k], b1: arrays.range_b1[k],
     }));
-    S.lowest = arrays.scalars[0];
-    const initial = arrays.scalars[1];
+    const initial = arrays.scalars[0];
     S.curveLen = arrays.curve_len; S.curveXy = arrays.curve_xy;
     S.defects = arrays.defects || null;
     if (meta.exact) {

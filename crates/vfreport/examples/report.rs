@@ -22,7 +22,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     let (soup, _warnings) = winding::Soup::from_polylines(&polylines)?;
     let grid = Grid::new(soup.bbox(), cells, cells)?;
     let fractions = VolumeFractions::compute(&soup, &grid, Method::Exact)?;
-    let diagram = vfreport::clamped_diagram(&fractions)?;
+    let diagram = dualcomplex::persistence(&fractions)?;
 
     let report = ReportInput::new(&fractions, &diagram)
         .polylines(&polylines)

@@ -19,9 +19,13 @@
 //! (`u32` linear cell indices `j * nx + i`, `u32::MAX` for none), in the order of
 //! [`dualcomplex::VfDiagram::intervals`]; the simplified curves as `curve_len` (`u32`
 //! points per polyline) and `curve_xy` (`f32` pairs in cell units from the grid origin); the
-//! threshold ranges as `range_at_most`, `range_above` (`f64`, NaN for none), `range_b0`,
-//! `range_b1` (`u32`), from the highest down; and `scalars` (`f64`): the lowest clamped
-//! fraction (the last range's width is measured down to it) and the initial threshold.
+//! threshold ranges of [`dualcomplex::VfDiagram::ranges`] as `range_at_most`, `range_above`
+//! (`f64`, every one a number: the ranges partition `(0, 1]`, the first `at_most` is 1, the
+//! last `above` is 0, each `above` is the next range's `at_most`), `range_b0`, `range_b1`
+//! (`u32`), from the highest down; and `scalars` (`f64`): the initial threshold.
+//!
+//! Format 2 (this one) replaced format 1's ranges, one per event of the Betti curve with NaN
+//! for the last `range_above`, and its `scalars` `[lowest fraction, initial threshold]`.
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -30,14 +34,18 @@ use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
 use serde::{Deserialize, Serialize};
 
-use crate::ranges::ThresholdRange;
+use dualcomplex::BettiRange;
+
 use crate::{Error, ErrorKind};
+
+/// The format version written in [`Meta::format`].
+pub const FORMAT: u32 = 2;
 
 /// Everything the page knows besides the typed arrays.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub struct Meta {
-    /// Format version, 1.
+    /// Format version, [`FORMAT`].
     pub format: u32,
     /// Title shown on the page.
     pub title: String,
@@ -293,8 +301,9 @@ impl Embedded {
         Ok(Embedded { meta, arrays })
     }
 
-    /// The threshold ranges (arrays `range_*`), from the highest down.
-    pub fn ranges(&self) -> Result<Vec<ThresholdRange>, Error> {
+    /// The threshold ranges (arrays `range_*`), from the highest down: as written,
+    /// [`dualcomplex::VfDiagram::ranges`] of the report's diagram.
+    pub fn ranges(&self) -> Result<Vec<BettiRange>, Error> {
         let bad = || {
             Error::new(ErrorKind::Malformed(
                 "range arrays missing or of unequal length".into(),
@@ -312,19 +321,19 @@ impl Embedded {
             return Err(bad());
         }
         Ok((0..at_most.len())
-            .map(|k| ThresholdRange {
+            .map(|k| BettiRange {
                 at_most: at_most[k],
-                above: (!above[k].is_nan()).then_some(above[k]),
+                above: above[k],
                 b0: b0[k] as usize,
                 b1: b1[k] as usize,
             })
             .collect())
     }
 
-    /// The lowest clamped fraction and the initial threshold (array `scalars`).
-    pub fn scalars(&self) -> Option<(f64, f64)> {
+    /// The threshold the page opens at (array `scalars`).
+    pub fn initial_threshold(&self) -> Option<f64> {
         match self.f64s("scalars")? {
-            &[lowest, initial] => Some((lowest, initial)),
+            &[initial] => Some(initial),
             _ => None,
         }
     }

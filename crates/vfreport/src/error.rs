@@ -29,7 +29,7 @@ pub enum ErrorKind {
     #[error(
         "the diagram does not belong to these fractions clamped to [0, 1]: feature {feature} \
          (H{dim}) has {what} {found} but its cell ({i}, {j}) has clamped fraction {expected} \
-         (compute the diagram with vfreport::clamped_diagram)"
+         (compute the diagram with dualcomplex::persistence)"
     )]
     DiagramMismatch {
         /// Index of the feature in [`dualcomplex::VfDiagram::intervals`].

@@ -5,11 +5,11 @@ use std::collections::BTreeMap;
 use std::io::Write;
 
 use glam::DVec2;
+use vfgrid::VolumeFractions;
 
-use crate::embed::{self, Array, CommandParts, Defects, Meta};
-use crate::ranges::threshold_ranges;
+use crate::embed::{self, Array, CommandParts, Defects, FORMAT, Meta};
 use crate::simplify::douglas_peucker;
-use crate::{Error, ErrorKind, ReportInput, ReportOptions, clamp_fractions};
+use crate::{Error, ErrorKind, ReportInput, ReportOptions};
 
 const TEMPLATE: &str = include_str!("../assets/report.html");
 const CSS: &str = include_str!("../assets/report.css");
@@ -46,6 +46,29 @@ fn check_options(o: &ReportOptions) -> Result<(), Error> {
         ));
     }
     Ok(())
+}
+
+/// The fractions clamped to `[0, 1]` (as `dualcomplex::persistence` clamps them; `-0.0`
+/// written `0.0`), for the drawn field and the diagram check; NaN is an error naming the
+/// cell.
+fn clamp_fractions(fractions: &VolumeFractions) -> Result<Vec<f64>, Error> {
+    let nx = fractions.grid().nx();
+    fractions
+        .values()
+        .iter()
+        .enumerate()
+        .map(|(c, &v)| {
+            if v.is_nan() {
+                Err(ErrorKind::NotANumber {
+                    i: c % nx,
+                    j: c / nx,
+                }
+                .into())
+            } else {
+                Ok(v.clamp(0.0, 1.0) + 0.0)
+            }
+        })
+        .collect()
 }
 
 /// Minimal HTML text escaping.
@@ -221,15 +244,16 @@ pub(crate) fn write(
     arrays.insert("curve_len".to_string(), Array::U32(lens));
     arrays.insert("curve_xy".to_string(), Array::F32(xy));
 
-    // Threshold ranges and the scalars the page computes with.
-    let ranges = threshold_ranges(input.diagram);
+    // The threshold ranges (the partition of (0, 1] that `vfmesh mesh --betti` chooses
+    // from) and the initial threshold.
+    let ranges = input.diagram.ranges();
     arrays.insert(
         "range_at_most".to_string(),
         Array::F64(ranges.iter().map(|r| r.at_most).collect()),
     );
     arrays.insert(
         "range_above".to_string(),
-        Array::F64(ranges.iter().map(|r| r.above.unwrap_or(f64::NAN)).collect()),
+        Array::F64(ranges.iter().map(|r| r.above).collect()),
     );
     let count = |x: usize| u32::try_from(x).unwrap_or(u32::MAX);
     arrays.insert(
@@ -240,10 +264,9 @@ pub(crate) fn write(
         "range_b1".to_string(),
         Array::U32(ranges.iter().map(|r| count(r.b1)).collect()),
     );
-    let lowest = clamped.iter().copied().fold(f64::INFINITY, f64::min);
     arrays.insert(
         "scalars".to_string(),
-        Array::F64(vec![lowest, options.initial_threshold]),
+        Array::F64(vec![options.initial_threshold]),
     );
 
     let b = grid.bbox();
@@ -252,7 +275,7 @@ pub(crate) fn write(
         .clone()
         .unwrap_or_else(|| "vfmesh report".into());
     let meta = Meta {
-        format: 1,
+        format: FORMAT,
         title: title.clone(),
         nx,
         ny,

@@ -10,25 +10,32 @@
 //! the `vfmesh mesh … --threshold T` command for the current choice.
 //!
 //! # Conventions
-//! - **Clamped fractions.** The report is built on fractions clamped to `[0, 1]`, as the
-//!   product's filtration and threshold choices are. [`ReportInput::new`] takes the *raw*
-//!   fractions (clamped here; cells outside `[0, 1]` are shown as input defects: above 1 from
-//!   overlaps, below 0 from reversed pieces) or already clamped ones (then no defect is
-//!   shown), and the diagram **of the clamped fractions** ([`clamped_diagram`]). Each
-//!   feature's birth and death are checked against the clamped fraction of its cell, so a
-//!   diagram of the raw values is refused ([`ErrorKind::DiagramMismatch`]).
+//! - **One definition.** Every diagram, threshold range and target in the report is
+//!   `dualcomplex`'s, the one `vfmesh mesh` uses: the diagram is
+//!   [`dualcomplex::persistence`] (of the fractions clamped to `[0, 1]`), the ranges are
+//!   [`dualcomplex::VfDiagram::ranges`] and a target `(b0, b1)` goes to
+//!   [`dualcomplex::widest_with`]'s range at its
+//!   [`representative_threshold`](dualcomplex::BettiRange::representative_threshold). The
+//!   page reads the ranges from the embedded data and computes none of its own.
+//! - **Clamped fractions.** [`ReportInput::new`] takes the *raw* fractions (cells outside
+//!   `[0, 1]` are shown as input defects: above 1 from overlaps, below 0 from reversed
+//!   pieces; the field is drawn and embedded clamped) or already clamped ones (then no
+//!   defect is shown), and the diagram [`dualcomplex::persistence`] of the same fractions.
+//!   Each feature's birth and death are checked against the clamped fraction of its cell,
+//!   so a diagram of the raw values is refused ([`ErrorKind::DiagramMismatch`]).
 //! - **Thresholds.** A cell is retained at `t` iff its (clamped) fraction `>= t`; thresholds
-//!   are in `(0, 1]`, where clamped and raw fractions retain the same cells. The page's live
-//!   `(b0, b1)` counts the features with `birth >= t` and (`death` essential or `t > death`),
-//!   in `f64` on the embedded values: [`dualcomplex::VfDiagram::betti`] exactly.
+//!   are in `(0, 1]` ([`dualcomplex::THRESHOLDS`]), where clamped and raw fractions retain
+//!   the same cells. The page's live `(b0, b1)` counts the features with `birth >= t` and
+//!   (`death` essential or `t > death`), in `f64` on the embedded values:
+//!   [`dualcomplex::VfDiagram::betti`] exactly.
 //! - **Cells** are `[i, j]`, column from `xmin`, row from `ymin` (y up), index `j * nx + i`,
 //!   as [`vfgrid::Grid`]; the page draws row 0 at the bottom. Retained cells touching at a
 //!   corner are connected, void cells only through edges, and outside the grid is void
 //!   (`phom::grid2d`): the page's highlights are [`dualcomplex::component_at`] and
 //!   [`dualcomplex::hole_at`], computed in the page by flood fill on the embedded fractions.
-//! - **Ranges and targets** follow the facade's `BettiInterval` and `interval_for_betti`
-//!   ([`ranges`]): the widest range with the requested numbers, at its midpoint (or its top
-//!   for the last range).
+//! - **Ranges and targets.** The ranges partition `(0, 1]` from the top down (the first has
+//!   `at_most = 1`, the last `above = 0`); a target jumps to the widest range with the
+//!   requested numbers (of equally wide ones the highest), at its midpoint.
 //! - **Large grids.** Up to [`ReportOptions::max_exact_cells`] cells every fraction is
 //!   embedded; views wider than [`ReportOptions::max_view_side`] show blocks (a block is
 //!   drawn retained when any of its cells is, the field as the block mean), as the page says.
@@ -45,7 +52,7 @@
 //! let grid = Grid::new(BBox::new(DVec2::ZERO, DVec2::splat(3.0)), 3, 3)?;
 //! let raw = vec![0.9, 1.2, 0.9, 0.9, 0.2, 0.9, 0.9, 0.9, 0.9];
 //! let fractions = VolumeFractions::from_values(grid, Method::Given, raw)?;
-//! let diagram = vfreport::clamped_diagram(&fractions)?;
+//! let diagram = dualcomplex::persistence(&fractions)?; // of the clamped fractions
 //! assert_eq!(diagram.betti(0.5), [1, 1]);
 //!
 //! let input = ReportInput::new(&fractions, &diagram)
@@ -57,6 +64,7 @@
 //! let data = vfreport::Embedded::from_html(std::str::from_utf8(&html)?)?;
 //! assert_eq!(data.meta.defects.above_one, 1);
 //! assert_eq!(data.f64s("fractions").map(|f| f[1]), Some(1.0)); // clamped
+//! assert_eq!(data.ranges()?, diagram.ranges());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![deny(missing_docs)]
@@ -65,7 +73,6 @@ mod command;
 pub mod embed;
 mod error;
 mod html;
-pub mod ranges;
 pub mod simplify;
 
 use std::io::Write;
@@ -77,7 +84,6 @@ use vfgrid::VolumeFractions;
 pub use command::{MeshCommand, format_threshold, shell_quote};
 pub use embed::Embedded;
 pub use error::{Error, ErrorKind};
-pub use ranges::{ThresholdRange, threshold_ranges, widest_range};
 
 /// What a report shows: the fractions, their diagram, and optionally the input curves, a
 /// title and the command line that made the grid.
@@ -92,7 +98,8 @@ pub struct ReportInput<'a> {
 
 impl<'a> ReportInput<'a> {
     /// A report of `fractions` (raw or clamped; see the crate's conventions) and `diagram`,
-    /// the diagram of the fractions clamped to `[0, 1]` ([`clamped_diagram`]).
+    /// their diagram by [`dualcomplex::persistence`] (that of the fractions clamped to
+    /// `[0, 1]`).
     pub fn new(fractions: &'a VolumeFractions, diagram: &'a VfDiagram) -> Self {
         ReportInput {
             fractions,
@@ -152,38 +159,6 @@ impl Default for ReportOptions {
             initial_threshold: 0.5,
         }
     }
-}
-
-/// The fractions clamped to `[0, 1]` (`-0.0` written `0.0`); NaN is an error naming the cell.
-pub fn clamp_fractions(fractions: &VolumeFractions) -> Result<Vec<f64>, Error> {
-    let nx = fractions.grid().nx();
-    fractions
-        .values()
-        .iter()
-        .enumerate()
-        .map(|(c, &v)| {
-            if v.is_nan() {
-                Err(ErrorKind::NotANumber {
-                    i: c % nx,
-                    j: c / nx,
-                }
-                .into())
-            } else {
-                Ok(v.clamp(0.0, 1.0) + 0.0)
-            }
-        })
-        .collect()
-}
-
-/// The diagram a report needs: [`dualcomplex::persistence_of`] of the fractions clamped to
-/// `[0, 1]`.
-pub fn clamped_diagram(fractions: &VolumeFractions) -> Result<VfDiagram, Error> {
-    let g = fractions.grid();
-    Ok(dualcomplex::persistence_of(
-        g.nx(),
-        g.ny(),
-        &clamp_fractions(fractions)?,
-    )?)
 }
 
 /// Writes the report of `input` as one self-contained HTML file.

@@ -2,8 +2,9 @@
 //! (`playwright-core` from npm, `tests/browser/`), every network request blocked. Checks the
 //! displayed (b0, b1) against `VfDiagram::betti`, the drawn kept cells against
 //! `fraction >= t`, the most persistent hole's highlight against `dualcomplex::hole_at`, the
-//! essential component's against `component_at`, targets against `widest_range`, the
-//! command, and times slider redraws at 1024². Screenshots go to
+//! essential component's against `component_at`, targets against `dualcomplex::widest_with`,
+//! the range the page is in, its table row and the Betti curve against `VfDiagram::ranges`,
+//! the command, and times slider redraws at 1024². Screenshots go to
 //! `target/vfreport-screenshots/`.
 //!
 //! Needs `node`, `/usr/bin/chromium` (or `VFREPORT_CHROMIUM`) and `npm ci` run in
@@ -14,7 +15,9 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
+use glam::DVec2;
 use serde_json::{Value, json};
+use vfgrid::{BBox, Grid, Method, VolumeFractions};
 use vfreport::ReportOptions;
 
 use crate::util::{Case, fnv, target_dir};
@@ -74,53 +77,52 @@ fn expectations(
         let cells: Vec<usize> = (0..nx * ny).filter(|&c| case.clamped[c] >= t).collect();
         json!({"count": cells.len(), "fnv": fnv(cells)})
     };
+    // The project's ranges (a partition of (0, 1], from the top down) and the one holding t.
+    let ranges = case.diagram.ranges();
+    let range_of = |t: f64| ranges.iter().position(|r| r.above < t && t <= r.at_most);
     let at = |t: f64| {
-        let mut e =
-            json!({"t": t, "betti": case.diagram.betti(t), "command": case.command.render(t)});
+        let mut e = json!({"t": t, "betti": case.diagram.betti(t), "range": range_of(t),
+            "command": case.command.render(t)});
         if exact {
             e["kept"] = kept(t);
         }
         e
     };
-    let ranges = vfreport::threshold_ranges(&case.diagram);
-    let lowest = case.clamped.iter().copied().fold(f64::INFINITY, f64::min);
 
     // Thresholds: the given ones (slider steps) alternating with exact event values and
     // range midpoints, which only the number field can reach.
     let mut ts = Vec::new();
-    let events: Vec<f64> = ranges
-        .iter()
-        .filter(|r| r.is_reachable())
-        .map(|r| r.at_most)
-        .collect();
-    let pick = |k: usize| events[(k * 7919) % events.len()];
+    let pick = |k: usize| &ranges[(k * 7919) % ranges.len()];
     for (k, &t) in thresholds.iter().enumerate() {
         ts.push(at(t));
-        if !events.is_empty() {
-            let e = pick(k);
-            ts.push(at(if k % 2 == 0 {
-                e
-            } else {
-                ranges
-                    .iter()
-                    .find(|r| r.at_most == e)
-                    .unwrap()
-                    .representative_threshold()
-            }));
-        }
+        let r = pick(k);
+        ts.push(at(if k % 2 == 0 {
+            r.at_most
+        } else {
+            r.representative_threshold()
+        }));
     }
     // The slider's lowest step, and a threshold the page prints with an exponent (number field).
     ts.push(at(0.0005));
     ts.push(at(3e-7));
     // Slider entries are the even ones: keep the slider values first in each pair.
-    let arrow = {
-        let from = 0.5;
-        let k = ranges
-            .iter()
-            .position(|r| from <= r.at_most && r.above.is_none_or(|a| from > a));
-        k.and_then(|k| ranges[k + 1..].iter().find(|r| r.is_reachable()))
-            .map(|next| json!({"from": from, "to": at(next.representative_threshold())}))
+
+    // Arrow keys on the slider from 0.5: to the midpoint of the next lower range, and of the
+    // next higher one (past the first range: t = 1).
+    let from = 0.5;
+    let k = range_of(from).expect("0.5 is in a range");
+    let mut arrows = Vec::new();
+    if let Some(lower) = ranges.get(k + 1) {
+        arrows.push(
+            json!({"from": from, "key": "ArrowLeft", "to": at(lower.representative_threshold())}),
+        );
+    }
+    let higher = if k > 0 {
+        ranges[k - 1].representative_threshold()
+    } else {
+        1.0
     };
+    arrows.push(json!({"from": from, "key": "ArrowRight", "to": at(higher)}));
 
     let iv = case.diagram.intervals();
     // The most persistent hole at 0.5 when present there, else the middle of its range; then at
@@ -131,7 +133,7 @@ fn expectations(
     if let Some(k) = case.most_persistent(1) {
         let h = iv[k];
         let death = h.death.expect("holes die");
-        let t_mid = if h.birth >= 0.5 && 0.5 > death {
+        let t_mid = if h.is_alive_at(0.5) {
             0.5
         } else {
             0.5 * (h.birth + death)
@@ -179,17 +181,45 @@ fn expectations(
         }
     }
 
-    // Targets: the pair at 0.15 through the select, the pair at 0.5 through the fields, and
-    // an unachievable one.
+    // Targets: the pair at 0.15 through the select, the pair at 0.5 through the fields, pairs
+    // of several ranges through the select (equally wide ones first: the first must win), and
+    // an unachievable one. Each lands on widest_with's midpoint, as `vfmesh mesh --betti`.
+    let target = |b0: usize, b1: usize, via: &str| {
+        dualcomplex::widest_with(&ranges, b0, b1)
+            .map(|r| json!({"b0": b0, "b1": b1, "via": via, "t": r.representative_threshold()}))
+    };
     let mut targets = Vec::new();
     for (t, via) in [(0.15, "select"), (0.5, "fields")] {
         let [b0, b1] = case.diagram.betti(t);
-        if let Some(r) =
-            vfreport::widest_range(&ranges, lowest, b0, b1).filter(|r| r.is_reachable())
-        {
-            targets
-                .push(json!({"b0": b0, "b1": b1, "via": via, "t": r.representative_threshold()}));
+        targets.push(target(b0, b1, via).expect("a pair seen at t is achievable"));
+    }
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    for r in &ranges {
+        if !pairs.contains(&(r.b0, r.b1)) {
+            pairs.push((r.b0, r.b1));
         }
+    }
+    let widths = |(b0, b1): (usize, usize)| -> Vec<f64> {
+        ranges
+            .iter()
+            .filter(|r| (r.b0, r.b1) == (b0, b1))
+            .map(|r| r.width())
+            .collect()
+    };
+    let tied = |p: (usize, usize)| {
+        let w = widths(p);
+        let max = w.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        w.iter().filter(|&&x| x == max).count() > 1
+    };
+    let mut several: Vec<(usize, usize)> = pairs
+        .iter()
+        .copied()
+        .filter(|&p| widths(p).len() > 1)
+        .collect();
+    several.sort_by_key(|&p| !tied(p));
+    let ties = several.iter().filter(|&&p| tied(p)).count();
+    for &(b0, b1) in several.iter().take(6) {
+        targets.extend(target(b0, b1, "select"));
     }
     let last_t = targets.last().and_then(|t| t["t"].as_f64()).unwrap_or(0.5);
     targets.push(json!({"b0": 99999, "b1": 77777, "via": "fields", "t": null, "before": last_t}));
@@ -204,8 +234,13 @@ fn expectations(
         "html": html,
         "nx": nx,
         "thresholds": ts,
-        "arrow": arrow,
-        "ranges": ranges,
+        "arrows": arrows,
+        "ranges": ranges
+            .iter()
+            .map(|r| json!({"at_most": r.at_most, "above": r.above, "b0": r.b0, "b1": r.b1}))
+            .collect::<Vec<_>>(),
+        "pairs": pairs.len(),
+        "tied_pairs": ties,
         "holes": holes,
         "components": components,
         "targets": targets,
@@ -276,6 +311,22 @@ fn reports_in_chromium() {
             built.elapsed().as_secs_f64()
         ));
         reports.push(expectations(&case, &path, name, &slider, timing, exact));
+    }
+    // Equally wide ranges with the same numbers: on 3 × 1 cells [1, 0.25, 0.75], (1, 0) holds
+    // on (0.75, 1] and on (0, 0.25], both 0.25 wide (exact in binary); the page must take the
+    // first, as `vfmesh mesh --betti 1,0` does.
+    {
+        let grid = Grid::new(BBox::new(DVec2::ZERO, DVec2::new(3.0, 1.0)), 3, 1).unwrap();
+        let vf = VolumeFractions::from_values(grid, Method::Given, vec![1.0, 0.25, 0.75]);
+        let case = Case::from_fractions("ties.txt", Vec::new(), vf.unwrap());
+        let path = out.join("ties_3x1.html");
+        std::fs::write(&path, case.html(&ReportOptions::default())).expect("write report");
+        let e = expectations(&case, &path, "ties_3x1", &slider, false, true);
+        assert!(
+            e["tied_pairs"].as_u64() >= Some(1),
+            "the fixture has no tie"
+        );
+        reports.push(e);
     }
     let spec = json!({"chromium": chromium(), "screenshots": shots, "reports": reports});
     let spec_path = out.join("expectations.json");

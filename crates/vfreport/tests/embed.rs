@@ -1,10 +1,11 @@
 //! The embedded data decoded back in Rust against what the library computed.
 
+use dualcomplex::{BettiRange, VfDiagram};
 use glam::DVec2;
 use vfgrid::{BBox, Grid, Method, VolumeFractions};
-use vfreport::{Embedded, ErrorKind, ReportInput, ReportOptions, ThresholdRange};
+use vfreport::{Embedded, ErrorKind, ReportInput, ReportOptions};
 
-use crate::util::Case;
+use crate::util::{Case, clamp};
 
 fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
@@ -47,19 +48,10 @@ fn check_exact(case: &Case, html: &str) {
             .collect::<Vec<_>>()
     );
 
-    // Ranges: the library's, and each one's numbers are VfDiagram::betti inside it.
-    let ranges = data.ranges().unwrap();
-    assert_eq!(ranges, vfreport::threshold_ranges(&case.diagram));
-    assert_eq!(m.ranges, ranges.len());
-    for r in &ranges {
-        for t in [r.at_most, r.representative_threshold()] {
-            assert_eq!(case.diagram.betti(t), [r.b0, r.b1], "{r:?} at {t}");
-        }
-    }
-    let lowest = case.clamped.iter().copied().fold(f64::INFINITY, f64::min);
+    check_ranges(&case.diagram, &data);
     assert_eq!(
-        data.scalars(),
-        Some((lowest, ReportOptions::default().initial_threshold))
+        data.initial_threshold(),
+        Some(ReportOptions::default().initial_threshold)
     );
 
     // Defects: raw values outside [0, 1], per cell.
@@ -112,6 +104,75 @@ fn check_exact(case: &Case, html: &str) {
         assert_eq!(kept.last(), pts.last());
         assert!(kept.iter().all(|p| pts.contains(p)));
         at += len as usize;
+    }
+}
+
+/// The embedded ranges are `diagram.ranges()`, bit for bit, and partition `(0, 1]` into
+/// maximal ranges of constant `(b0, b1)` that are `VfDiagram::betti` inside.
+fn check_ranges(diagram: &VfDiagram, data: &Embedded) {
+    let ranges = data.ranges().expect("range arrays");
+    let want = diagram.ranges();
+    let key = |r: &BettiRange| (r.at_most.to_bits(), r.above.to_bits(), r.b0, r.b1);
+    assert_eq!(
+        ranges.iter().map(key).collect::<Vec<_>>(),
+        want.iter().map(key).collect::<Vec<_>>()
+    );
+    assert_eq!(data.meta.ranges, ranges.len());
+
+    // A partition of (0, 1], from the top down, into nonempty maximal ranges.
+    let (lo, hi) = dualcomplex::THRESHOLDS;
+    assert_eq!(ranges.first().map(|r| r.at_most), Some(hi));
+    assert_eq!(ranges.last().map(|r| r.above), Some(lo));
+    for r in &ranges {
+        assert!(r.above < r.at_most, "empty range {r:?}");
+    }
+    for w in ranges.windows(2) {
+        assert_eq!(w[0].above.to_bits(), w[1].at_most.to_bits(), "{w:?}");
+        assert_ne!((w[0].b0, w[0].b1), (w[1].b0, w[1].b1), "not maximal: {w:?}");
+    }
+    // Constant (b0, b1), VfDiagram::betti's, at both ends and the midpoint.
+    for r in &ranges {
+        for t in [r.at_most, r.representative_threshold(), r.above.next_up()] {
+            assert_eq!(diagram.betti(t), [r.b0, r.b1], "{r:?} at {t}");
+        }
+    }
+}
+
+#[test]
+fn embedded_ranges_are_the_diagrams_ranges_and_partition_0_1() {
+    let reports = |vf: &VolumeFractions, options: &ReportOptions| {
+        let diagram = dualcomplex::persistence(vf).unwrap();
+        let mut html = Vec::new();
+        vfreport::write_html(&mut html, &ReportInput::new(vf, &diagram), options).unwrap();
+        let data = Embedded::from_html(std::str::from_utf8(&html).unwrap()).unwrap();
+        check_ranges(&diagram, &data);
+        data.ranges().unwrap()
+    };
+    // Fixtures, exact and block-summarised, and the ring with out-of-range raw values.
+    let mut blocks = ReportOptions::default();
+    blocks.max_exact_cells = 1000;
+    blocks.max_view_side = 16;
+    for (file, nx, ny) in [
+        ("glyphs_sans_clean.txt", 96, 24),
+        ("chesapeake_lite_messy.txt", 100, 70),
+    ] {
+        let case = Case::new(file, nx, ny);
+        for o in [&ReportOptions::default(), &blocks] {
+            assert!(reports(&case.fractions, o).len() > 2, "{file}");
+        }
+    }
+    let ring = reports(&ring(), &ReportOptions::default());
+    assert_eq!(ring.len(), 3);
+    // Uniform grids: one range, the whole of (0, 1].
+    let grid = Grid::new(BBox::new(DVec2::ZERO, DVec2::new(3.0, 2.0)), 3, 2).unwrap();
+    for (v, b) in [(0.0, (0, 0)), (1.0, (1, 0)), (1.7, (1, 0)), (-0.3, (0, 0))] {
+        let vf = VolumeFractions::from_values(grid, Method::Given, vec![v; 6]).unwrap();
+        let r = reports(&vf, &ReportOptions::default());
+        assert_eq!(r.len(), 1, "{v}");
+        assert_eq!(
+            (r[0].at_most, r[0].above, (r[0].b0, r[0].b1)),
+            (1.0, 0.0, b)
+        );
     }
 }
 
@@ -188,7 +249,7 @@ fn ring() -> VolumeFractions {
 #[test]
 fn small_report_meta_snapshot() {
     let vf = ring();
-    let diagram = vfreport::clamped_diagram(&vf).unwrap();
+    let diagram = dualcomplex::persistence(&vf).unwrap();
     let polylines = vec![vec![
         DVec2::new(0.0, 0.0),
         DVec2::new(3.0, 0.0),
@@ -223,7 +284,7 @@ fn small_report_meta_snapshot() {
     }
     for r in data.ranges().unwrap() {
         text += &format!(
-            "({:?}, {}] b0 = {} b1 = {} -> t = {}\n",
+            "({}, {}] b0 = {} b1 = {} -> t = {}\n",
             r.above,
             r.at_most,
             r.b0,
@@ -231,7 +292,7 @@ fn small_report_meta_snapshot() {
             r.representative_threshold()
         );
     }
-    text += &format!("scalars {:?}\n", data.scalars().unwrap());
+    text += &format!("initial threshold {}\n", data.initial_threshold().unwrap());
     insta::assert_snapshot!("ring_numbers", text);
     assert_eq!(data.f64s("fractions").unwrap()[1], 1.0);
     assert_eq!(data.f64s("fractions").unwrap()[3], 0.0);
@@ -242,32 +303,10 @@ fn small_report_meta_snapshot() {
 }
 
 #[test]
-fn widest_range_is_the_facades_rule() {
-    // Two ranges with (1, 0) of equal width: the facade's max_by keeps the last (lowest).
-    let r = |at_most, above, b0, b1| ThresholdRange {
-        at_most,
-        above,
-        b0,
-        b1,
-    };
-    let ranges = [
-        r(1.0, Some(0.75), 1, 0),
-        r(0.75, Some(0.5), 2, 0),
-        r(0.5, Some(0.25), 1, 0),
-        r(0.25, None, 3, 1),
-    ];
-    assert_eq!(vfreport::widest_range(&ranges, 0.0, 1, 0), Some(ranges[2]));
-    assert_eq!(
-        vfreport::widest_range(&ranges, 0.0, 3, 1).map(|r| r.representative_threshold()),
-        Some(0.25)
-    );
-    assert_eq!(vfreport::widest_range(&ranges, 0.0, 5, 5), None);
-}
-
-#[test]
 fn a_diagram_of_raw_fractions_is_refused() {
     let vf = ring();
-    let raw_diagram = dualcomplex::persistence(&vf).unwrap();
+    let (nx, ny) = (vf.grid().nx(), vf.grid().ny());
+    let raw_diagram = dualcomplex::persistence_of(nx, ny, vf.values()).unwrap();
     let input = ReportInput::new(&vf, &raw_diagram);
     let err = vfreport::write_html(Vec::new(), &input, &ReportOptions::default()).unwrap_err();
     assert!(
@@ -282,13 +321,20 @@ fn a_diagram_of_raw_fractions_is_refused() {
         ),
         "{err}"
     );
-    assert!(err.to_string().contains("clamped_diagram"), "{err}");
+    assert!(
+        err.to_string().contains("dualcomplex::persistence"),
+        "{err}"
+    );
+    // The diagram of the clamped values (what dualcomplex::persistence computes) is taken.
+    let of_clamped = dualcomplex::persistence_of(nx, ny, &clamp(vf.values())).unwrap();
+    let input = ReportInput::new(&vf, &of_clamped);
+    vfreport::write_html(Vec::new(), &input, &ReportOptions::default()).unwrap();
 }
 
 #[test]
 fn bad_options_and_nan_are_errors() {
     let vf = ring();
-    let diagram = vfreport::clamped_diagram(&vf).unwrap();
+    let diagram = dualcomplex::persistence(&vf).unwrap();
     let input = ReportInput::new(&vf, &diagram);
     for t in [0.0, -0.5, 1.5, f64::NAN] {
         let mut o = ReportOptions::default();
@@ -312,7 +358,12 @@ fn bad_options_and_nan_are_errors() {
     let mut raw = vf.values().to_vec();
     raw[5] = f64::NAN;
     let nan = VolumeFractions::from_values(*vf.grid(), Method::Given, raw).unwrap();
-    let err = vfreport::clamped_diagram(&nan).unwrap_err();
+    let input = ReportInput::new(&nan, &diagram);
+    let err = vfreport::write_html(Vec::new(), &input, &ReportOptions::default()).unwrap_err();
+    assert!(
+        matches!(err.kind(), ErrorKind::NotANumber { i: 1, j: 1 }),
+        "{err}"
+    );
     assert_eq!(err.to_string(), "volume fraction of cell (1, 1) is NaN");
 }
 

@@ -15,11 +15,13 @@ pub fn fixture(name: &str) -> PathBuf {
 }
 
 /// A fixture through the pipeline as `vfmesh::Pipeline::run` does it: soup, its bounding
-/// box, an `nx × ny` grid, exact fractions; then the diagram of the clamped fractions.
+/// box, an `nx × ny` grid, exact fractions; then their diagram by `dualcomplex::persistence`
+/// (of the fractions clamped to `[0, 1]`), as `vfmesh mesh` computes it.
 pub struct Case {
     pub name: String,
     pub polylines: Vec<Vec<DVec2>>,
     pub fractions: VolumeFractions,
+    /// The raw fractions clamped to `[0, 1]` (what the page embeds and compares with `t`).
     pub clamped: Vec<f64>,
     pub diagram: VfDiagram,
     pub command: MeshCommand,
@@ -40,8 +42,8 @@ impl Case {
         polylines: Vec<Vec<DVec2>>,
         fractions: VolumeFractions,
     ) -> Case {
-        let clamped = vfreport::clamp_fractions(&fractions).expect("no NaN");
-        let diagram = vfreport::clamped_diagram(&fractions).expect("diagram");
+        let clamped = clamp(fractions.values());
+        let diagram = dualcomplex::persistence(&fractions).expect("diagram");
         let g = fractions.grid();
         let cells = if g.nx() == g.ny() {
             g.nx().to_string()
@@ -80,18 +82,17 @@ impl Case {
         String::from_utf8(out).expect("utf-8")
     }
 
-    /// The most persistent feature of dimension `dim` (index into `intervals()`; ties: the first).
+    /// The most persistent feature of dimension `dim` by `VfDiagram::most_persistent`, as
+    /// its index into `intervals()` (the page's feature number).
     pub fn most_persistent(&self, dim: u8) -> Option<usize> {
-        let iv = self.diagram.intervals();
-        let p = |k: usize| iv[k].birth - iv[k].death.unwrap_or(f64::NEG_INFINITY);
-        let mut best: Option<usize> = None;
-        for k in (0..iv.len()).filter(|&k| iv[k].dim == dim) {
-            if best.is_none_or(|b| p(k) > p(b)) {
-                best = Some(k);
-            }
-        }
-        best
+        let best = *self.diagram.most_persistent(1, Some(dim)).first()?;
+        self.diagram.iter().position(|iv| iv == best)
     }
+}
+
+/// `values` clamped to `[0, 1]`, `-0.0` written `0.0` (NaN stays NaN).
+pub fn clamp(values: &[f64]) -> Vec<f64> {
+    values.iter().map(|v| v.clamp(0.0, 1.0) + 0.0).collect()
 }
 
 /// FNV-1a (32-bit) of the little-endian bytes of increasing cell indices, as the page hashes.

@@ -19,6 +19,8 @@ function check(ok, what, detail) {
   return ok;
 }
 const sameBits = (a, b) => Object.is(a, b);
+// A number as the page prints it in tables (6 significant digits).
+const shown = (x) => String(Number(x.toPrecision(6)));
 
 const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'vfreport-chromium-'));
 const context = await chromium.launchPersistentContext(profile, {
@@ -69,6 +71,16 @@ async function runReport(r) {
     }
     const cmd = await page.textContent('#command');
     if (e.command) check(cmd === e.command, `${name}: t = ${e.t}: mesh command`, cmd + ' vs ' + e.command);
+    // The range t is in (VfDiagram::ranges) and its row in the table, marked current.
+    const q = r.ranges[e.range];
+    const row = await page.evaluate(() => {
+      const tr = document.querySelector('#ranges tr.current');
+      return tr && { index: Number(tr.getAttribute('aria-rowindex')) - 2, cells: [...tr.cells].slice(0, 5).map((td) => td.textContent) };
+    });
+    const want = [q.above, q.at_most, q.at_most - q.above].map(shown).concat([String(q.b0), String(q.b1)]);
+    check(got.state.rangeIndex === e.range && row && row.index === e.range && row.cells.every((c, i) => c === want[i]),
+      `${name}: t = ${e.t}: in range ${e.range} (${q.above}, ${q.at_most}], its table row current`,
+      `page range ${got.state.rangeIndex}, row ${JSON.stringify(row)} vs ${JSON.stringify(want)}`);
     return got;
   };
 
@@ -112,13 +124,14 @@ async function runReport(r) {
     }
   }
 
-  // 2. Keyboard on the slider: from the initial threshold, ArrowLeft steps to the next lower range.
-  if (r.arrow) {
-    await page.fill('#t-number', String(r.arrow.from));
+  // 2. Keyboard on the slider: ArrowLeft / ArrowRight step to the midpoint of the next lower /
+  // higher range.
+  for (const a of r.arrows) {
+    await page.fill('#t-number', String(a.from));
     await page.press('#t-number', 'Enter');
     await page.focus('#t-slider');
-    await page.keyboard.press('ArrowLeft');
-    await expectAt(r.arrow.to, 'ArrowLeft on the slider:');
+    await page.keyboard.press(a.key);
+    await expectAt(a.to, `${a.key} on the slider from ${a.from}:`);
   }
 
   // 3. A real mouse drag on the slider: whatever t it lands on, (b0, b1) is the range's.
@@ -130,9 +143,10 @@ async function runReport(r) {
     await page.mouse.up();
     const got = await live();
     const t = got.state.t;
-    const range = r.ranges.find((q) => t <= q.at_most && (q.above === null || t > q.above));
-    const want = range ? [range.b0, range.b1] : [0, 0];
-    check(got.b0 === want[0] && got.b1 === want[1], `${name}: mouse drag to t = ${t}: (b0, b1) is that of its range`, `(${got.b0}, ${got.b1}) vs (${want})`);
+    const k = r.ranges.findIndex((q) => q.above < t && t <= q.at_most);
+    const want = k >= 0 ? [r.ranges[k].b0, r.ranges[k].b1] : null;
+    check(want && got.b0 === want[0] && got.b1 === want[1] && got.state.rangeIndex === k,
+      `${name}: mouse drag to t = ${t}: (b0, b1) is that of its range ${k}`, `(${got.b0}, ${got.b1}) vs (${want}), page range ${got.state.rangeIndex}`);
   }
 
   // 4. The most persistent hole: move to a threshold where it is present, click it.
@@ -205,7 +219,12 @@ async function runReport(r) {
     if (c.t === 0.3) await timing('(component selected)');
   }
 
-  // 6. Targets: choosing (b0, b1) jumps to the widest range's threshold.
+  // 6. Targets: the select offers every achievable pair; choosing (b0, b1) jumps to the
+  // widest range's threshold (widest_with: the first of equally wide ranges).
+  {
+    const n = await page.evaluate(() => document.querySelectorAll('#target option[value]:not([value=""])').length);
+    check(n === r.pairs, `${name}: the target select offers the ${r.pairs} achievable pairs (${r.tied_pairs} with equally wide ranges)`, String(n));
+  }
   for (const tg of r.targets) {
     if (tg.via === 'select') {
       await page.selectOption('#target', `${tg.b0},${tg.b1}`);
@@ -225,7 +244,40 @@ async function runReport(r) {
     }
   }
 
-  // 7. Input defects: the cells drawn as raw > 1 and raw < 0 are the library's count.
+  // 7. The Betti curve: one step per range, from fraction 1 (the '1' tick) to 0 (the '0'
+  // tick), each step at the height of its range's b0 (solid) or b1 (dashed), heights one to
+  // one with the numbers and higher for larger numbers.
+  {
+    const curve = await page.evaluate(() => {
+      const ticks = {};
+      // The threshold axis's tick labels (centred; the count axis's are right-aligned).
+      for (const t of document.querySelectorAll('#betti text[text-anchor="middle"]')) ticks[t.textContent] = Number(t.getAttribute('x'));
+      const paths = [...document.querySelectorAll('#betti path[data-dim]')].map((p) => p.getAttribute('d'));
+      return { ticks, paths };
+    });
+    check(curve.paths.length === 2, `${name}: Betti curve has a b0 and a b1 line`, String(curve.paths.length));
+    for (const [d, text] of curve.paths.entries()) {
+      const m = /^M([-\d.]+),([-\d.]+)/.exec(text);
+      const steps = [...text.matchAll(/V([-\d.]+)H([-\d.]+)/g)].map((x) => [Number(x[1]), Number(x[2])]);
+      const xs = [Number(m[1]), ...steps.map((s) => s[1])];
+      const near = (a, b) => Math.abs(a - b) < 0.01;
+      const ordered = xs.every((x, i) => i === 0 || x <= xs[i - 1]);
+      const yOf = new Map();
+      let consistent = steps.length === r.ranges.length && near(Number(m[2]), steps[0] && steps[0][0]);
+      for (const [k, [y]] of steps.entries()) {
+        const b = d === 0 ? r.ranges[k].b0 : r.ranges[k].b1;
+        if (yOf.has(b) ? yOf.get(b) !== y : [...yOf.values()].includes(y)) consistent = false;
+        yOf.set(b, y);
+      }
+      const bs = [...yOf.keys()].sort((a, b) => a - b);
+      const monotone = bs.every((b, i) => i === 0 || yOf.get(b) < yOf.get(bs[i - 1]));
+      check(m && near(xs[0], curve.ticks['1']) && near(xs[xs.length - 1], curve.ticks['0']) && ordered && consistent && monotone,
+        `${name}: Betti curve b${d}: ${r.ranges.length} steps from fraction 1 to 0, at the ranges' b${d}`,
+        JSON.stringify({ start: m && m.slice(1), ticks: curve.ticks, steps: steps.length, ordered, consistent, monotone }));
+    }
+  }
+
+  // 8. Input defects: the cells drawn as raw > 1 and raw < 0 are the library's count.
   if (r.defects) {
     await page.check('#show-defects');
     const got = await page.evaluate(() => window.vfreport.defectPixels());
@@ -255,7 +307,7 @@ async function runReport(r) {
   const copied = await page.textContent('#copy-msg');
   check(/Copied|Selected/.test(copied), `${name}: copy button answers`, copied);
 
-  // 8. What the page says about itself.
+  // 9. What the page says about itself.
   for (const s of r.page_says || []) {
     const body = await page.textContent('body');
     check(body.includes(s), `${name}: page says "${s}"`);
