@@ -146,17 +146,23 @@ impl Run {
         let mut at_list: Vec<f64> = thresholds.to_vec();
         at_list.push(0.0); // every cell: the clamped fractions are >= 0
         let betti = d.betti_at(&at_list);
-        let mut widest = d.ranges();
-        let keep = SUMMARY_RANGES.min(widest.len());
-        if keep > 0 {
-            widest.select_nth_unstable_by(keep - 1, |a, b| b.width().total_cmp(&a.width()));
-            widest.truncate(keep);
-            widest.sort_by(|a, b| {
-                b.width()
-                    .total_cmp(&a.width())
-                    .then(b.at_most.total_cmp(&a.at_most))
-            });
-        }
+        // The widest ranges by selection: a bounded list, never all of them (a noisy grid
+        // has millions of ranges).
+        let mut widest: Vec<BettiRange> = Vec::with_capacity(SUMMARY_RANGES + 1);
+        let wider = |a: &BettiRange, b: &BettiRange| {
+            b.width()
+                .total_cmp(&a.width())
+                .then(b.at_most.total_cmp(&a.at_most))
+        };
+        d.for_each_range(|r| {
+            if widest.len() < SUMMARY_RANGES
+                || widest.last().is_some_and(|last| wider(&r, last).is_lt())
+            {
+                let at = widest.partition_point(|w| wider(w, &r).is_lt());
+                widest.insert(at, r);
+                widest.truncate(SUMMARY_RANGES);
+            }
+        });
         Ok(PersistenceSummary {
             grid: self.grid_info(),
             threshold_convention: ">=",
@@ -192,13 +198,32 @@ impl Serialize for Pairs<'_> {
     }
 }
 
+/// The threshold ranges of a diagram as a JSON array, serialized one by one.
+struct Ranges<'a>(&'a VfDiagram);
+
+impl Serialize for Ranges<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut seq = s.serialize_seq(None)?;
+        let mut failed = None;
+        self.0.for_each_range(|r| {
+            if failed.is_none() {
+                failed = seq.serialize_element(&r).err();
+            }
+        });
+        match failed {
+            Some(e) => Err(e),
+            None => seq.end(),
+        }
+    }
+}
+
 #[derive(Serialize)]
 struct DiagramJson<'a> {
     grid: GridInfo,
     threshold_convention: &'static str,
     pairs: Pairs<'a>,
     zero_persistence: [usize; 2],
-    betti_intervals: Vec<BettiRange>,
+    betti_intervals: Ranges<'a>,
 }
 
 /// Writes the whole diagram as JSON (see the [module docs](self)), streaming.
@@ -209,7 +234,7 @@ pub fn write_diagram_json(w: &mut dyn Write, run: &Run) -> Result<(), Error> {
         threshold_convention: ">=",
         pairs: Pairs(d),
         zero_persistence: [d.zero_persistence(0), d.zero_persistence(1)],
-        betti_intervals: d.ranges(),
+        betti_intervals: Ranges(d),
     };
     serde_json::to_writer(&mut *w, &doc).map_err(std::io::Error::from)?;
     w.write_all(b"\n")?;

@@ -5,6 +5,7 @@ use std::process::Command;
 
 use anyhow::{Context, bail};
 
+mod bench_cli;
 mod repro;
 
 const HELP: &str = "\
@@ -15,6 +16,10 @@ tasks:
                      medians land in target/criterion/ and on stdout
   bench peers        libigl winding numbers and shapely clipped areas side by side with
                      vfmesh on the same points and cells (needs: pip install libigl shapely)
+  bench cli [--sizes 1024,4096[,16384]] [--repeat N] [--no-gudhi]
+                     the commands as processes on fixed inputs, beside CubicalRipser, GUDHI
+                     and meshio on the same arrays; target/bench-cli/results.json (needs:
+                     pip install cripser gudhi meshio netCDF4; apt-get install time)
   ci                 what CI runs after its installs: fmt check, clippy -D warnings,
                      cargo test --workspace, repro-counterexamples --expect-fail 6.2
   repro-counterexamples [--out DIR] [--samples K] [--expect-fail IDS]
@@ -58,6 +63,9 @@ fn bench(crates: &[String]) -> anyhow::Result<()> {
     };
     if chosen == ["peers"] {
         return peers();
+    }
+    if chosen.first() == Some(&"cli") {
+        return bench_cli::run(&crates[1..], &project_root());
     }
     for name in &chosen {
         if !BENCHED.contains(name) {

@@ -227,51 +227,85 @@ impl VfDiagram {
     /// fractions of messy input) change nothing here, since no threshold in `(0, 1]` sees
     /// them come or go. Sorts the events once: `O(n log n)`.
     pub fn ranges(&self) -> Vec<BettiRange> {
+        let mut ranges = Vec::new();
+        self.for_each_range(|r| ranges.push(r));
+        ranges
+    }
+
+    /// Calls `visit` with each of [`ranges`](VfDiagram::ranges) in turn, from the highest
+    /// down, without collecting them (a noisy grid has millions).
+    pub fn for_each_range(&self, mut visit: impl FnMut(BettiRange)) {
         let (lo, hi) = THRESHOLDS;
         // Events in fraction units, highest first: a feature appears when t reaches its
-        // birth and disappears when t reaches its death.
-        let mut events: Vec<(f64, i8, u8)> = Vec::with_capacity(2 * self.len());
-        for iv in self.inner.intervals() {
-            let dim = iv.dim();
-            if dim > 1 {
-                continue;
-            }
-            events.push((-iv.birth() + 0.0, 1, dim));
-            if let Some(d) = iv.death() {
-                events.push((-d + 0.0, -1, dim));
-            }
-        }
-        use rayon::slice::ParallelSliceMut;
-        events.par_sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
-        let mut ranges: Vec<BettiRange> = Vec::new();
+        // birth and disappears when t reaches its death. Births come sorted with the
+        // diagram (by dimension, then birth); only the deaths are sorted here, as
+        // order-preserving integer keys, and the four sorted lists are merged.
+        let births: [Vec<f64>; 2] =
+            [0u8, 1].map(|dim| self.inner.in_dim(dim).map(|iv| -iv.birth() + 0.0).collect());
+        let deaths: [Vec<f64>; 2] = [0u8, 1].map(|dim| {
+            let mut keys: Vec<u64> = self
+                .inner
+                .in_dim(dim)
+                .filter_map(|iv| iv.death())
+                .map(|d| descending_key(-d + 0.0))
+                .collect();
+            use rayon::slice::ParallelSliceMut;
+            keys.par_sort_unstable();
+            keys.into_iter().map(from_descending_key).collect()
+        });
+        let lists: [(&[f64], i8, usize); 4] = [
+            (&births[0], 1, 0),
+            (&births[1], 1, 1),
+            (&deaths[0], -1, 0),
+            (&deaths[1], -1, 1),
+        ];
+        let mut heads = [0usize; 4];
+        let next_value = |heads: &[usize; 4]| -> Option<f64> {
+            lists
+                .iter()
+                .zip(heads)
+                .filter_map(|((l, _, _), &h)| l.get(h).copied())
+                .max_by(f64::total_cmp)
+        };
+        // The range being grown: ranges are maximal, so one is passed on only when the next
+        // differs from it.
+        let mut open: Option<BettiRange> = None;
         let mut betti = [0isize; 2];
         let mut top = hi;
-        let mut k = 0;
         loop {
             // Apply every event at or above the current range's top (events above `hi` all
             // land in the first range).
-            while k < events.len() && events[k].0 >= top {
-                betti[events[k].2 as usize] += events[k].1 as isize;
-                k += 1;
+            for (k, (list, delta, dim)) in lists.iter().enumerate() {
+                while heads[k] < list.len() && list[heads[k]] >= top {
+                    betti[*dim] += *delta as isize;
+                    heads[k] += 1;
+                }
             }
-            let below = events.get(k).map_or(lo, |e| e.0.max(lo));
+            let below = next_value(&heads).map_or(lo, |v| v.max(lo));
             let (b0, b1) = (betti[0].max(0) as usize, betti[1].max(0) as usize);
-            match ranges.last_mut() {
+            match &mut open {
                 // Events that cancel (a birth and a death at one value) change nothing.
                 Some(r) if r.b0 == b0 && r.b1 == b1 => r.above = below,
-                _ => ranges.push(BettiRange {
-                    at_most: top,
-                    above: below,
-                    b0,
-                    b1,
-                }),
+                _ => {
+                    if let Some(done) = open.take() {
+                        visit(done);
+                    }
+                    open = Some(BettiRange {
+                        at_most: top,
+                        above: below,
+                        b0,
+                        b1,
+                    });
+                }
             }
             if below <= lo {
                 break;
             }
             top = below;
         }
-        ranges
+        if let Some(done) = open {
+            visit(done);
+        }
     }
 
     /// The widest of [`ranges`](VfDiagram::ranges) with Betti numbers `(b0, b1)` (the
@@ -310,4 +344,21 @@ pub fn widest_with(ranges: &[BettiRange], b0: usize, b1: usize) -> Option<BettiR
             _ => Some(r),
         })
         .copied()
+}
+
+/// An integer key that sorts `v` (not NaN) in descending order.
+fn descending_key(v: f64) -> u64 {
+    let b = v.to_bits();
+    let ascending = if b >> 63 == 1 { !b } else { b | (1 << 63) };
+    !ascending
+}
+
+/// The value of a [`descending_key`].
+fn from_descending_key(k: u64) -> f64 {
+    let ascending = !k;
+    f64::from_bits(if ascending >> 63 == 1 {
+        ascending & !(1 << 63)
+    } else {
+        !ascending
+    })
 }

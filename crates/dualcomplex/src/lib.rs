@@ -119,12 +119,12 @@ pub fn persistence_with(
 ) -> Result<VfDiagram, Error> {
     match method {
         Method::UnionFind => {
-            ordinals::check_grid(nx, ny, fractions)?;
+            ordinals::check_grid(nx, ny, fractions, ordinals::UNION_FIND_CELLS)?;
             let d = grid2d::persistence_with(nx, ny, fractions, Direction::Superlevel)?;
             Ok(VfDiagram::from_negated(nx, d))
         }
         Method::UnionFindV => {
-            ordinals::check_grid(nx, ny, fractions)?;
+            ordinals::check_grid(nx, ny, fractions, ordinals::UNION_FIND_CELLS)?;
             let d = grid2d::persistence_connected(
                 nx,
                 ny,

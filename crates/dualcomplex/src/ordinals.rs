@@ -25,7 +25,19 @@ pub(crate) fn ordered_bits(v: f64) -> u64 {
     if b >> 63 == 1 { !b } else { b | (1 << 63) }
 }
 
-pub(crate) fn check_grid(nx: usize, ny: usize, fractions: &[f64]) -> Result<(), Error> {
+/// Cells of a grid whose complex is built (16 simplices per cell must have `u32` indices).
+pub(crate) const COMPLEX_CELLS: usize = u32::MAX as usize / 16;
+
+/// Cells of a grid on the union-find path (its framed `u32` indices; `phom::grid2d` checks
+/// the frame exactly).
+pub(crate) const UNION_FIND_CELLS: usize = u32::MAX as usize - 1;
+
+pub(crate) fn check_grid(
+    nx: usize,
+    ny: usize,
+    fractions: &[f64],
+    limit: usize,
+) -> Result<(), Error> {
     let n = nx.checked_mul(ny);
     if nx == 0 || ny == 0 || n != Some(fractions.len()) {
         return Err(ErrorKind::ShapeMismatch {
@@ -35,10 +47,10 @@ pub(crate) fn check_grid(nx: usize, ny: usize, fractions: &[f64]) -> Result<(), 
         }
         .into());
     }
-    if fractions.len() >= u32::MAX as usize / 16 {
+    if fractions.len() >= limit {
         return Err(ErrorKind::TooLarge {
             len: fractions.len(),
-            limit: u32::MAX as usize / 16,
+            limit,
         }
         .into());
     }
@@ -54,7 +66,7 @@ impl Ordinals {
     /// Errors when the count is not `nx * ny` (or zero), a fraction is NaN, or the grid is too
     /// large for the complexes' `u32` indices.
     pub fn new(nx: usize, ny: usize, fractions: &[f64]) -> Result<Ordinals, Error> {
-        check_grid(nx, ny, fractions)?;
+        check_grid(nx, ny, fractions, COMPLEX_CELLS)?;
         let mut keys: Vec<u128> = fractions
             .par_iter()
             .enumerate()
