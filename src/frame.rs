@@ -124,7 +124,7 @@ impl Frame {
 
     /// The user-unit grid of a local grid, or an error naming the problem when user
     /// coordinates cannot hold it: every grid line must be a distinct finite number, which
-    /// needs cells of at least 2^−40 of the largest coordinate (40 of the 52 bits of a double
+    /// needs cells of at least 2^−44 of the largest coordinate (256 of its last bits: 44 of the 52 bits of a double
     /// for position, the rest for the cell) and the whole grid within the range of `f64`.
     pub fn grid_to_user(&self, local: &Grid) -> Result<Grid, Error> {
         let origin = self.to_user(local.origin());
@@ -142,7 +142,9 @@ impl Frame {
         }
         let reach = origin.abs().max(far.abs());
         for (h, r, axis) in [(cell.x, reach.x, "x"), (cell.y, reach.y, "y")] {
-            if h < r * 2f64.powi(-40) || h < f64::MIN_POSITIVE * 2f64.powi(52) {
+            // 256 units in the last place of the largest coordinate, or of the smallest
+            // subnormal when the coordinates themselves are that small.
+            if h < (r * 2f64.powi(-44)).max(f64::from_bits(1) * 256.0) {
                 return Err(unrepresentable(format!(
                     "cells of {h:e} in {axis} at coordinates up to {r:e} cannot be told apart in \
                      double precision; translate the input nearer the origin or use larger cells"

@@ -91,6 +91,9 @@ pub struct ReadOptions {
     pub svg_tolerance: f64,
     /// The most segments SVG flattening may produce (`--max-segments`; default 2^24).
     pub max_segments: u64,
+    /// The most cells an `.npy` grid may have, checked on its header before its data is
+    /// read (`--max-cells`; default [`crate::Limits::DEFAULT`]'s).
+    pub max_cells: usize,
 }
 
 impl Default for ReadOptions {
@@ -98,6 +101,7 @@ impl Default for ReadOptions {
         ReadOptions {
             svg_tolerance: DEFAULT_SVG_TOLERANCE,
             max_segments: 1 << 24,
+            max_cells: crate::Limits::DEFAULT.max_cells,
         }
     }
 }
@@ -138,7 +142,8 @@ pub fn read_input(
             };
             let reader = std::io::BufReader::with_capacity(1 << 20, file);
             let fractions =
-                vfgrid::npy::read_npy(reader, sidecar.as_deref()).map_err(|e| e.with_path(path))?;
+                vfgrid::npy::read_npy_limited(reader, sidecar.as_deref(), options.max_cells)
+                    .map_err(|e| e.with_path(path))?;
             Ok(Input::Fractions(fractions))
         }
         _ => {
@@ -327,6 +332,15 @@ pub fn parse_svg(
         ));
     }
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    // roxmltree's tokenizer recurses per nesting level, so the depth is measured on the text
+    // first, without recursion.
+    let depth = element_depth(text);
+    if depth > MAX_SVG_DEPTH {
+        return Err(parse_error(
+            origin,
+            format!("SVG elements nest {depth} deep, more than the {MAX_SVG_DEPTH} allowed"),
+        ));
+    }
     let xml = usvg::roxmltree::Document::parse_with_options(
         text,
         usvg::roxmltree::ParsingOptions {
@@ -335,13 +349,6 @@ pub fn parse_svg(
         },
     )
     .map_err(|e| parse_error(origin, format!("not valid SVG: {e}")))?;
-    let depth = element_depth(&xml);
-    if depth > MAX_SVG_DEPTH {
-        return Err(parse_error(
-            origin,
-            format!("SVG elements nest {depth} deep, more than the {MAX_SVG_DEPTH} allowed"),
-        ));
-    }
     let usvg_options = usvg::Options {
         // Never open what an <image> names (a file, /dev/zero, a FIFO) nor decode data URLs.
         image_href_resolver: usvg::ImageHrefResolver {
@@ -377,25 +384,75 @@ pub fn parse_svg(
     Ok(polylines)
 }
 
-/// The deepest element nesting of a document, without recursion.
+/// The deepest element nesting of an XML text, by one scan without recursion: start tags
+/// open a level, end tags close one, self-closing tags, comments, CDATA, processing
+/// instructions and the DOCTYPE (with its internal subset) do neither. Malformed text gives
+/// some number; the parser that follows reports what is wrong with it.
 #[cfg(feature = "svg")]
-fn element_depth(doc: &usvg::roxmltree::Document) -> usize {
-    let mut deepest = 0;
-    let mut stack = vec![(doc.root_element(), 1usize)];
-    while let Some((node, depth)) = stack.pop() {
-        deepest = deepest.max(depth);
-        stack.extend(
-            node.children()
-                .filter(|c| c.is_element())
-                .map(|c| (c, depth + 1)),
-        );
+fn element_depth(text: &str) -> usize {
+    let b = text.as_bytes();
+    let find = |from: usize, pat: &[u8]| -> usize {
+        b[from.min(b.len())..]
+            .windows(pat.len())
+            .position(|w| w == pat)
+            .map_or(b.len(), |p| from + p + pat.len())
+    };
+    let (mut k, mut depth, mut deepest) = (0usize, 0usize, 0usize);
+    while k < b.len() {
+        if b[k] != b'<' {
+            k += 1;
+            continue;
+        }
+        let rest = &b[k..];
+        if rest.starts_with(b"<!--") {
+            k = find(k + 4, b"-->");
+        } else if rest.starts_with(b"<![CDATA[") {
+            k = find(k + 9, b"]]>");
+        } else if rest.starts_with(b"<?") {
+            k = find(k + 2, b"?>");
+        } else if rest.starts_with(b"<!") {
+            // A DOCTYPE: its internal subset, in brackets, may hold '>'.
+            let mut j = k + 2;
+            let mut bracket = 0i32;
+            while j < b.len() && !(b[j] == b'>' && bracket <= 0) {
+                match b[j] {
+                    b'[' => bracket += 1,
+                    b']' => bracket -= 1,
+                    _ => {}
+                }
+                j += 1;
+            }
+            k = j + 1;
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            k = find(k + 2, b">");
+        } else {
+            // A start tag: to its '>', quotes honoured; '/>' closes it at once.
+            let mut j = k + 1;
+            let mut quote = 0u8;
+            while j < b.len() {
+                let c = b[j];
+                if quote != 0 {
+                    if c == quote {
+                        quote = 0;
+                    }
+                } else if c == b'"' || c == b'\'' {
+                    quote = c;
+                } else if c == b'>' {
+                    break;
+                }
+                j += 1;
+            }
+            if !(j > 0 && j < b.len() && b[j - 1] == b'/') {
+                depth += 1;
+                deepest = deepest.max(depth);
+            }
+            k = j + 1;
+        }
     }
     deepest
 }
 
-/// The transform from the root `viewBox` to the viewport, per SVG 1.1 §7.8
-/// (`preserveAspectRatio` alignment with `meet` or `slice`, or `none`); `None` without a
-/// valid `viewBox`.
 #[cfg(feature = "svg")]
 fn viewport_transform(text: &str, size: usvg::Size) -> Option<usvg::Transform> {
     let doc = usvg::roxmltree::Document::parse(text).ok()?;
@@ -629,6 +686,24 @@ mod tests {
         assert!(err.contains("unknown geometry type \"Circle\""), "{err}");
         let err = parse_geojson("{", "t.geojson").unwrap_err().to_string();
         assert!(err.contains("not valid GeoJSON"), "{err}");
+    }
+
+    #[test]
+    fn element_depth_counts_start_tags_only() {
+        assert_eq!(element_depth("<svg><g><g/><g><rect/></g></g></svg>"), 3);
+        assert_eq!(
+            element_depth(
+                "<?xml version=\"1.0\"?><!DOCTYPE svg [<!ENTITY a \"<g>\">]><!-- <g><g> -->\
+                 <svg a='x>y'><![CDATA[<g><g><g>]]><g></g></svg>"
+            ),
+            2
+        );
+        let deep = format!("<svg>{}{}</svg>", "<g>".repeat(5000), "</g>".repeat(5000));
+        assert_eq!(element_depth(&deep), 5001);
+        assert!(parse_svg(&deep, "d.svg", &ReadOptions::default())
+            .unwrap_err()
+            .to_string()
+            .contains("nest 5001 deep"));
     }
 
     #[test]

@@ -100,6 +100,18 @@ pub enum Error {
     /// Occurs when the input has no segment.
     #[error("{0}: no segments: the input is empty")]
     EmptyInput(String),
+    /// Occurs when every segment of the input has zero length in double precision.
+    #[error(
+        "{name}: all {dropped} segments have zero length: their end points coincide in double precision (coordinates up to {magnitude:e})"
+    )]
+    AllZeroLength {
+        /// The input.
+        name: String,
+        /// Segments dropped.
+        dropped: usize,
+        /// The largest coordinate magnitude.
+        magnitude: f64,
+    },
     /// Occurs when a grid would exceed the cell limit.
     #[error("a grid of {nx} x {ny} cells exceeds the limit of {limit} cells (see --max-cells)")]
     TooManyCells {
@@ -373,12 +385,29 @@ impl Pipeline {
         let (mut soup, warnings) = winding::Soup::from_polylines(&local)?;
         drop(local);
         if soup.is_empty() {
+            let dropped = soup.stats().zero_length_dropped;
+            if dropped > 0 {
+                return Err(Error::AllZeroLength {
+                    name: self.name,
+                    dropped,
+                    magnitude: soup_box.min.abs().max(soup_box.max.abs()).max_element(),
+                });
+            }
             return Err(Error::EmptyInput(self.name));
         }
         if self.flip {
             soup = soup.flipped();
         }
-        let local_grid = self.local_grid(&frame, &soup_box)?;
+        // Errors of the grid stage name the input and the options that lay the grid.
+        let grid_error = |e: Error| match e {
+            Error::Grid(e) => Error::Request(format!(
+                "{}: the grid (from --cells, --cell-size, --bbox, --bbox-expand, --offset): {e}",
+                self.name
+            )),
+            Error::Request(m) => Error::Request(format!("{}: {m}", self.name)),
+            other => other,
+        };
+        let local_grid = self.local_grid(&frame, &soup_box).map_err(grid_error)?;
         let cells = local_grid.nx().saturating_mul(local_grid.ny());
         if cells > self.limits.max_cells {
             return Err(Error::TooManyCells {
@@ -398,7 +427,10 @@ impl Pipeline {
                 });
             }
         }
-        let user_grid = frame.grid_to_user(&local_grid)?;
+        let user_grid = frame.grid_to_user(&local_grid).map_err(|e| match e {
+            Error::Unrepresentable(m) => Error::Unrepresentable(format!("{}: {m}", self.name)),
+            other => other,
+        })?;
         let local = vfgrid::VolumeFractions::compute(&soup, &local_grid, self.method)?;
         let fractions =
             vfgrid::VolumeFractions::from_values(user_grid, self.method, local.into_values())?;

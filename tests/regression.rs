@@ -263,3 +263,168 @@ fn i9_5_options_that_do_not_apply_are_refused() {
         stderr(&r)
     );
 }
+
+// See: issue 11.1. `-o` replaced a character device or a symlink with a regular file.
+#[cfg(unix)]
+#[test]
+fn i11_1_devices_fifos_and_links_are_written_through_not_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = scratch("i11_1");
+    let sq = square(&dir);
+    // A copy of /dev/null made with mknod (as root), else /dev/null itself.
+    let copy = dir.join("null");
+    let made = std::process::Command::new("mknod")
+        .arg(&copy)
+        .args(["c", "1", "3"])
+        .status()
+        .is_ok_and(|s| s.success());
+    let device = if made { copy } else { std::path::PathBuf::from("/dev/null") };
+    for target in [device.clone()] {
+        let r = run(&["fractions", &sq, "--cells", "8", "-o", target.to_str().unwrap()]);
+        assert!(r.status.success(), "{}", stderr(&r));
+        let ft = std::fs::metadata(&target).unwrap().file_type();
+        assert!(ft.is_char_device(), "{} is no longer a device", target.display());
+        assert!(!std::path::Path::new(&format!("{}.json", target.display())).exists());
+    }
+    // A FIFO: a reader gets the .npy, and the FIFO stays.
+    let fifo = dir.join("pipe.npy");
+    assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read(fifo).unwrap())
+    };
+    let r = run(&["fractions", &sq, "--cells", "8", "-o", fifo.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let bytes = reader.join().unwrap();
+    assert!(bytes.starts_with(b"\x93NUMPY"));
+    let back = vfmesh::vfgrid::npy::read_npy(&bytes[..], None).unwrap();
+    assert_eq!(back.values().len(), 64);
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    // A link: followed; the file it names is replaced, the link stays a link.
+    let real = dir.join("real.npy");
+    std::fs::write(&real, "old").unwrap();
+    let link = dir.join("link.npy");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    let r = run(&["fractions", &sq, "--cells", "8", "-o", link.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(std::fs::read(&real).unwrap().starts_with(b"\x93NUMPY"));
+    // A directory is refused, by name.
+    let r = run(&["fractions", &sq, "--cells", "8", "-o", dir.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(stderr(&r).contains("is a directory"), "{}", stderr(&r));
+}
+
+// See: issue 11.1. Standard output is a legitimate target.
+#[test]
+fn i11_1_dash_writes_to_standard_output() {
+    let dir = scratch("i11_1b");
+    let sq = square(&dir);
+    let out = vfmesh()
+        .args(["fractions", &sq, "--cells", "8", "-o", "-", "-q"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let back = vfmesh::vfgrid::npy::read_npy(&out.stdout[..], None).unwrap();
+    assert_eq!(back.values().len(), 64);
+    assert!(stderr(&out).contains("wrote -"), "the summary moves to stderr");
+    let out = vfmesh()
+        .args(["persistence", &sq, "--cells", "8", "-o", "-", "-q"])
+        .output()
+        .unwrap();
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(doc["pairs"].is_array());
+}
+
+// See: issue 11.8. A command's outputs land together or not at all.
+#[test]
+fn i11_8_a_failing_second_output_leaves_the_first_untouched() {
+    let dir = scratch("i11_8");
+    let sq = square(&dir);
+    let good = dir.join("good.vtu");
+    std::fs::write(&good, "the good mesh").unwrap();
+    let missing = dir.join("missing/dir/c.svg");
+    let r = run(&[
+        "mesh", &sq, "--cells", "8", "--threshold", "0.5", "-o", good.to_str().unwrap(),
+        "--svg", missing.to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(stderr(&r).contains("missing/dir"), "{}", stderr(&r));
+    assert_eq!(std::fs::read_to_string(&good).unwrap(), "the good mesh");
+    // The sidecar cannot be written (a directory sits at its path): the old array stays.
+    let npy = dir.join("vf.npy");
+    std::fs::write(&npy, "the old array").unwrap();
+    std::fs::create_dir(dir.join("vf.npy.json")).unwrap();
+    let r = run(&["fractions", &sq, "--cells", "8", "-o", npy.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&npy).unwrap(), "the old array");
+    // No temporary file is left behind by either failure.
+    let left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
+// See: issue 11.8. Two runs to the same -o left one run's array with the other's sidecar.
+#[test]
+fn i11_8_concurrent_runs_never_mix_an_array_with_another_sidecar() {
+    let dir = scratch("i11_8b");
+    let sq = square(&dir);
+    let out = dir.join("vf.npy");
+    let o = out.to_str().unwrap().to_string();
+    for _round in 0..12 {
+        let children: Vec<_> = ["8", "16x12"]
+            .iter()
+            .map(|cells| {
+                vfmesh()
+                    .args(["fractions", &sq, "--cells", cells, "-q", "-o", &o])
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        for mut c in children {
+            assert!(c.wait().unwrap().success());
+        }
+        let sidecar = std::fs::read_to_string(format!("{o}.json")).unwrap();
+        let bytes = std::fs::read(&out).unwrap();
+        // The reader checks the sidecar's cells against the array's shape.
+        vfmesh::vfgrid::npy::read_npy(&bytes[..], Some(&sidecar))
+            .expect("array and sidecar from the same run");
+    }
+}
+
+// See: issue 11.11. Temporary files stayed behind after SIGKILL; 11.1 the old file survives.
+#[cfg(target_os = "linux")]
+#[test]
+fn i11_11_a_killed_write_leaves_the_old_file_and_its_temporary_is_cleaned() {
+    let dir = scratch("i11_11");
+    let sq = square(&dir);
+    let out = dir.join("big.vtu");
+    std::fs::write(&out, "the old mesh").unwrap();
+    let o = out.to_str().unwrap();
+    let mut child = vfmesh()
+        .args(["mesh", &sq, "--cells", "3000", "--threshold", "0.5", "-q", "-o", o])
+        .spawn()
+        .unwrap();
+    // Kill it once its temporary file exists (mid-write), or after 20 s at the latest.
+    let start = std::time::Instant::now();
+    let temporary = || {
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .any(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+    };
+    while !temporary() && start.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "the old mesh");
+    assert!(temporary(), "the killed run's temporary file is there");
+    // The next run to that output removes the dead run's temporary file.
+    let r = run(&["mesh", &sq, "--cells", "8", "--threshold", "0.5", "-o", o]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    assert!(!temporary(), "stale temporary removed");
+}

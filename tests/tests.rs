@@ -11,3 +11,5 @@ mod pipeline;
 mod regression;
 // ARCHITECTURE.md kept true: every source file named, every named path real.
 mod tidy;
+// The hostile corpus of fixtures/hostile/: each case's stated outcome.
+mod hostile;

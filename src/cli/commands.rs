@@ -158,7 +158,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 
 /// Reads the input after checking every option against it, and runs the pipeline.
 fn pipeline(args: &InputArgs, progress: &Progress) -> anyhow::Result<(Run, Source)> {
-    let source = request::source(&args.source)?;
+    let source = request::source(&args.source, args.max_cells)?;
     let plan = request::grid(args, source.format)?;
     progress.stage("reading input");
     let input = input::read_input(&source.path, Some(source.format), &source.read)?;
@@ -430,7 +430,7 @@ fn sweep_command(
     progress: &Progress,
     p: &mut Printer,
 ) -> anyhow::Result<()> {
-    let source = request::source(source_args)?;
+    let source = request::source(source_args, Some(request.limits.max_cells))?;
     let polylines = match input::read_input(&source.path, Some(source.format), &source.read)? {
         Input::Geometry(polylines) => polylines,
         Input::Fractions(_) => bail!(

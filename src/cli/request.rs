@@ -51,7 +51,7 @@ fn format_of(path: &Path, format: Option<Format>) -> anyhow::Result<InputFormat>
 }
 
 /// The input options, checked against the input's format.
-pub fn source(args: &SourceArgs) -> anyhow::Result<Source> {
+pub fn source(args: &SourceArgs, max_cells: Option<usize>) -> anyhow::Result<Source> {
     let format = format_of(&args.input, args.format)?;
     let mut read = ReadOptions::default();
     if format != InputFormat::Svg {
@@ -73,6 +73,7 @@ pub fn source(args: &SourceArgs) -> anyhow::Result<Source> {
     if let Some(n) = args.max_segments {
         read.max_segments = n;
     }
+    read.max_cells = max_cells.unwrap_or(read.max_cells);
     if format == InputFormat::Npy && args.flip {
         bail!("--flip does not apply to a .npy input: it holds volume fractions, not curves");
     }

@@ -333,7 +333,17 @@ pub fn read_f64_data<R: Read>(input: &mut R, n: usize) -> Result<Vec<f64>, Error
 /// that is not 2-D, Fortran order, truncated data or trailing bytes, a non-finite value (the
 /// error names its cell), a sidecar that is not valid JSON or disagrees with the array's
 /// shape, or non-finite geometry.
-pub fn read_npy<R: Read>(mut input: R, sidecar: Option<&str>) -> Result<VolumeFractions, Error> {
+pub fn read_npy<R: Read>(input: R, sidecar: Option<&str>) -> Result<VolumeFractions, Error> {
+    read_npy_limited(input, sidecar, MAX_NPY_CELLS)
+}
+
+/// [`read_npy`] refusing arrays of more than `max_cells` cells (at most [`MAX_NPY_CELLS`]),
+/// from the header, before any data is read or allocated.
+pub fn read_npy_limited<R: Read>(
+    mut input: R,
+    sidecar: Option<&str>,
+    max_cells: usize,
+) -> Result<VolumeFractions, Error> {
     let header = read_header(&mut input)?;
     if header.shape.len() != 2 {
         return Err(format_error(format!(
@@ -353,11 +363,9 @@ pub fn read_npy<R: Read>(mut input: R, sidecar: Option<&str>) -> Result<VolumeFr
     let (ny, nx) = (header.shape[0], header.shape[1]);
     // A header can claim any shape; refuse absurd ones before allocating for them.
     let cells = (ny as u128) * (nx as u128);
-    if cells > MAX_NPY_CELLS as u128 {
-        return Err(Error::new(ErrorKind::TooManyCells {
-            cells,
-            limit: MAX_NPY_CELLS as u128,
-        }));
+    let limit = max_cells.min(MAX_NPY_CELLS) as u128;
+    if cells > limit {
+        return Err(Error::new(ErrorKind::TooManyCells { cells, limit }));
     }
     let (grid, method) = match sidecar {
         None => (
