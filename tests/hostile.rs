@@ -35,7 +35,10 @@ fn generate(name: &str, dir: &Path) {
         "fifo.svg" => {
             let fifo = dir.join("pipe");
             let made = std::process::Command::new("mkfifo").arg(&fifo).status();
-            assert!(made.is_ok_and(|s| s.success()), "mkfifo is needed for the FIFO case");
+            assert!(
+                made.is_ok_and(|s| s.success()),
+                "mkfifo is needed for the FIFO case"
+            );
             let svg = format!(
                 "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 10 10\"><image href=\"{}\" width=\"5\" height=\"5\"/><rect x=\"1\" y=\"1\" width=\"8\" height=\"8\"/></svg>",
                 fifo.display()

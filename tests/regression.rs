@@ -278,22 +278,50 @@ fn i11_1_devices_fifos_and_links_are_written_through_not_replaced() {
         .args(["c", "1", "3"])
         .status()
         .is_ok_and(|s| s.success());
-    let device = if made { copy } else { std::path::PathBuf::from("/dev/null") };
+    let device = if made {
+        copy
+    } else {
+        std::path::PathBuf::from("/dev/null")
+    };
     for target in [device.clone()] {
-        let r = run(&["fractions", &sq, "--cells", "8", "-o", target.to_str().unwrap()]);
+        let r = run(&[
+            "fractions",
+            &sq,
+            "--cells",
+            "8",
+            "-o",
+            target.to_str().unwrap(),
+        ]);
         assert!(r.status.success(), "{}", stderr(&r));
         let ft = std::fs::metadata(&target).unwrap().file_type();
-        assert!(ft.is_char_device(), "{} is no longer a device", target.display());
+        assert!(
+            ft.is_char_device(),
+            "{} is no longer a device",
+            target.display()
+        );
         assert!(!std::path::Path::new(&format!("{}.json", target.display())).exists());
     }
     // A FIFO: a reader gets the .npy, and the FIFO stays.
     let fifo = dir.join("pipe.npy");
-    assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
     let reader = {
         let fifo = fifo.clone();
         std::thread::spawn(move || std::fs::read(fifo).unwrap())
     };
-    let r = run(&["fractions", &sq, "--cells", "8", "-o", fifo.to_str().unwrap()]);
+    let r = run(&[
+        "fractions",
+        &sq,
+        "--cells",
+        "8",
+        "-o",
+        fifo.to_str().unwrap(),
+    ]);
     assert!(r.status.success(), "{}", stderr(&r));
     let bytes = reader.join().unwrap();
     assert!(bytes.starts_with(b"\x93NUMPY"));
@@ -305,12 +333,31 @@ fn i11_1_devices_fifos_and_links_are_written_through_not_replaced() {
     std::fs::write(&real, "old").unwrap();
     let link = dir.join("link.npy");
     std::os::unix::fs::symlink(&real, &link).unwrap();
-    let r = run(&["fractions", &sq, "--cells", "8", "-o", link.to_str().unwrap()]);
+    let r = run(&[
+        "fractions",
+        &sq,
+        "--cells",
+        "8",
+        "-o",
+        link.to_str().unwrap(),
+    ]);
     assert!(r.status.success(), "{}", stderr(&r));
-    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
     assert!(std::fs::read(&real).unwrap().starts_with(b"\x93NUMPY"));
     // A directory is refused, by name.
-    let r = run(&["fractions", &sq, "--cells", "8", "-o", dir.to_str().unwrap()]);
+    let r = run(&[
+        "fractions",
+        &sq,
+        "--cells",
+        "8",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
     assert_eq!(r.status.code(), Some(2));
     assert!(stderr(&r).contains("is a directory"), "{}", stderr(&r));
 }
@@ -327,7 +374,10 @@ fn i11_1_dash_writes_to_standard_output() {
     assert!(out.status.success(), "{}", stderr(&out));
     let back = vfmesh::vfgrid::npy::read_npy(&out.stdout[..], None).unwrap();
     assert_eq!(back.values().len(), 64);
-    assert!(stderr(&out).contains("wrote -"), "the summary moves to stderr");
+    assert!(
+        stderr(&out).contains("wrote -"),
+        "the summary moves to stderr"
+    );
     let out = vfmesh()
         .args(["persistence", &sq, "--cells", "8", "-o", "-", "-q"])
         .output()
@@ -345,8 +395,16 @@ fn i11_8_a_failing_second_output_leaves_the_first_untouched() {
     std::fs::write(&good, "the good mesh").unwrap();
     let missing = dir.join("missing/dir/c.svg");
     let r = run(&[
-        "mesh", &sq, "--cells", "8", "--threshold", "0.5", "-o", good.to_str().unwrap(),
-        "--svg", missing.to_str().unwrap(),
+        "mesh",
+        &sq,
+        "--cells",
+        "8",
+        "--threshold",
+        "0.5",
+        "-o",
+        good.to_str().unwrap(),
+        "--svg",
+        missing.to_str().unwrap(),
     ]);
     assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
     assert!(stderr(&r).contains("missing/dir"), "{}", stderr(&r));
@@ -355,7 +413,14 @@ fn i11_8_a_failing_second_output_leaves_the_first_untouched() {
     let npy = dir.join("vf.npy");
     std::fs::write(&npy, "the old array").unwrap();
     std::fs::create_dir(dir.join("vf.npy.json")).unwrap();
-    let r = run(&["fractions", &sq, "--cells", "8", "-o", npy.to_str().unwrap()]);
+    let r = run(&[
+        "fractions",
+        &sq,
+        "--cells",
+        "8",
+        "-o",
+        npy.to_str().unwrap(),
+    ]);
     assert_eq!(r.status.code(), Some(2));
     assert_eq!(std::fs::read_to_string(&npy).unwrap(), "the old array");
     // No temporary file is left behind by either failure.
@@ -405,7 +470,17 @@ fn i11_11_a_killed_write_leaves_the_old_file_and_its_temporary_is_cleaned() {
     std::fs::write(&out, "the old mesh").unwrap();
     let o = out.to_str().unwrap();
     let mut child = vfmesh()
-        .args(["mesh", &sq, "--cells", "3000", "--threshold", "0.5", "-q", "-o", o])
+        .args([
+            "mesh",
+            &sq,
+            "--cells",
+            "3000",
+            "--threshold",
+            "0.5",
+            "-q",
+            "-o",
+            o,
+        ])
         .spawn()
         .unwrap();
     // Kill it once its temporary file exists (mid-write), or after 20 s at the latest.

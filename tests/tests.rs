@@ -13,3 +13,5 @@ mod regression;
 mod tidy;
 // The hostile corpus of fixtures/hostile/: each case's stated outcome.
 mod hostile;
+// Invariances over random soups (proptest) and byte-identical outputs over thread counts.
+mod properties;
