@@ -115,15 +115,15 @@ fn every_hostile_case_has_its_stated_outcome() {
         if stderr.contains("panicked") {
             problems.push("panicked".into());
         }
-        if let Some(needle) = case["stdout"].as_str() {
-            if !stdout.contains(needle) {
-                problems.push(format!("stdout lacks {needle:?}"));
-            }
+        if let Some(needle) = case["stdout"].as_str()
+            && !stdout.contains(needle)
+        {
+            problems.push(format!("stdout lacks {needle:?}"));
         }
-        if let Some(needle) = case["stderr"].as_str() {
-            if !stderr.contains(needle) {
-                problems.push(format!("stderr lacks {needle:?}"));
-            }
+        if let Some(needle) = case["stderr"].as_str()
+            && !stderr.contains(needle)
+        {
+            problems.push(format!("stderr lacks {needle:?}"));
         }
         if expected != 0 {
             let lines = stderr.lines().filter(|l| l.contains("error")).count();
@@ -131,10 +131,10 @@ fn every_hostile_case_has_its_stated_outcome() {
                 problems.push(format!("{lines} error lines"));
             }
         }
-        if let Some(max) = case["max_stderr_bytes"].as_u64() {
-            if stderr.len() as u64 > max {
-                problems.push(format!("stderr of {} bytes", stderr.len()));
-            }
+        if let Some(max) = case["max_stderr_bytes"].as_u64()
+            && stderr.len() as u64 > max
+        {
+            problems.push(format!("stderr of {} bytes", stderr.len()));
         }
         if !problems.is_empty() {
             failures.push(format!(

@@ -283,24 +283,23 @@ fn i11_1_devices_fifos_and_links_are_written_through_not_replaced() {
     } else {
         std::path::PathBuf::from("/dev/null")
     };
-    for target in [device.clone()] {
-        let r = run(&[
-            "fractions",
-            &sq,
-            "--cells",
-            "8",
-            "-o",
-            target.to_str().unwrap(),
-        ]);
-        assert!(r.status.success(), "{}", stderr(&r));
-        let ft = std::fs::metadata(&target).unwrap().file_type();
-        assert!(
-            ft.is_char_device(),
-            "{} is no longer a device",
-            target.display()
-        );
-        assert!(!std::path::Path::new(&format!("{}.json", target.display())).exists());
-    }
+    let target = device;
+    let r = run(&[
+        "fractions",
+        &sq,
+        "--cells",
+        "8",
+        "-o",
+        target.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let ft = std::fs::metadata(&target).unwrap().file_type();
+    assert!(
+        ft.is_char_device(),
+        "{} is no longer a device",
+        target.display()
+    );
+    assert!(!std::path::Path::new(&format!("{}.json", target.display())).exists());
     // A FIFO: a reader gets the .npy, and the FIFO stays.
     let fifo = dir.join("pipe.npy");
     assert!(
