@@ -700,10 +700,12 @@ mod tests {
         );
         let deep = format!("<svg>{}{}</svg>", "<g>".repeat(5000), "</g>".repeat(5000));
         assert_eq!(element_depth(&deep), 5001);
-        assert!(parse_svg(&deep, "d.svg", &ReadOptions::default())
-            .unwrap_err()
-            .to_string()
-            .contains("nest 5001 deep"));
+        assert!(
+            parse_svg(&deep, "d.svg", &ReadOptions::default())
+                .unwrap_err()
+                .to_string()
+                .contains("nest 5001 deep")
+        );
     }
 
     #[test]
