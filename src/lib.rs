@@ -10,6 +10,8 @@
 //! 4. [`phom`]: its persistent homology: births, deaths, Betti numbers at any threshold.
 //! 5. [`quadout`]: the quad mesh of the retained cells (`fraction >= threshold`), its defects
 //!    and quality, in VTK/VTU/Gmsh/Abaqus/OBJ/Exodus II, and pictures.
+//! 6. [`vfreport`]: one self-contained HTML file in which to see the filtration and choose
+//!    the topology.
 //!
 //! The workflows a user runs are here too, each one call: [`Pipeline::run`] (soup → grid →
 //! fractions; the diagram when first asked for), [`Run::mesh`] (threshold or Betti target,
@@ -62,6 +64,7 @@ pub use dualcomplex;
 pub use phom;
 pub use quadout;
 pub use vfgrid;
+pub use vfreport;
 pub use winding;
 
 pub use frame::Frame;
@@ -181,6 +184,9 @@ pub enum Error {
     /// From `quadout` (meshes and output files).
     #[error(transparent)]
     Mesh(#[from] quadout::Error),
+    /// From `vfreport`.
+    #[error(transparent)]
+    Report(#[from] vfreport::Error),
 }
 
 /// Parses the plain-text segment-soup format: one polyline per line, `x0 y0 x1 y1 …`

@@ -241,6 +241,24 @@ pub fn write_diagram_json(w: &mut dyn Write, run: &Run) -> Result<(), Error> {
     Ok(())
 }
 
+/// Writes the interactive HTML report of `run` (see [`vfreport`]): the fraction field and
+/// input curves, the cells retained at a slider threshold, diagram, barcode, Betti curve and
+/// ranges, and `command`, the `vfmesh mesh` line that remakes this grid.
+pub fn write_html_report(
+    w: &mut dyn Write,
+    run: &Run,
+    title: &str,
+    command: vfreport::MeshCommand,
+) -> Result<(), Error> {
+    let diagram = run.diagram()?;
+    let input = vfreport::ReportInput::new(&run.fractions, diagram)
+        .polylines(&run.polylines)
+        .title(title)
+        .command(command);
+    vfreport::write_html(w, &input, &vfreport::ReportOptions::default())?;
+    Ok(())
+}
+
 /// Writes the whole diagram as a float64 `.npy` array of shape `(pairs, 7)` (see the
 /// [module docs](self)), streaming.
 pub fn write_diagram_npy(w: &mut dyn Write, run: &Run) -> Result<(), Error> {

@@ -15,3 +15,5 @@ mod tidy;
 mod hostile;
 // Invariances over random soups (proptest) and byte-identical outputs over thread counts.
 mod properties;
+// `vfmesh report` embeds what `persistence` computes.
+mod report;

@@ -105,6 +105,14 @@ pub enum Command {
         #[arg(long, default_value_t = 0, value_name = "N")]
         min_cells: usize,
     },
+    /// One self-contained HTML file to see the filtration and choose the topology.
+    Report {
+        #[command(flatten)]
+        input: InputArgs,
+        /// Output .html file.
+        #[arg(short, long, value_name = "PATH")]
+        output: PathBuf,
+    },
     /// Betti numbers at a threshold over grid sizes and shifts (the note's section 4.2).
     Sweep {
         #[command(flatten)]
@@ -242,4 +250,41 @@ fn parse_cells(text: &str) -> Result<(usize, usize), String> {
         return Err("a grid needs at least one cell per axis".into());
     }
     Ok((nx, ny))
+}
+
+impl InputArgs {
+    /// The input and grid options as the user gave them (for commands that print a command
+    /// line remaking the same grid): every option that changes the fractions, in a fixed
+    /// order, values as typed.
+    pub fn as_typed(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut push = |name: &str, value: Option<String>| {
+            if let Some(v) = value {
+                out.push(name.to_string());
+                out.push(v);
+            }
+        };
+        push(
+            "--format",
+            self.source.format.map(|f| {
+                f.to_possible_value()
+                    .map(|v| v.get_name().to_string())
+                    .unwrap_or_default()
+            }),
+        );
+        push(
+            "--svg-tolerance",
+            self.source.svg_tolerance.map(|t| t.to_string()),
+        );
+        push("--cells", self.cells.map(|(nx, ny)| format!("{nx}x{ny}")));
+        push("--cell-size", self.cell_size.clone());
+        push("--bbox", self.bbox.clone());
+        push("--bbox-expand", self.bbox_expand.map(|f| f.to_string()));
+        push("--offset", self.offset.clone());
+        push("--samples", self.samples.map(|k| k.to_string()));
+        if self.source.flip {
+            out.push("--flip".into());
+        }
+        out
+    }
 }

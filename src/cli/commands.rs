@@ -117,6 +117,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 &mut printer,
             )
         }
+        Command::Report { input, output } => report(&input, &output, &progress, &mut printer),
         Command::Sweep {
             source,
             cell_sizes,
@@ -423,6 +424,38 @@ fn print_mesh(p: &mut Printer, output: &Path, o: &vfmesh::MeshOutcome) -> anyhow
     Ok(())
 }
 
+fn report(
+    args: &InputArgs,
+    output: &Path,
+    progress: &Progress,
+    p: &mut Printer,
+) -> anyhow::Result<()> {
+    let (run, source) = pipeline(args, progress)?;
+    progress.stage("persistence");
+    run.diagram()?;
+    progress.stage("writing");
+    let name = source.path.display().to_string();
+    let command = vfmesh::vfreport::MeshCommand::new(name.clone(), args.as_typed());
+    let mut outputs = outputs_for(&source);
+    outputs.write(output, |w| {
+        report::write_html_report(w, &run, &name, command)
+    })?;
+    outputs.commit()?;
+    progress.clear();
+    let g = run.grid_info();
+    if p.json {
+        p.json(&json!({"output": output, "grid": g}))?;
+    } else {
+        p.line(format!(
+            "wrote {} ({} x {} cells; open it in a browser)",
+            output.display(),
+            g.cells[0],
+            g.cells[1]
+        ))?;
+    }
+    Ok(())
+}
+
 fn sweep_command(
     source_args: &SourceArgs,
     request: &sweep::SweepRequest,
@@ -514,6 +547,13 @@ fn demo(out: &Path, cells: usize, progress: &Progress, p: &mut Printer) -> anyho
         &out.join("mesh_0.5.svg"),
         "cells with volume fraction >= 0.5",
     )?;
+    let command = vfmesh::vfreport::MeshCommand::new(
+        "fixtures/real/chesapeake_lite_messy.txt",
+        ["--cells".to_string(), format!("{cells}x{cells}")],
+    );
+    outputs.write(&out.join("report.html"), |w| {
+        report::write_html_report(w, &run, "Chesapeake Bay (messy)", command)
+    })?;
     let written = outputs.commit()?;
     progress.clear();
     if p.json {
