@@ -510,6 +510,15 @@ impl Pipeline {
         let bbox = frame
             .box_to_local(&user_box)
             .expanded_by_fraction(self.bbox_expand);
+        if !(bbox.size().min_element() > 0.0) {
+            return Err(Error::Request(format!(
+                "the grid box [{}, {}, {}, {}] has no area (the geometry lies on a line or a point); give --bbox",
+                number(user_box.min.x),
+                number(user_box.min.y),
+                number(user_box.max.x),
+                number(user_box.max.y)
+            )));
+        }
         let grid = match self.grid {
             GridSpec::Cells { nx, ny } => {
                 if nx.saturating_mul(ny) > self.limits.max_cells {
@@ -546,6 +555,16 @@ impl Pipeline {
             GridSpec::Given(_) => unreachable!("handled above"),
         };
         Ok(grid.shifted(frame.length_to_local(self.offset)))
+    }
+}
+
+/// A number for a message: as typed for everyday magnitudes, in exponent form beyond, so
+/// that 1e308 is not three hundred digits.
+pub(crate) fn number(x: f64) -> String {
+    if x == 0.0 || (1e-5..1e16).contains(&x.abs()) {
+        x.to_string()
+    } else {
+        format!("{x:e}")
     }
 }
 

@@ -369,6 +369,11 @@ fn key(p: DVec2) -> (u64, u64) {
 
 /// Moves chain ends within `tolerance` of an earlier end onto it; returns how many moved.
 fn weld_chain_ends(chains: &mut [Vec<DVec2>], tolerance: f64) -> usize {
+    if !(tolerance > 0.0) {
+        return 0; // a zero tolerance welds nothing (and would make every cell index infinite)
+    }
+    // Cell indices saturate for coordinates far beyond the tolerance (`as` saturates), so
+    // neighbours are looked up with saturating steps.
     let cell_of = |p: DVec2| -> (i64, i64) {
         (
             (p.x / tolerance).floor() as i64,
@@ -386,7 +391,8 @@ fn weld_chain_ends(chains: &mut [Vec<DVec2>], tolerance: f64) -> usize {
             let mut found = None;
             'search: for dx in -1..=1 {
                 for dy in -1..=1 {
-                    if let Some(reps) = representatives.get(&(cx + dx, cy + dy)) {
+                    let cell = (cx.saturating_add(dx), cy.saturating_add(dy));
+                    if let Some(reps) = representatives.get(&cell) {
                         for &r in reps {
                             if r.distance_squared(p) <= tol_sq {
                                 found = Some(r);
@@ -577,5 +583,17 @@ mod tests {
                 Segment::new(v(5.0, 5.0), v(6.0, 5.0))
             ]
         );
+    }
+
+    // Found by the `text` fuzz target: cell indices of ends near 1e308 saturated, and the
+    // neighbour lookup overflowed.
+    #[test]
+    fn welding_coordinates_near_the_largest_double_does_not_overflow() {
+        let line = vec![v(1e308, 18.0), v(1e308, 1.0)];
+        let (soup, _) = Soup::from_polylines(&[line]).unwrap();
+        assert_eq!(soup.stats().open_ends, 2);
+        let same = vec![v(3.0, 3.0), v(3.0, 3.0)];
+        let (soup, _) = Soup::from_polylines(&[same]).unwrap();
+        assert!(soup.is_empty());
     }
 }
