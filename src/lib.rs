@@ -234,21 +234,52 @@ pub struct Limits {
     pub max_cells: usize,
     /// Winding-number evaluations of sampled fractions, cells × k² (`--max-samples`).
     pub max_samples: u64,
+    /// Memory a run may use, bytes (`--max-memory`): a command's estimate, cells times its
+    /// bytes per cell ([`Pipeline::memory_per_cell`]), must fit.
+    pub max_memory: u64,
 }
 
 impl Limits {
-    /// 2^30 cells (about 8 GiB of fractions, within this 24 GiB machine for every command);
-    /// 2^32 sample evaluations (about a minute).
+    /// 2^30 cells, 2^32 sample evaluations (about a minute), and no memory limit (see
+    /// [`Limits::for_this_machine`]).
     pub const DEFAULT: Limits = Limits {
         max_cells: 1 << 30,
         max_samples: 1 << 32,
+        max_memory: u64::MAX,
     };
+
+    /// [`Limits::DEFAULT`] with the memory limit set to the memory available now
+    /// (`MemAvailable` of `/proc/meminfo`; no limit where that cannot be read).
+    pub fn for_this_machine() -> Limits {
+        let available = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
+            m.lines()
+                .find_map(|l| l.strip_prefix("MemAvailable:"))
+                .and_then(|v| v.split_whitespace().next()?.parse::<u64>().ok())
+        });
+        Limits {
+            max_memory: available.map_or(u64::MAX, |kib| kib.saturating_mul(1024)),
+            ..Limits::DEFAULT
+        }
+    }
 }
 
 impl Default for Limits {
     fn default() -> Limits {
         Limits::DEFAULT
     }
+}
+
+/// Bytes per cell that each workflow needs at its peak, measured on noisy and messy inputs
+/// with a margin (BENCHMARKS.md): the estimates checked against [`Limits::max_memory`].
+pub mod memory {
+    /// Volume fractions (values and row buffers).
+    pub const FRACTIONS: u64 = 24;
+    /// Fractions and the persistence diagram of a noisy field.
+    pub const PERSISTENCE: u64 = 64;
+    /// Fractions and a staircase mesh of every cell, before writing.
+    pub const MESH: u64 = 96;
+    /// Fractions, diagram and the report's embedded data.
+    pub const REPORT: u64 = 80;
 }
 
 /// The pipeline's settings, builder style.
@@ -263,6 +294,7 @@ pub struct Pipeline {
     flip: bool,
     name: String,
     limits: Limits,
+    memory_per_cell: u64,
 }
 
 #[derive(Clone, Debug)]
@@ -301,6 +333,7 @@ impl Pipeline {
             flip: false,
             name: "input".into(),
             limits: Limits::DEFAULT,
+            memory_per_cell: memory::FRACTIONS,
         }
     }
 
@@ -349,6 +382,13 @@ impl Pipeline {
     /// before allocating anything.
     pub fn limits(mut self, limits: Limits) -> Pipeline {
         self.limits = limits;
+        self
+    }
+
+    /// The bytes per cell the caller's whole workflow needs (see [`memory`]), checked with
+    /// the grid's cells against [`Limits::max_memory`] before anything is computed.
+    pub fn memory_per_cell(mut self, bytes: u64) -> Pipeline {
+        self.memory_per_cell = bytes;
         self
     }
 
@@ -422,6 +462,7 @@ impl Pipeline {
                 limit: self.limits.max_cells,
             });
         }
+        self.check_memory(cells)?;
         if let vfgrid::Method::Sampled { k } = self.method {
             let evaluations = (cells as u128) * (k as u128) * (k as u128);
             if evaluations > self.limits.max_samples as u128 {
@@ -478,6 +519,7 @@ impl Pipeline {
                 limit: self.limits.max_cells,
             });
         }
+        self.check_memory(g.len())?;
         let frame = Frame::of(&g.bbox());
         let local_grid = vfgrid::Grid::from_origin(
             frame.to_local(g.origin()),
@@ -494,6 +536,21 @@ impl Pipeline {
             local_grid,
             diagram: OnceLock::new(),
         })
+    }
+
+    /// Refuses a run whose estimated peak memory exceeds the limit.
+    fn check_memory(&self, cells: usize) -> Result<(), Error> {
+        let needed = (cells as u128) * (self.memory_per_cell as u128);
+        if needed > self.limits.max_memory as u128 {
+            let gib = |b: u128| format!("{:.1} GiB", b as f64 / (1u64 << 30) as f64);
+            return Err(Error::OverLimit {
+                what: format!("{}: {cells} cells", self.name),
+                needed: format!("{} ({} bytes per cell)", gib(needed), self.memory_per_cell),
+                limit: gib(self.limits.max_memory as u128),
+                option: "--max-memory",
+            });
+        }
+        Ok(())
     }
 
     /// The grid in the local frame, from the spec in user units.

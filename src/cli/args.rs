@@ -31,6 +31,9 @@ pub struct Cli {
 pub const LIMITS_HELP: &str = "\
 Limits (checked before any work starts; raise them with the options named):
   grid cells                 2^30 (--max-cells); an .npy input is held to the same limit
+  memory                     the memory available at start (--max-memory), against each
+                             command's estimate: 24 (fractions), 64 (persistence), 96 (mesh)
+                             or 80 (report) bytes per cell
   sampled evaluations        2^32 cells x k^2 (--max-samples)
   SVG flattened segments     2^24, estimated before flattening (--max-segments)
   sweep                      4096 offsets per cell size, 64 x --max-cells cells in all";
@@ -221,6 +224,10 @@ pub struct InputArgs {
     /// Refuse sampling of more winding-number evaluations than this [default: 2^32].
     #[arg(long, value_name = "N")]
     pub max_samples: Option<u64>,
+    /// Refuse runs whose estimated peak memory exceeds this, e.g. 8G or 512M [default: the
+    /// memory available when the command starts].
+    #[arg(long, value_name = "BYTES", value_parser = parse_bytes)]
+    pub max_memory: Option<u64>,
 }
 
 fn parse_count(s: &str, what: &str) -> Result<usize, String> {
@@ -287,4 +294,29 @@ impl InputArgs {
         }
         out
     }
+}
+
+/// `"8G"`, `"512M"`, `"100K"` or a byte count.
+fn parse_bytes(text: &str) -> Result<u64, String> {
+    let t = text.trim();
+    let (digits, unit) = match t.char_indices().find(|(_, c)| c.is_ascii_alphabetic()) {
+        Some((k, _)) => (&t[..k], t[k..].to_ascii_uppercase()),
+        None => (t, String::new()),
+    };
+    let value: f64 = digits
+        .trim()
+        .parse()
+        .map_err(|_| format!("{text:?} is not a size (e.g. 8G, 512M)"))?;
+    let scale = match unit.trim_end_matches(['B', 'I']) {
+        "" => 1u64,
+        "K" => 1 << 10,
+        "M" => 1 << 20,
+        "G" => 1 << 30,
+        "T" => 1 << 40,
+        _ => return Err(format!("{text:?}: unknown unit (use K, M, G or T)")),
+    };
+    if !(value.is_finite() && value >= 0.0) {
+        return Err(format!("{text:?} is not a size"));
+    }
+    Ok((value * scale as f64) as u64)
 }

@@ -158,13 +158,33 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 }
 
 /// Reads the input after checking every option against it, and runs the pipeline.
-fn pipeline(args: &InputArgs, progress: &Progress) -> anyhow::Result<(Run, Source)> {
-    let source = request::source(&args.source, args.max_cells)?;
+/// Reads the input after checking every option against it, and runs the pipeline for a
+/// workflow needing `memory` bytes per cell (see `vfmesh::memory`).
+fn pipeline(args: &InputArgs, progress: &Progress, memory: u64) -> anyhow::Result<(Run, Source)> {
+    let mut source = request::source(&args.source, args.max_cells)?;
     let plan = request::grid(args, source.format)?;
+    // A fraction grid's header is checked against the memory limit too, before its data is
+    // read.
+    let limits = plan.limits();
+    source.read.max_cells = source
+        .read
+        .max_cells
+        .min(usize::try_from(limits.max_memory / memory.max(1)).unwrap_or(usize::MAX));
     progress.stage("reading input");
-    let input = input::read_input(&source.path, Some(source.format), &source.read)?;
+    let input = input::read_input(&source.path, Some(source.format), &source.read).map_err(
+        |e| match e {
+            vfmesh::Error::Grid(g)
+                if matches!(g.kind(), vfmesh::vfgrid::ErrorKind::TooManyCells { .. }) =>
+            {
+                anyhow::anyhow!(
+                    "{g} (--max-cells, or --max-memory over the {memory} bytes a cell needs here)"
+                )
+            }
+            other => other.into(),
+        },
+    )?;
     progress.stage("volume fractions");
-    let run = plan.pipeline(input, &source).run()?;
+    let run = plan.pipeline(input, &source, memory).run()?;
     warn_orientation(&run, &source);
     Ok((run, source))
 }
@@ -240,7 +260,7 @@ fn write_cells_svg(
 }
 
 fn inspect(args: &InputArgs, progress: &Progress, p: &mut Printer) -> anyhow::Result<()> {
-    let (run, source) = pipeline(args, progress)?;
+    let (run, source) = pipeline(args, progress, vfmesh::memory::FRACTIONS)?;
     let grid = run.grid_info();
     let range: OutOfRangeInfo = run.out_of_range().into();
     let Some(soup) = &run.soup else {
@@ -318,7 +338,7 @@ fn fractions(
     progress: &Progress,
     p: &mut Printer,
 ) -> anyhow::Result<()> {
-    let (run, source) = pipeline(args, progress)?;
+    let (run, source) = pipeline(args, progress, vfmesh::memory::FRACTIONS)?;
     progress.stage("writing");
     let mut outputs = outputs_for(&source);
     let sidecar = outputs.write_fractions(output, &run.fractions)?;
@@ -359,7 +379,7 @@ fn persistence(
 ) -> anyhow::Result<()> {
     let at = request::thresholds(at)?;
     let format = output.map(request::diagram_format).transpose()?;
-    let (run, source) = pipeline(args, progress)?;
+    let (run, source) = pipeline(args, progress, vfmesh::memory::PERSISTENCE)?;
     progress.stage("persistence");
     let summary = run.persistence_summary(&at)?;
     progress.stage("writing");
@@ -393,7 +413,7 @@ fn mesh(
     p: &mut Printer,
 ) -> anyhow::Result<()> {
     let format = request::mesh_format(output)?;
-    let (run, source) = pipeline(args, progress)?;
+    let (run, source) = pipeline(args, progress, vfmesh::memory::MESH)?;
     progress.stage("meshing");
     let outcome = run.mesh(request)?;
     progress.stage("writing");
@@ -430,7 +450,7 @@ fn report(
     progress: &Progress,
     p: &mut Printer,
 ) -> anyhow::Result<()> {
-    let (run, source) = pipeline(args, progress)?;
+    let (run, source) = pipeline(args, progress, vfmesh::memory::REPORT)?;
     progress.stage("persistence");
     run.diagram()?;
     progress.stage("writing");

@@ -104,7 +104,10 @@ fn numbers<const N: usize>(text: &str, option: &str) -> anyhow::Result<[f64; N]>
 
 /// The grid options, checked against the input's format.
 pub fn grid(args: &InputArgs, format: InputFormat) -> anyhow::Result<GridPlan> {
-    let mut limits = Limits::DEFAULT;
+    let mut limits = Limits::for_this_machine();
+    if let Some(bytes) = args.max_memory {
+        limits.max_memory = bytes;
+    }
     if let Some(n) = args.max_cells {
         limits.max_cells = n;
     }
@@ -200,7 +203,18 @@ pub fn grid(args: &InputArgs, format: InputFormat) -> anyhow::Result<GridPlan> {
 
 impl GridPlan {
     /// The pipeline over what the input held.
-    pub fn pipeline(&self, input: vfmesh::input::Input, source: &Source) -> Pipeline {
+    /// The limits the grid is held to.
+    pub fn limits(&self) -> Limits {
+        self.limits
+    }
+
+    /// The pipeline over what the input held, for a workflow needing `memory_per_cell`.
+    pub fn pipeline(
+        &self,
+        input: vfmesh::input::Input,
+        source: &Source,
+        memory_per_cell: u64,
+    ) -> Pipeline {
         let name = source.path.display().to_string();
         match (input, self.spec) {
             (vfmesh::input::Input::Fractions(vf), _) => Pipeline::from_fractions(vf),
@@ -216,6 +230,7 @@ impl GridPlan {
         }
         .name(name)
         .limits(self.limits)
+        .memory_per_cell(memory_per_cell)
     }
 }
 

@@ -41,7 +41,7 @@ pub enum ErrorKind {
         cell: DVec2,
     },
     /// Occurs when a grid would exceed a cell limit.
-    #[error("grid of {cells} cells exceeds the limit of {limit} cells (see --max-cells)")]
+    #[error("grid of {cells} cells exceeds the limit of {limit} cells")]
     TooManyCells {
         /// Cells requested.
         cells: u128,
