@@ -369,7 +369,7 @@ fn key(p: DVec2) -> (u64, u64) {
 
 /// Moves chain ends within `tolerance` of an earlier end onto it; returns how many moved.
 fn weld_chain_ends(chains: &mut [Vec<DVec2>], tolerance: f64) -> usize {
-    if !(tolerance > 0.0) {
+    if tolerance.is_nan() || tolerance <= 0.0 {
         return 0; // a zero tolerance welds nothing (and would make every cell index infinite)
     }
     // Cell indices saturate for coordinates far beyond the tolerance (`as` saturates), so
