@@ -567,7 +567,8 @@ impl Pipeline {
         let bbox = frame
             .box_to_local(&user_box)
             .expanded_by_fraction(self.bbox_expand);
-        if !(bbox.size().min_element() > 0.0) {
+        let smallest = bbox.size().min_element();
+        if smallest.is_nan() || smallest <= 0.0 {
             return Err(Error::Request(format!(
                 "the grid box [{}, {}, {}, {}] has no area (the geometry lies on a line or a point); give --bbox",
                 number(user_box.min.x),
