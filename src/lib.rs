@@ -272,14 +272,15 @@ impl Default for Limits {
 /// Bytes per cell that each workflow needs at its peak, measured on noisy and messy inputs
 /// with a margin (BENCHMARKS.md): the estimates checked against [`Limits::max_memory`].
 pub mod memory {
-    /// Volume fractions (values and row buffers).
-    pub const FRACTIONS: u64 = 24;
+    /// Volume fractions (values and row buffers; 8.2 measured at 16384²).
+    pub const FRACTIONS: u64 = 16;
     /// Fractions and the persistence diagram of a noisy field.
     pub const PERSISTENCE: u64 = 64;
-    /// Fractions and a staircase mesh of every cell, before writing.
-    pub const MESH: u64 = 96;
+    /// Fractions and a staircase mesh of every cell, before writing (27 measured at 16384²
+    /// with 25 % of the cells retained).
+    pub const MESH: u64 = 64;
     /// Fractions, diagram and the report's embedded data.
-    pub const REPORT: u64 = 80;
+    pub const REPORT: u64 = 64;
 }
 
 /// The pipeline's settings, builder style.

@@ -32,8 +32,8 @@ pub const LIMITS_HELP: &str = "\
 Limits (checked before any work starts; raise them with the options named):
   grid cells                 2^30 (--max-cells); an .npy input is held to the same limit
   memory                     the memory available at start (--max-memory), against each
-                             command's estimate: 24 (fractions), 64 (persistence), 96 (mesh)
-                             or 80 (report) bytes per cell
+                             command's estimate: 16 (fractions), 64 (persistence), 64 (mesh)
+                             or 64 (report) bytes per cell
   sampled evaluations        2^32 cells x k^2 (--max-samples)
   SVG flattened segments     2^24, estimated before flattening (--max-segments)
   sweep                      4096 offsets per cell size, 64 x --max-cells cells in all";
