@@ -4,7 +4,7 @@
 //! # What happens at the output path
 //! - **Nothing there, or a regular file:** the bytes go to a temporary file in the same
 //!   directory (`.NAME.PID.XXXXXX.tmp`), which is flushed, synced and renamed over the path
-//!   only when everything was written ([`Staged::commit`]). A failure removes the temporary
+//!   only when everything was written ([`Finished::commit`]). A failure removes the temporary
 //!   file and leaves an existing file as it was.
 //! - **A symbolic link:** it is followed, and the file it points to is replaced as above;
 //!   the link itself stays.
