@@ -66,6 +66,10 @@ pub enum ErrorKind {
     /// Occurs when a file or section would exceed a limit of the format (netCDF-3 sizes).
     #[error("{0}")]
     FormatLimit(String),
+    /// Occurs when the parts given to [`QuadMesh::from_parts`](crate::QuadMesh::from_parts)
+    /// break one of its invariants (an id out of range, a clockwise quad, an open loop, ...).
+    #[error("invalid mesh parts: {0}")]
+    InvalidParts(String),
     /// Occurs on an I/O failure.
     #[error(transparent)]
     Io(#[from] std::io::Error),

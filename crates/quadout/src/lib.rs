@@ -78,7 +78,8 @@ pub use defects::{
 };
 pub use error::{Error, ErrorKind};
 pub use mesh::{
-    BoundaryLoop, Field, FieldData, LoopKind, NodeSet, PinchMode, QuadMesh, Side, SideSet,
+    BoundaryLoop, Field, FieldData, LoopKind, MeshParts, NodeSet, PinchMode, QuadMesh, Side,
+    SideSet,
 };
 pub use quality::{QualityReport, quality, scaled_jacobian};
 pub use write::{Format, abaqus, exodus, msh, obj, vtk, vtu, write_mesh};

@@ -131,6 +131,26 @@ impl Field {
     }
 }
 
+/// Everything a [`QuadMesh`] is made of, for meshes built outside [`QuadMesh::extract`] (a
+/// fitted mesh whose nodes have moved and whose boundary layer adds elements that are not
+/// grid cells). See [`QuadMesh::from_parts`] for the invariants.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshParts {
+    /// The grid the mesh was built on: fields given per grid cell or node are gathered
+    /// through the provenance below.
+    pub grid: Grid,
+    /// Node positions.
+    pub nodes: Vec<DVec2>,
+    /// Per node, the grid node (`j * (nx + 1) + i`) it came from.
+    pub node_grid: Vec<u32>,
+    /// Element connectivity, counter-clockwise (y up).
+    pub quads: Vec<[u32; 4]>,
+    /// Per element, the grid cell (`j * nx + i`) it came from.
+    pub element_cells: Vec<u32>,
+    /// The boundary loops, material on the left.
+    pub loops: Vec<BoundaryLoop>,
+}
+
 /// The quad mesh of the retained cells of a [`Grid`].
 ///
 /// # Conventions
@@ -235,6 +255,178 @@ impl QuadMesh {
         };
         mesh.loops = mesh.trace_loops(mask);
         Ok(mesh)
+    }
+
+    /// A mesh from its parts, validated, with no fields yet. Unlike [`QuadMesh::extract`]
+    /// the nodes need not be grid nodes nor the elements grid cells: provenance (the grid
+    /// node of each node, the grid cell of each element) is what lets
+    /// [`add_cell_field`](Self::add_cell_field) and the other field methods take per-grid
+    /// values, so an element added along the boundary names the cell it was built from.
+    ///
+    /// # Invariants (checked; the first one broken is the error)
+    /// - one provenance entry per node and per element, each in range of the grid;
+    /// - fewer than 2^31 nodes; every node finite;
+    /// - every quad has four distinct node ids in range and positive signed area
+    ///   (counter-clockwise, y up; convexity is not required);
+    /// - no directed edge is used twice (elements do not overlap along an edge);
+    /// - each loop is non-empty and closed (each side ends where the next one starts, the
+    ///   last where the first starts), its sides are element sides (`side < 4`), and its
+    ///   kind matches the sign of its area (outer positive, hole negative);
+    /// - the loops hold every boundary side (a side whose reversed edge no element has)
+    ///   exactly once, and nothing else.
+    ///
+    /// Runs in O(m log m) for m elements (one sort of the directed edges).
+    pub fn from_parts(parts: MeshParts) -> Result<QuadMesh, Error> {
+        let MeshParts {
+            grid,
+            nodes,
+            node_grid,
+            quads,
+            element_cells,
+            loops,
+        } = parts;
+        let bad = |what: String| Err(Error::new(ErrorKind::InvalidParts(what)));
+        let limit = (u32::MAX / 2) as u128;
+        if nodes.len() as u128 > limit {
+            return Err(Error::new(ErrorKind::TooLarge {
+                nodes: nodes.len() as u128,
+                limit,
+            }));
+        }
+        check_len("node provenance", nodes.len(), node_grid.len())?;
+        check_len("element provenance", quads.len(), element_cells.len())?;
+        let grid_nodes = (grid.nx() + 1) * (grid.ny() + 1);
+        for (k, p) in nodes.iter().enumerate() {
+            if !p.is_finite() {
+                return bad(format!("node {k} is not finite ({}, {})", p.x, p.y));
+            }
+            if node_grid[k] as usize >= grid_nodes {
+                return bad(format!(
+                    "node {k} comes from grid node {} of {grid_nodes}",
+                    node_grid[k]
+                ));
+            }
+        }
+        let n = nodes.len() as u32;
+        // Directed edges as sorted keys `a << 32 | b`, each with its side (element * 4 + s).
+        let mut edges: Vec<(u64, u32)> = Vec::with_capacity(4 * quads.len());
+        for (e, q) in quads.iter().enumerate() {
+            if element_cells[e] as usize >= grid.len() {
+                return bad(format!(
+                    "element {e} comes from cell {} of {}",
+                    element_cells[e],
+                    grid.len()
+                ));
+            }
+            if q.iter().any(|&v| v >= n) {
+                return bad(format!("element {e} has a node id out of range: {q:?}"));
+            }
+            if (0..4).any(|a| (a + 1..4).any(|b| q[a] == q[b])) {
+                return bad(format!("element {e} repeats a node: {q:?}"));
+            }
+            let p = q.map(|v| nodes[v as usize]);
+            let area2: f64 = (0..4).map(|k| p[k].perp_dot(p[(k + 1) % 4])).sum();
+            // Written so that NaN is refused too.
+            if area2.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                return bad(format!(
+                    "element {e} is not counter-clockwise (signed area {})",
+                    0.5 * area2
+                ));
+            }
+            for s in 0..4 {
+                let key = (q[s] as u64) << 32 | q[(s + 1) % 4] as u64;
+                edges.push((key, (4 * e + s) as u32));
+            }
+        }
+        edges.sort_unstable();
+        for w in edges.windows(2) {
+            if w[0].0 == w[1].0 {
+                return bad(format!(
+                    "edge {} -> {} is used by elements {} and {} in the same direction",
+                    w[0].0 >> 32,
+                    w[0].0 & 0xffff_ffff,
+                    w[0].1 / 4,
+                    w[1].1 / 4
+                ));
+            }
+        }
+        let has = |a: u32, b: u32| {
+            let key = (a as u64) << 32 | b as u64;
+            edges.binary_search_by(|x| x.0.cmp(&key)).is_ok()
+        };
+        let boundary_count = edges
+            .iter()
+            .filter(|&&(k, _)| !has((k & 0xffff_ffff) as u32, (k >> 32) as u32))
+            .count();
+        let mut seen = vec![false; 4 * quads.len()];
+        let mut seen_count = 0;
+        let m = quads.len() as u32;
+        for (k, l) in loops.iter().enumerate() {
+            if l.sides.is_empty() {
+                return bad(format!("loop {k} is empty"));
+            }
+            let mut area2 = 0.0;
+            for (t, &side) in l.sides.iter().enumerate() {
+                if side.element >= m || side.side >= 4 {
+                    return bad(format!(
+                        "loop {k} names a side that does not exist: {side:?}"
+                    ));
+                }
+                let q = quads[side.element as usize];
+                let (a, b) = (q[side.side as usize], q[(side.side as usize + 1) % 4]);
+                if has(b, a) {
+                    return bad(format!("loop {k} holds the interior side {side:?}"));
+                }
+                let slot = 4 * side.element as usize + side.side as usize;
+                if seen[slot] {
+                    return bad(format!("side {side:?} is in the loops twice"));
+                }
+                seen[slot] = true;
+                seen_count += 1;
+                let next = l.sides[(t + 1) % l.sides.len()];
+                if next.element >= m || next.side >= 4 {
+                    return bad(format!(
+                        "loop {k} names a side that does not exist: {next:?}"
+                    ));
+                }
+                let start = quads[next.element as usize][next.side as usize];
+                if start != b {
+                    return bad(format!(
+                        "loop {k} is not closed: side {t} ends at node {b}, the next starts at {start}"
+                    ));
+                }
+                area2 += nodes[a as usize].perp_dot(nodes[b as usize]);
+            }
+            let ok = match l.kind {
+                LoopKind::Outer => area2 > 0.0,
+                LoopKind::Hole => area2 < 0.0,
+            };
+            if !ok {
+                let kind = match l.kind {
+                    LoopKind::Outer => "an outer loop",
+                    LoopKind::Hole => "a hole loop",
+                };
+                return bad(format!(
+                    "loop {k} is {kind} but its signed area is {}",
+                    0.5 * area2
+                ));
+            }
+        }
+        if seen_count != boundary_count {
+            return bad(format!(
+                "the loops hold {seen_count} sides but the mesh has {boundary_count} boundary sides"
+            ));
+        }
+        Ok(QuadMesh {
+            grid,
+            nodes,
+            node_grid,
+            quads,
+            elem_cell: element_cells,
+            loops,
+            cell_fields: Vec::new(),
+            node_fields: Vec::new(),
+        })
     }
 
     fn trace_loops(&self, mask: &BitSlice) -> Vec<BoundaryLoop> {

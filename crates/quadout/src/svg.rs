@@ -10,6 +10,9 @@
 //! In [`write_cells`] the boundary of the retained cells is outlined in black (runs along a
 //! grid line merged into one segment).
 //!
+//! [`write_mesh`] draws any [`QuadMesh`] (a staircase or a fitted one) element by element
+//! in the same colours, so pictures of the same cells before and after fitting compare.
+//!
 //! Colours: fractions (clamped to `[0, 1]`) run from white through light blue to dark blue.
 //! In [`write_cells`] retained cells use the upper 80 % of that ramp (a retained cell of
 //! fraction 0 is light blue, not white) and cells not retained are drawn at a quarter of the
@@ -26,6 +29,7 @@ use vfgrid::{Grid, VolumeFractions};
 use crate::b64::Base64;
 use crate::defects::DefectReport;
 use crate::error::{Error, check_len};
+use crate::mesh::{FieldData, QuadMesh};
 use crate::write::Out;
 
 /// Options of the SVG pictures.
@@ -393,4 +397,204 @@ fn escape(t: &str) -> String {
     t.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
+}
+
+/// Options of [`write_mesh`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshSvgOptions {
+    /// Width of the picture in pixels; the height follows the window's aspect ratio.
+    pub width: u32,
+    /// The part of the plane drawn; `None`: the mesh's bounds grown by 2 % on every side.
+    pub window: Option<vfgrid::BBox>,
+    /// Elements whose scaled Jacobian is below this are filled orange (`None`: none).
+    pub highlight_below: Option<f64>,
+    /// Element edges are drawn only when elements are on average at least this many pixels
+    /// wide (default 4).
+    pub min_element_pixels: f64,
+    /// Curve stroke width in pixels.
+    pub curve_width: f64,
+    /// A title drawn at the top left, if any.
+    pub title: Option<String>,
+}
+
+impl Default for MeshSvgOptions {
+    fn default() -> Self {
+        MeshSvgOptions {
+            width: 1024,
+            window: None,
+            highlight_below: None,
+            min_element_pixels: 4.0,
+            curve_width: 1.5,
+            title: None,
+        }
+    }
+}
+
+/// Writes `mesh` as a picture: every element meeting the window filled by its
+/// `volume_fraction` cell field when there is one (the ramp of [`write_cells`]' retained
+/// cells; else one light blue), element edges in white when elements are large enough
+/// on screen, elements below [`MeshSvgOptions::highlight_below`] orange, the boundary loops
+/// black, and `curves` red on top.
+///
+/// Elements of one colour share one `<path>`, so the file grows with the elements drawn,
+/// about 60 bytes each.
+pub fn write_mesh<W: Write>(
+    w: W,
+    mesh: &QuadMesh,
+    curves: &[Vec<DVec2>],
+    options: &MeshSvgOptions,
+) -> Result<(), Error> {
+    let window = match options.window {
+        Some(b) => b,
+        None => match mesh.bounds() {
+            Some((lo, hi)) => {
+                let pad = 0.02 * (hi - lo).max_element().max(f64::MIN_POSITIVE);
+                vfgrid::BBox::new(lo - DVec2::splat(pad), hi + DVec2::splat(pad))
+            }
+            None => mesh.grid().bbox(),
+        },
+    };
+    let size = window.size();
+    let width = options.width.max(16) as f64;
+    let height = if size.x > 0.0 {
+        (width * size.y / size.x).max(1.0).round()
+    } else {
+        width
+    };
+    let to_px = |p: DVec2| {
+        DVec2::new(
+            (p.x - window.min.x) / size.x * width,
+            (window.max.y - p.y) / size.y * height,
+        )
+    };
+    let nodes = mesh.nodes();
+    let fractions: Option<&[f64]> = mesh
+        .cell_fields()
+        .iter()
+        .find(|f| f.name == "volume_fraction")
+        .and_then(|f| match &f.data {
+            FieldData::F64(v) => Some(v.as_slice()),
+            FieldData::I64(_) => None,
+        });
+    let visible = |q: &[u32; 4]| {
+        let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
+        for &v in q {
+            lo = lo.min(nodes[v as usize]);
+            hi = hi.max(nodes[v as usize]);
+        }
+        hi.x >= window.min.x && hi.y >= window.min.y && lo.x <= window.max.x && lo.y <= window.max.y
+    };
+    const LEVELS: f64 = 31.0;
+    let mut by_colour: std::collections::BTreeMap<[u8; 3], String> = Default::default();
+    let mut shown = 0usize;
+    let mut extent = 0.0;
+    let mut low = 0usize;
+    for (e, q) in mesh.quads().iter().enumerate() {
+        if !visible(q) {
+            continue;
+        }
+        shown += 1;
+        let p = q.map(|v| to_px(nodes[v as usize]));
+        extent += (p[2] - p[0]).length();
+        let bad = options
+            .highlight_below
+            .is_some_and(|t| crate::quality::scaled_jacobian(q.map(|v| nodes[v as usize])) < t);
+        let colour = if bad {
+            low += 1;
+            [255, 127, 14]
+        } else {
+            let f = fractions.map_or(0.5, |v| (v[e].clamp(0.0, 1.0) * LEVELS).round() / LEVELS);
+            ramp(0.2 + 0.8 * f)
+        };
+        let path = by_colour.entry(colour).or_default();
+        use std::fmt::Write as _;
+        let _ = write!(
+            path,
+            "M{:.2} {:.2}L{:.2} {:.2}L{:.2} {:.2}L{:.2} {:.2}Z",
+            p[0].x, p[0].y, p[1].x, p[1].y, p[2].x, p[2].y, p[3].x, p[3].y
+        );
+    }
+    let edges = shown > 0 && extent / shown as f64 >= options.min_element_pixels;
+    let mut o = Out::new(w);
+    o.fmt(format_args!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {width} {height}\">\n"
+    ))?;
+    o.fmt(format_args!(
+        "<rect width=\"{width}\" height=\"{height}\" fill=\"#ffffff\"/>\n"
+    ))?;
+    let stroke = if edges {
+        "stroke=\"#ffffff\" stroke-width=\"0.7\" stroke-linejoin=\"round\""
+    } else {
+        "stroke=\"none\""
+    };
+    o.fmt(format_args!("<g {stroke}>\n"))?;
+    for (colour, path) in &by_colour {
+        o.fmt(format_args!(
+            "<path fill=\"{}\" d=\"{path}\"/>\n",
+            hex(*colour)
+        ))?;
+    }
+    o.str("</g>\n")?;
+    o.str("<path fill=\"none\" stroke=\"#000000\" stroke-width=\"1.2\" stroke-linejoin=\"round\" d=\"")?;
+    for l in mesh.loops() {
+        for (k, &side) in l.sides.iter().enumerate() {
+            let [a, _] = mesh.side_nodes(side);
+            let p = to_px(nodes[a as usize]);
+            o.fmt(format_args!(
+                "{}{:.2} {:.2}",
+                if k == 0 { "M" } else { "L" },
+                p.x,
+                p.y
+            ))?;
+        }
+        o.str("Z")?;
+    }
+    o.str("\"/>\n")?;
+    if !curves.is_empty() {
+        o.fmt(format_args!(
+            "<g fill=\"none\" stroke=\"#d62728\" stroke-width=\"{}\" stroke-linejoin=\"round\">\n",
+            options.curve_width
+        ))?;
+        for c in curves.iter().filter(|c| c.len() >= 2) {
+            o.str("<polyline points=\"")?;
+            for (k, &p) in c.iter().enumerate() {
+                let q = to_px(p);
+                if k > 0 {
+                    o.str(" ")?;
+                }
+                o.fmt(format_args!("{:.2},{:.2}", q.x, q.y))?;
+            }
+            o.str("\"/>\n")?;
+        }
+        o.str("</g>\n")?;
+    }
+    let mut legend = Vec::new();
+    if let Some(t) = &options.title {
+        legend.push(escape(t));
+    }
+    let mut line = format!(
+        "{} nodes, {} elements ({} drawn); shade = volume fraction",
+        mesh.num_nodes(),
+        mesh.num_elements(),
+        shown
+    );
+    if let Some(t) = options.highlight_below {
+        line.push_str(&format!("; orange: scaled Jacobian < {t} ({low})"));
+    }
+    legend.push(escape(&line));
+    let font = (width / 64.0).clamp(10.0, 48.0);
+    o.fmt(format_args!(
+        "<g font-family=\"sans-serif\" font-size=\"{font:.0}\" fill=\"#000000\" stroke=\"#ffffff\" stroke-width=\"{:.1}\" paint-order=\"stroke\">\n",
+        font / 6.0
+    ))?;
+    for (k, line) in legend.iter().enumerate() {
+        o.fmt(format_args!(
+            "<text x=\"{:.0}\" y=\"{:.0}\">{line}</text>\n",
+            font * 0.5,
+            font * (1.3 * k as f64 + 1.3)
+        ))?;
+    }
+    o.str("</g>\n</svg>\n")?;
+    o.finish()?;
+    Ok(())
 }

@@ -1,0 +1,668 @@
+//! The fitting driver: pillow, project, smooth, check, relax, report.
+
+use glam::DVec2;
+use quadout::{FieldData, MeshParts, QuadMesh};
+use rayon::prelude::*;
+
+use crate::check::{Problems, check};
+use crate::error::{Error, ErrorKind};
+use crate::interface::Interface;
+use crate::project::{self, Target, outward_normal};
+use crate::report::{
+    AreaReport, BoundaryReport, FitReport, NodeNote, Quality, Shortfall, distance_along, hausdorff,
+};
+use crate::smooth::{Motion, Smoother, sj};
+use crate::topology::{BoundaryInfo, NONE, Role, Work};
+
+/// Options of [`fit`]. The defaults are what `vfmesh mesh` uses.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct FitOptions {
+    /// Insert one layer of elements along every boundary loop before projecting (Sculpt's
+    /// pillowing, `-p`), so that cells with two or three boundary sides get interior nodes.
+    /// Default `true`.
+    pub pillow: bool,
+    /// At most this many optimisation passes (each over every node near an element below
+    /// the target). Default 30.
+    pub smooth_iters: usize,
+    /// The quality floor (Sculpt's guaranteed quality, `--min-quality`): where smoothing
+    /// leaves an element below this scaled Jacobian, the boundary nodes around it move back
+    /// toward their staircase positions until it is not (fidelity gives way to quality).
+    /// Guaranteed when the fully relaxed mesh (the pillowed staircase, about 0.7) meets it;
+    /// elements still below are reported ([`FitReport::shortfalls`]). In `(−1, 1]`.
+    /// Default 0.3.
+    pub min_quality: f64,
+    /// The optimisation target: nodes around elements below it are optimised, until every
+    /// element reaches it or [`FitOptions::smooth_iters`] passes. In `(−1, 1]`; at least
+    /// `min_quality` is used. Default 0.5.
+    pub target_quality: f64,
+    /// Corners of the interface turning by more than this many degrees at the scale of a
+    /// cell get a node exactly on them. `180` or more keeps no corner. Default 40.
+    pub feature_angle: f64,
+    /// The exact area inside (the sum of the fractions times the cell area), for the area
+    /// error of the report. Default `None`.
+    pub exact_area: Option<f64>,
+    /// Measure the Hausdorff distance between mesh boundary and interface (sampled; about
+    /// as costly as the fit itself). Default `true`.
+    pub hausdorff: bool,
+    /// Lists in the report (shortfalls, relaxed nodes, missed corners) keep at most this
+    /// many entries; counts are always complete. Default 100.
+    pub max_listed: usize,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            pillow: true,
+            smooth_iters: 30,
+            min_quality: 0.3,
+            target_quality: 0.5,
+            feature_angle: 40.0,
+            exact_area: None,
+            hausdorff: true,
+            max_listed: 100,
+        }
+    }
+}
+
+impl FitOptions {
+    fn validate(&self) -> Result<(), Error> {
+        let bad = |name, value, reason| {
+            Err(Error::new(ErrorKind::BadOption {
+                name,
+                value,
+                reason,
+            }))
+        };
+        if !(self.min_quality > -1.0 && self.min_quality <= 1.0) {
+            return bad("min_quality", self.min_quality, "must be in (-1, 1]");
+        }
+        if !(self.target_quality > -1.0 && self.target_quality <= 1.0) {
+            return bad("target_quality", self.target_quality, "must be in (-1, 1]");
+        }
+        if !(self.feature_angle.is_finite() && self.feature_angle >= 0.0) {
+            return bad(
+                "feature_angle",
+                self.feature_angle,
+                "must be a finite, non-negative number of degrees",
+            );
+        }
+        if let Some(a) = self.exact_area {
+            if !a.is_finite() {
+                return bad("exact_area", a, "must be finite");
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A fitted mesh and its report.
+#[derive(Clone, Debug)]
+pub struct Fitted {
+    /// The mesh: every element strictly convex and counter-clockwise, the boundary
+    /// embedded, the Betti numbers those of the cells.
+    pub mesh: QuadMesh,
+    /// What was done and how good the result is.
+    pub report: FitReport,
+}
+
+/// Corners are kept only where the material's angle lies in this range (degrees): a node
+/// on a corner of material angle θ is shared by two pillow elements of angle about θ/2 each,
+/// whose scaled Jacobian is at most sin(θ/2); outside the range that is below 0.3.
+const CORNER_MATERIAL_DEGREES: (f64, f64) = (35.0, 325.0);
+
+/// Graph rings around the boundary whose nodes the smoothing moves.
+const BAND: u32 = 3;
+/// Plain Laplacian passes of the interior with the boundary held, then smart passes with
+/// boundary nodes sliding.
+const LAPLACE_PASSES: usize = 6;
+const SLIDE_PASSES: usize = 3;
+/// Relaxation: rounds of stepwise relaxation (then as many rounds sending whole
+/// neighbourhoods home, then the full fallback), and the step toward the safe position.
+const RELAX_ROUNDS: usize = 30;
+const RELAX_STEP: f64 = 0.25;
+/// Optimisation passes after each relaxation round.
+const RELAX_PASSES: usize = 3;
+
+/// Fits `staircase` (the mesh of retained cells, [`QuadMesh::extract`] or
+/// [`quadout::build_mesh`], any pinch mode) to `interface`.
+///
+/// 1. **Pillow** (with [`FitOptions::pillow`]): every boundary node gets one copy per
+///    wedge of elements around it (two at a kept pinch point, one at each copy of a split
+///    one); the elements use the copies, and each boundary side `a → b` gets a new element
+///    `[a, b, b', a']`. The loops, side sets and node sets move to the new layer, on the
+///    original nodes.
+/// 2. **Project** each boundary node onto the interface along its outward normal (the mean
+///    of its two sides' normals), else along the normal turned by ±45°: the nearest point
+///    of the right orientation within one cell diagonal `|(hx, hy)|` of its grid position
+///    (never farther, so no node jumps to a far piece of curve). Nodes with none stay.
+///    Kept pinch nodes stay where they are.
+/// 3. **Corners**: each corner of the interface turning by more than
+///    [`FitOptions::feature_angle`] at the scale of a cell goes to the nearest projected
+///    boundary node (within half a diagonal of it, one corner per node) and stays there.
+/// 4. **Smooth**: Laplacian passes of the interior nodes within three rings of the boundary
+///    (boundary held), then smart Laplacian passes with boundary nodes sliding along the
+///    interface (moved along the tangent, then back onto the interface along the normal,
+///    always within the radius), then local optimisation raising the worst scaled Jacobian
+///    around each node, until every element reaches [`FitOptions::min_quality`] or
+///    [`FitOptions::smooth_iters`] passes. Coloured Gauss–Seidel: deterministic for any
+///    thread count.
+/// 5. **Check and relax**: every element strictly convex and counter-clockwise (exact
+///    orientation of each corner, scaled Jacobian > 0), no two boundary edges meeting
+///    except consecutive ones at their node, pinch wedges apart, no component inside
+///    another. Offending nodes (and their neighbours) move back toward their staircase
+///    positions in steps of a quarter, up to thirty rounds; then, if needed, every node
+///    does (the pillowed staircase, valid by construction). The Betti numbers of the
+///    result are compared with the staircase's.
+///
+/// Cell and node fields of `staircase` are carried over by provenance (a pillow element
+/// takes the value of the element it was built on, a copy that of its node).
+///
+/// # Errors
+/// A bad option, or (never expected) a fully relaxed mesh that still fails a guarantee.
+pub fn fit<I: Interface>(
+    staircase: &QuadMesh,
+    interface: &I,
+    options: &FitOptions,
+) -> Result<Fitted, Error> {
+    options.validate()?;
+    let trace = std::env::var_os("MESHFIT_TRACE").is_some();
+    let clock = std::time::Instant::now();
+    let tr = |what: &str| {
+        if trace {
+            eprintln!("[meshfit] {what}: {:.3} s", clock.elapsed().as_secs_f64());
+        }
+    };
+    let grid = *staircase.grid();
+    let h = grid.cell_size();
+    let radius = h.length();
+    let cell = h.x.max(h.y);
+    let info = BoundaryInfo::new(staircase);
+    let mut work = Work::new(staircase, &info, options.pillow);
+    let n0 = work.staircase_nodes;
+    let n = work.num_nodes();
+
+    tr("work");
+    let mut targets = project::project(&work, interface, radius);
+    let corners: Vec<_> = if options.feature_angle < 180.0 {
+        interface
+            .corners(options.feature_angle)
+            .into_iter()
+            .filter(|c| {
+                c.material_degrees >= CORNER_MATERIAL_DEGREES.0
+                    && c.material_degrees <= CORNER_MATERIAL_DEGREES.1
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let (_, missed) = project::snap_corners(&work, &mut targets, &corners, radius, 0.5 * radius);
+    tr("project+corners");
+    let mut pos = work.pos.clone();
+    for v in 0..n0 {
+        if let Target::Projected(p) | Target::Corner(p) = targets[v] {
+            pos[v] = p;
+        }
+    }
+    for c in n0..n {
+        let v = work.copy_of[c] as usize;
+        pos[c] = pos[v] + (work.safe[c] - work.safe[v]);
+    }
+
+    let incid = work.incidences();
+    let nbrs = work.neighbours();
+    let ring = work.rings(&nbrs, BAND);
+    let motion: Vec<Motion> = (0..n)
+        .map(|v| match work.role[v] {
+            Role::Boundary => match targets[v] {
+                Target::Projected(_) => Motion::Slide,
+                _ => Motion::Fixed,
+            },
+            Role::Pinch => Motion::Fixed,
+            Role::Copy => Motion::Free,
+            Role::Interior if ring[v] <= BAND => Motion::Free,
+            Role::Interior => Motion::Fixed,
+        })
+        .collect();
+    let goal = options.target_quality.max(options.min_quality);
+    // The floor relaxation enforces: the option, unless the fully relaxed mesh itself is
+    // below it (then that mesh's own minimum, so relaxation always terminates).
+    let safe_min = (0..work.quads.len())
+        .into_par_iter()
+        .map(|e| sj(work.quads[e].map(|v| work.safe[v as usize])))
+        .reduce(|| f64::INFINITY, f64::min);
+    let floor = options.min_quality.min(safe_min - 1e-9);
+    if trace {
+        eprintln!("[meshfit] safe mesh min SJ {safe_min:.4}, floor {floor:.4}");
+    }
+    let reach = 0.5 * radius;
+    let held: Vec<Motion> = motion
+        .iter()
+        .map(|&m| if m == Motion::Slide { Motion::Fixed } else { m })
+        .collect();
+    let moving: Vec<bool> = motion.iter().map(|&m| m != Motion::Fixed).collect();
+    let classes = crate::smooth::colour_classes(&work, &incid, &moving);
+    let smoother = Smoother::new(
+        &work,
+        &incid,
+        &nbrs,
+        held.clone(),
+        &classes,
+        interface,
+        radius,
+        reach,
+    );
+    smoother.laplacian(&mut pos, LAPLACE_PASSES, false, goal);
+    tr("laplace1");
+    let smoother = Smoother::new(
+        &work,
+        &incid,
+        &nbrs,
+        motion.clone(),
+        &classes,
+        interface,
+        radius,
+        reach,
+    );
+    smoother.laplacian(&mut pos, SLIDE_PASSES, true, goal);
+    tr("laplace2");
+    let passes = smoother.optimise(&mut pos, options.smooth_iters, goal);
+
+    tr("optimise");
+    // Check, and relax where needed: boundary nodes of (and around) offending elements and
+    // edges move back toward their staircase positions a quarter at a time; the free nodes
+    // are re-optimised around them with the boundary held.
+    // Elements that can have changed: those with a node that is not a fixed interior node
+    // (the others are grid cells at their grid positions, valid by construction; the final
+    // check below still looks at every element).
+    let touched: Vec<u32> = (0..work.quads.len() as u32)
+        .filter(|&e| {
+            work.quads[e as usize].iter().any(|&v| {
+                motion[v as usize] != Motion::Fixed || work.role[v as usize] != Role::Interior
+            })
+        })
+        .collect();
+    let fitted = pos.clone();
+    let mut alpha = vec![0.0f64; n];
+    let mut rounds = 0;
+    let mut fell_back = false;
+    let is_boundary = |v: u32| work.role[v as usize] == Role::Boundary;
+    loop {
+        let problems = check(&work, &pos, cell, Some(&touched));
+        let poor: Vec<u32> = touched
+            .par_iter()
+            .copied()
+            .filter(|&e| sj(work.quads[e as usize].map(|v| pos[v as usize])) < floor)
+            .collect();
+        if problems.is_empty() && poor.is_empty() {
+            break;
+        }
+        if rounds == 2 * RELAX_ROUNDS {
+            pos.clone_from(&work.safe);
+            for v in 0..n {
+                if work.safe[v] != fitted[v] {
+                    alpha[v] = 1.0;
+                }
+            }
+            fell_back = true;
+            let p = check(&work, &pos, cell, None);
+            if trace {
+                eprintln!("[meshfit] fell back to the pillowed staircase");
+            }
+            if !p.is_empty() {
+                return Err(Error::new(ErrorKind::GuaranteeFailed(describe(&p))));
+            }
+            break;
+        }
+        rounds += 1;
+        if trace {
+            eprintln!(
+                "[meshfit] round {rounds}: {}; {} elements below {floor:.3}",
+                describe(&problems),
+                poor.len()
+            );
+        }
+        // Per offending element: its boundary nodes not yet home move a step back; when
+        // none is left, all its nodes go home (its safe shape is valid and above the floor)
+        // and the boundary nodes of the elements around it move a step back. After
+        // RELAX_ROUNDS rounds, offending elements and those around them go home at once.
+        let mut relax: Vec<u32> = Vec::new();
+        let mut home: Vec<u32> = Vec::new();
+        let mut offending = problems.bad_elements.clone();
+        offending.extend_from_slice(&poor);
+        offending.sort_unstable();
+        offending.dedup();
+        let hard = rounds > RELAX_ROUNDS;
+        for &e in &offending {
+            let q = work.quads[e as usize];
+            let own: Vec<u32> = q
+                .iter()
+                .copied()
+                .filter(|&u| is_boundary(u) && alpha[u as usize] < 1.0)
+                .collect();
+            if !own.is_empty() && !hard {
+                relax.extend(own);
+                continue;
+            }
+            home.extend_from_slice(&q);
+            for &v in &q {
+                for &(f, _) in incid.get(v) {
+                    let around = work.quads[f as usize];
+                    if hard {
+                        home.extend_from_slice(&around);
+                    } else {
+                        relax.extend(around.iter().copied().filter(|&u| is_boundary(u)));
+                    }
+                }
+            }
+        }
+        for (a, b) in &problems.crossing_edges {
+            relax.extend(a.iter().chain(b).copied().filter(|&u| is_boundary(u)));
+        }
+        relax.extend(
+            problems
+                .bad_pinches
+                .iter()
+                .flat_map(|&v| nbrs.get(v).to_vec())
+                .filter(|&u| is_boundary(u)),
+        );
+        for e in &problems.nested {
+            relax.extend(e.iter().copied().filter(|&u| is_boundary(u)));
+        }
+        relax.sort_unstable();
+        relax.dedup();
+        for &v in &home {
+            alpha[v as usize] = 1.0;
+        }
+        for &v in &relax {
+            alpha[v as usize] = (alpha[v as usize] + RELAX_STEP).min(1.0);
+        }
+        for v in 0..n {
+            if alpha[v] > 0.0 {
+                pos[v] = fitted[v].lerp(work.safe[v], alpha[v]);
+            }
+        }
+        // Re-optimise the free nodes, boundary held: from a tangle the search raises the
+        // worst element around each node; a valid neighbourhood never becomes invalid.
+        let frozen: Vec<Motion> = (0..n)
+            .map(|v| {
+                if held[v] == Motion::Free && (alpha[v] < 1.0 || is_boundary(v as u32)) {
+                    Motion::Free
+                } else {
+                    Motion::Fixed
+                }
+            })
+            .collect();
+        let s = Smoother::new(
+            &work, &incid, &nbrs, frozen, &classes, interface, radius, reach,
+        );
+        s.laplacian_untangle(&mut pos, &offending);
+        s.optimise(&mut pos, RELAX_PASSES, goal);
+    }
+    if !fell_back {
+        let p = check(&work, &pos, cell, None);
+        if !p.is_empty() {
+            return Err(Error::new(ErrorKind::GuaranteeFailed(describe(&p))));
+        }
+    }
+    work.pos = pos;
+
+    let sjs: Vec<f64> = (0..work.quads.len())
+        .into_par_iter()
+        .map(|e| sj(work.corners(e)))
+        .collect();
+    let mut shortfalls: Vec<Shortfall> = sjs
+        .iter()
+        .enumerate()
+        .filter(|(_, q)| **q < options.min_quality)
+        .map(|(e, &q)| {
+            let c = work.corners(e);
+            Shortfall {
+                element: e as u32,
+                centroid: 0.25 * (c[0] + c[1] + c[2] + c[3]),
+                scaled_jacobian: q,
+                short_by: options.min_quality - q,
+            }
+        })
+        .collect();
+    let shortfalls_total = shortfalls.len();
+    shortfalls.sort_by(|a, b| {
+        a.scaled_jacobian
+            .total_cmp(&b.scaled_jacobian)
+            .then(a.element.cmp(&b.element))
+    });
+    shortfalls.truncate(options.max_listed);
+
+    let boundary = boundary_report(&work, &targets, &alpha, interface, radius, &missed, options);
+    let hausdorff = options.hausdorff.then(|| {
+        let band = band_cells(staircase);
+        hausdorff(
+            interface,
+            &work.pos,
+            &work.boundary_edges(),
+            &band,
+            2.0 * radius,
+            cell,
+        )
+    });
+    let area: f64 = (0..work.quads.len())
+        .into_par_iter()
+        .map(|e| {
+            let c = work.corners(e);
+            0.5 * (0..4).map(|k| c[k].perp_dot(c[(k + 1) % 4])).sum::<f64>()
+        })
+        .sum();
+
+    tr("report");
+    let pillow_elements = work.quads.len() - work.staircase_elements;
+    let mut mesh = QuadMesh::from_parts(MeshParts {
+        grid,
+        nodes: work.pos,
+        node_grid: work.node_grid,
+        quads: work.quads,
+        element_cells: work.elem_cell,
+        loops: work.loops,
+    })?;
+    carry_fields(staircase, &mut mesh)?;
+    let betti = crate::check::betti(mesh.quads(), mesh.num_nodes());
+    let expected = crate::check::betti(staircase.quads(), staircase.num_nodes());
+    if betti != expected {
+        return Err(Error::new(ErrorKind::GuaranteeFailed(format!(
+            "Betti numbers {betti:?} differ from the cells' {expected:?}"
+        ))));
+    }
+    tr("mesh");
+    let report = FitReport {
+        pillow: options.pillow,
+        nodes: mesh.num_nodes(),
+        elements: mesh.num_elements(),
+        pillow_elements,
+        quality: Quality::of(&sjs),
+        target: options.min_quality,
+        shortfalls,
+        shortfalls_total,
+        boundary,
+        hausdorff,
+        area: AreaReport {
+            mesh: area,
+            exact: options.exact_area,
+            relative_error: options
+                .exact_area
+                .filter(|&a| a != 0.0)
+                .map(|a| (area - a) / a),
+        },
+        betti,
+        smoothing_passes: passes,
+        relax_rounds: rounds,
+        fell_back,
+    };
+    Ok(Fitted { mesh, report })
+}
+
+fn describe(p: &Problems) -> String {
+    format!(
+        "{} invalid elements (first {:?}), {} meeting boundary edge pairs, {} overlapping pinch wedges, {} nested components",
+        p.bad_elements.len(),
+        p.bad_elements.first(),
+        p.crossing_edges.len(),
+        p.bad_pinches.len(),
+        p.nested.len()
+    )
+}
+
+fn boundary_report<I: Interface>(
+    work: &Work,
+    targets: &[Target],
+    alpha: &[f64],
+    iface: &I,
+    radius: f64,
+    missed: &[crate::interface::Corner],
+    options: &FitOptions,
+) -> BoundaryReport {
+    let n0 = work.staircase_nodes;
+    let on_loop: Vec<u32> = (0..n0 as u32)
+        .filter(|&v| matches!(work.role[v as usize], Role::Boundary | Role::Pinch))
+        .collect();
+    let distances: Vec<Option<f64>> = on_loop
+        .par_iter()
+        .map(|&v| {
+            let (prev, next) = (work.prev[v as usize], work.next[v as usize]);
+            if prev == NONE || next == NONE {
+                return None;
+            }
+            let n = outward_normal(&work.pos, prev, v, next);
+            distance_along(iface, work.pos[v as usize], n, radius)
+        })
+        .collect();
+    let mut projected = 0;
+    let mut on_corners = 0;
+    let mut unprojected = Vec::new();
+    let mut relaxed = Vec::new();
+    let mut relaxed_total = 0;
+    let mut pinches = 0;
+    for (k, &v) in on_loop.iter().enumerate() {
+        let note = NodeNote {
+            node: v,
+            position: work.pos[v as usize],
+            distance: distances[k],
+        };
+        if work.role[v as usize] == Role::Pinch {
+            pinches += 1;
+        } else if alpha[v as usize] > 0.0 {
+            relaxed_total += 1;
+            if relaxed.len() < options.max_listed {
+                relaxed.push(note);
+            }
+        } else {
+            match targets[v as usize] {
+                Target::Projected(_) => projected += 1,
+                Target::Corner(_) => on_corners += 1,
+                Target::Unprojected => {
+                    if unprojected.len() < options.max_listed {
+                        unprojected.push(note);
+                    }
+                }
+                Target::None => {}
+            }
+        }
+    }
+    let found: Vec<f64> = distances.iter().flatten().copied().collect();
+    let max_distance = found.iter().copied().fold(0.0, f64::max);
+    let rms_distance = if found.is_empty() {
+        0.0
+    } else {
+        (found.iter().map(|d| d * d).sum::<f64>() / found.len() as f64).sqrt()
+    };
+    BoundaryReport {
+        nodes: on_loop.len(),
+        projected,
+        on_corners,
+        corners_missed: missed
+            .iter()
+            .take(options.max_listed)
+            .map(|c| c.point)
+            .collect(),
+        unprojected,
+        pinches,
+        relaxed,
+        relaxed_total,
+        max_distance,
+        rms_distance,
+    }
+}
+
+/// Boxes of the grid cells within one cell of the staircase boundary.
+fn band_cells(staircase: &QuadMesh) -> Vec<(DVec2, DVec2)> {
+    let grid = staircase.grid();
+    let (nx, ny) = (grid.nx(), grid.ny());
+    let mut cells: Vec<usize> = Vec::new();
+    for l in staircase.loops() {
+        for s in &l.sides {
+            let c = staircase.element_cells()[s.element as usize] as usize;
+            let (i, j) = grid.cell_coords(c);
+            for dj in -1isize..=1 {
+                for di in -1isize..=1 {
+                    let (ci, cj) = (i as isize + di, j as isize + dj);
+                    if ci >= 0 && cj >= 0 && (ci as usize) < nx && (cj as usize) < ny {
+                        cells.push(cj as usize * nx + ci as usize);
+                    }
+                }
+            }
+        }
+    }
+    cells.sort_unstable();
+    cells.dedup();
+    cells
+        .into_iter()
+        .map(|c| {
+            let (i, j) = grid.cell_coords(c);
+            let b = grid.cell_bbox(i, j);
+            (b.min, b.max)
+        })
+        .collect()
+}
+
+/// The staircase's cell and node fields on the fitted mesh, by provenance.
+fn carry_fields(staircase: &QuadMesh, mesh: &mut QuadMesh) -> Result<(), Error> {
+    let grid = staircase.grid();
+    let cells = staircase.element_cells();
+    for f in staircase.cell_fields() {
+        match &f.data {
+            FieldData::F64(v) => {
+                let mut per_cell = vec![0.0; grid.len()];
+                for (e, &c) in cells.iter().enumerate() {
+                    per_cell[c as usize] = v[e];
+                }
+                mesh.add_cell_field(&f.name, &per_cell)?;
+            }
+            FieldData::I64(v) => {
+                let mut per_cell = vec![0i64; grid.len()];
+                for (e, &c) in cells.iter().enumerate() {
+                    per_cell[c as usize] = v[e];
+                }
+                mesh.add_cell_field_i64(&f.name, &per_cell)?;
+            }
+        }
+    }
+    let nodes = staircase.node_grid_indices();
+    let grid_nodes = (grid.nx() + 1) * (grid.ny() + 1);
+    for f in staircase.node_fields() {
+        match &f.data {
+            FieldData::F64(v) => {
+                let mut per_node = vec![0.0; grid_nodes];
+                for (k, &g) in nodes.iter().enumerate() {
+                    per_node[g as usize] = v[k];
+                }
+                mesh.add_node_field(&f.name, &per_node)?;
+            }
+            FieldData::I64(v) => {
+                let mut per_node = vec![0i64; grid_nodes];
+                for (k, &g) in nodes.iter().enumerate() {
+                    per_node[g as usize] = v[k];
+                }
+                mesh.add_node_field_i64(&f.name, &per_node)?;
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,619 @@
+//! The level set `w = ½` of the generalized winding number of a segment soup.
+
+use std::collections::HashMap;
+use std::f64::consts::TAU;
+
+use glam::DVec2;
+use vfgrid::Grid;
+use winding::{ChordIntegrator, Segment, Soup};
+
+use super::{Corner, Crossing, Interface, scan_crossings};
+use crate::index::SegmentIndex;
+
+/// Exact orientation of `p` against the line `a → b`: positive left, negative right, zero
+/// on the line (Shewchuk's adaptive predicate).
+pub(crate) fn orient(a: DVec2, b: DVec2, p: DVec2) -> f64 {
+    robust::orient2d(
+        robust::Coord { x: a.x, y: a.y },
+        robust::Coord { x: b.x, y: b.y },
+        robust::Coord { x: p.x, y: p.y },
+    )
+}
+
+/// Cells of margin around the grid that the index and the reference rows cover.
+const MARGIN_CELLS: f64 = 4.0;
+
+/// The interface `w = ½` of a soup's generalized winding number `w`, prepared for the cells
+/// of a grid: level `w − ½`, positive inside.
+///
+/// # Method
+/// `w(p) = N(p) + A(p)/2π`, with `N` the integer winding number of the closed loops
+/// *soup + reversed chords* and `A` the angle the chords subtend (the identity of the
+/// `winding` crate). `N` is taken from a table of the loops' crossings of horizontal
+/// reference lines through the cell centres (exact half-open counting, as in
+/// `Soup::winding_numbers_on_row`) and carried from the reference line to `p` by the signed
+/// crossings of the vertical path between them, each decided by orient2d; `A` is evaluated
+/// at `p` (`ChordIntegrator::angle_sum`). A soup without open ends has `A = 0` and an exact
+/// integer `w` off the curve.
+///
+/// Along a path `a → b` the crossings of loop segments split the path into pieces. On a
+/// soup segment `w` jumps by ±1 (the multiplicity, for duplicated edges); on a chord the
+/// jump of `N` cancels the jump of `A`. A sign change of `w − ½` *at a jump* is the exact
+/// intersection of the path with that soup segment (computed on the segment, so the point
+/// lies on it to rounding); a sign change *inside a piece* (only where chords make `w`
+/// vary continuously) is bracketed between the piece's ends and refined by Illinois.
+///
+/// # Tolerance
+/// A crossing on a soup segment is within a few ulps of the segment (relative to the soup's
+/// extent from its box centre); a smooth root is within `1e-13 (hx + hy)` of the level set
+/// along the path. Paths are perturbed by `1e-10 (hx + hy)` when they pass exactly through
+/// a soup vertex; the point found still lies on the segment it crosses.
+///
+/// # Robustness
+/// The on-curve value is the mean of the one-sided limits (½ on an edge of a clean ring, as
+/// `winding` defines it), so a point exactly on the interface is a crossing at `t = 0`.
+/// Paths that leave the grid box grown by 4 cells, or stay degenerate under three
+/// perturbations, fall back to sampling the level at 64 points along the path with
+/// bisection: correct for sign changes the samples see, and slow (each evaluation scans
+/// the soup). An empty soup has no interface (level −½ everywhere).
+pub struct SoupInterface<'s> {
+    soup: &'s Soup,
+    origin: DVec2,
+    loops: Vec<Segment>,
+    soup_segments: usize,
+    chords: Option<ChordIntegrator<'s>>,
+    index: SegmentIndex,
+    rows: Rows,
+    cell: DVec2,
+    region: (DVec2, DVec2),
+    corners: Vec<Corner>,
+}
+
+/// Why a walk could not decide: the path or its start meets the curve exactly.
+struct Degenerate;
+
+impl<'s> SoupInterface<'s> {
+    /// Prepares the interface of `soup` for the cells of `grid`: a bucket index of the
+    /// soup's segments and chords over the grid box grown by four cells, the reference
+    /// crossing table, and the corners at the scale of one cell.
+    ///
+    /// Costs one pass over the segments per reference row they span plus sorting each
+    /// row's crossings; memory is linear in the grid's cells and the crossings.
+    pub fn new(soup: &'s Soup, grid: &Grid) -> SoupInterface<'s> {
+        let origin = soup.origin();
+        let cell = grid.cell_size();
+        let lo = grid.origin() - origin - MARGIN_CELLS * cell;
+        let nx = grid.nx() + 2 * MARGIN_CELLS as usize;
+        let ny = grid.ny() + 2 * MARGIN_CELLS as usize;
+        let hi = lo + cell * DVec2::new(nx as f64, ny as f64);
+        let mut loops: Vec<Segment> = soup.local_segments().to_vec();
+        let soup_segments = loops.len();
+        loops.extend(soup.local_chords().iter().map(|c| c.reversed()));
+        // Buckets of at most 4M cells: coarser than a cell on very large grids.
+        let factor = ((nx * ny) as f64 / 4.0e6).sqrt().ceil().max(1.0);
+        let (bx, by) = (
+            (nx as f64 / factor).ceil() as usize,
+            (ny as f64 / factor).ceil() as usize,
+        );
+        let bcell = DVec2::new((hi.x - lo.x) / bx as f64, (hi.y - lo.y) / by as f64);
+        let index = SegmentIndex::new(loops.iter().map(|s| (s.p0, s.p1)), lo, bcell, bx, by);
+        let rows = Rows::new(&loops, lo.y, cell.y, ny);
+        let chords = (!soup.local_chords().is_empty()).then(|| ChordIntegrator::new(soup, cell));
+        let mut iface = SoupInterface {
+            soup,
+            origin,
+            loops,
+            soup_segments,
+            chords,
+            index,
+            rows,
+            cell,
+            region: (lo, hi),
+            corners: Vec::new(),
+        };
+        iface.corners = iface.find_corners(((cell.x * cell.x + cell.y * cell.y) / 2.0).sqrt());
+        iface
+    }
+
+    /// The soup.
+    pub fn soup(&self) -> &Soup {
+        self.soup
+    }
+
+    fn chord_angle(&self, p: DVec2) -> f64 {
+        self.chords.as_ref().map_or(0.0, |c| c.angle_sum(p))
+    }
+
+    fn inside_region(&self, p: DVec2) -> bool {
+        let (lo, hi) = self.region;
+        p.x > lo.x && p.y > lo.y && p.x < hi.x && p.y < hi.y
+    }
+
+    /// `(N, A)` at a local point: the loops' integer winding number and the chord angle, or
+    /// `None` when the point or its path to the reference row meets the curve exactly.
+    fn state(&self, p: DVec2) -> Option<(i64, f64)> {
+        if !self.inside_region(p) {
+            return None;
+        }
+        let r = self.rows.nearest(p.y);
+        let q = DVec2::new(p.x, self.rows.y(r));
+        let n_q = self.rows.count_right_of(r, q.x, &self.loops)?;
+        let d = self.signed_crossings(q, p)?;
+        Some((n_q as i64 + d, self.chord_angle(p)))
+    }
+
+    /// Signed crossings of the loops by the path `q → p` (+1 entering a loop's left side),
+    /// `None` when the path touches a loop segment other than by a proper crossing.
+    fn signed_crossings(&self, q: DVec2, p: DVec2) -> Option<i64> {
+        if q == p {
+            return Some(0);
+        }
+        let mut near = Vec::new();
+        self.index.query(q.min(p), q.max(p), &mut near);
+        let mut sum = 0i64;
+        for &k in &near {
+            let s = &self.loops[k as usize];
+            match classify(s, q, p) {
+                Hit::None => {}
+                Hit::Proper { sign, .. } => sum += sign as i64,
+                Hit::Degenerate => return None,
+            }
+        }
+        Some(sum)
+    }
+
+    /// `w − ½` at a local point, with the perturbed and global fallbacks.
+    fn level_local(&self, p: DVec2) -> f64 {
+        if let Some((n, a)) = self.state(p) {
+            return n as f64 + a / TAU - 0.5;
+        }
+        let eps = 1e-10 * (self.cell.x + self.cell.y);
+        for u in PERTURB {
+            if let (Some((n1, a1)), Some((n2, a2))) =
+                (self.state(p + eps * u), self.state(p - eps * u))
+            {
+                return 0.5 * ((n1 + n2) as f64 + (a1 + a2) / TAU) - 0.5;
+            }
+        }
+        self.soup.winding_number(p + self.origin) - 0.5
+    }
+
+    /// The exact walk along the local path `a → b`.
+    fn walk(
+        &self,
+        a: DVec2,
+        b: DVec2,
+        first_only: bool,
+        out: &mut Vec<Crossing>,
+    ) -> Result<(), Degenerate> {
+        out.clear();
+        let Some((mut n, a_angle)) = self.state(a) else {
+            if self.level_local(a) == 0.0 {
+                out.push(Crossing {
+                    point: a + self.origin,
+                    t: 0.0,
+                    piece: self.segment_through(a),
+                });
+                if first_only {
+                    return Ok(());
+                }
+            }
+            return Err(Degenerate);
+        };
+        let mut near = Vec::new();
+        self.index.query(a.min(b), a.max(b), &mut near);
+        let mut events: Vec<(f64, i32, u32, f64)> = Vec::new();
+        for &k in &near {
+            let s = &self.loops[k as usize];
+            match classify(s, a, b) {
+                Hit::None => {}
+                Hit::Proper { sign, t, u } => events.push((t, sign, k, u)),
+                Hit::Degenerate => return Err(Degenerate),
+            }
+        }
+        events.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
+        let smooth = self.chords.is_some();
+        let at = |t: f64| a + t * (b - a);
+        let mut g_prev = n as f64 + a_angle / TAU - 0.5;
+        if g_prev == 0.0 {
+            out.push(Crossing {
+                point: a + self.origin,
+                t: 0.0,
+                piece: None,
+            });
+            if first_only {
+                return Ok(());
+            }
+        }
+        let mut t_prev = 0.0;
+        let tol = 1e-13 * (self.cell.x + self.cell.y) / (b - a).length().max(f64::MIN_POSITIVE);
+        let piece_end = |n: i64, t_prev: f64, t_end: f64, g_prev: f64, out: &mut Vec<Crossing>| {
+            // The level just before t_end, and a smooth root inside the piece if it changed sign.
+            let te = t_end - 1e-12 * (t_end - t_prev);
+            let g_end = n as f64 + self.chord_angle(at(te)) / TAU - 0.5;
+            if g_prev != 0.0 && g_end != 0.0 && (g_end > 0.0) != (g_prev > 0.0) {
+                let g = |t: f64| n as f64 + self.chord_angle(at(t)) / TAU - 0.5;
+                let root = super::illinois(g, t_prev, te, g_prev, g_end, tol);
+                out.push(Crossing {
+                    point: at(root) + self.origin,
+                    t: root,
+                    piece: None,
+                });
+            }
+            g_end
+        };
+        for &(t, sign, k, u) in &events {
+            if smooth {
+                g_prev = piece_end(n, t_prev, t, g_prev, out);
+                if first_only && !out.is_empty() {
+                    return Ok(());
+                }
+            }
+            n += sign as i64;
+            let s = &self.loops[k as usize];
+            let x = s.p0 + u * (s.p1 - s.p0);
+            let g_next = n as f64 + self.chord_angle(x) / TAU - 0.5;
+            if (k as usize) < self.soup_segments {
+                let changed = g_next == 0.0 || (g_prev != 0.0 && (g_next > 0.0) != (g_prev > 0.0));
+                if changed {
+                    out.push(Crossing {
+                        point: x + self.origin,
+                        t,
+                        piece: Some((s.p0 + self.origin, s.p1 + self.origin)),
+                    });
+                    if first_only {
+                        return Ok(());
+                    }
+                }
+            }
+            g_prev = g_next;
+            t_prev = t;
+        }
+        if smooth {
+            let g_b = n as f64 + self.chord_angle(b) / TAU - 0.5;
+            if g_prev != 0.0 && g_b != 0.0 && (g_b > 0.0) != (g_prev > 0.0) {
+                let g = |t: f64| n as f64 + self.chord_angle(at(t)) / TAU - 0.5;
+                let root = super::illinois(g, t_prev, 1.0, g_prev, g_b, tol);
+                out.push(Crossing {
+                    point: at(root) + self.origin,
+                    t: root,
+                    piece: None,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// A soup segment through the local point `p` (exactly), if any.
+    fn segment_through(&self, p: DVec2) -> Option<(DVec2, DVec2)> {
+        let mut near = Vec::new();
+        self.index.query(p, p, &mut near);
+        near.iter()
+            .filter(|&&k| (k as usize) < self.soup_segments)
+            .map(|&k| &self.loops[k as usize])
+            .find(|s| on_segment(s, p))
+            .map(|s| (s.p0 + self.origin, s.p1 + self.origin))
+    }
+
+    /// Corners at scale `h`: vertices of a chain (one segment in, one out) where the chain
+    /// turns by the largest angle between the points `h/2` before and after along it, within
+    /// a distance `h/2` of any other such vertex, and which separate `w > ½` from `w < ½`.
+    fn find_corners(&self, h: f64) -> Vec<Corner> {
+        let segs = &self.loops[..self.soup_segments];
+        if segs.is_empty() {
+            return Vec::new();
+        }
+        let key = |p: DVec2| (p.x.to_bits(), p.y.to_bits());
+        let mut outgoing: HashMap<(u64, u64), (u32, u32)> = HashMap::with_capacity(segs.len());
+        let mut incoming: HashMap<(u64, u64), (u32, u32)> = HashMap::with_capacity(segs.len());
+        for (k, s) in segs.iter().enumerate() {
+            outgoing.entry(key(s.p0)).or_insert((k as u32, 0)).1 += 1;
+            incoming.entry(key(s.p1)).or_insert((k as u32, 0)).1 += 1;
+        }
+        let unique = |m: &HashMap<(u64, u64), (u32, u32)>, p: DVec2| match m.get(&key(p)) {
+            Some(&(k, 1)) => Some(k as usize),
+            _ => None,
+        };
+        let succ = |k: usize| {
+            let p = segs[k].p1;
+            unique(&incoming, p).and(unique(&outgoing, p))
+        };
+        let pred = |k: usize| {
+            let p = segs[k].p0;
+            unique(&outgoing, p).and(unique(&incoming, p))
+        };
+        let half = 0.5 * h;
+        // The point at arc length `half` from the vertex `segs[k].p1` backwards (through
+        // segment k first) or forwards (through its successor first).
+        let walk = |mut k: usize, forward: bool| -> Option<DVec2> {
+            let mut left = half;
+            for _ in 0..10_000 {
+                let s = &segs[k];
+                let len = s.length();
+                if len >= left {
+                    let t = left / len;
+                    return Some(if forward {
+                        s.p0 + t * (s.p1 - s.p0)
+                    } else {
+                        s.p1 + t * (s.p0 - s.p1)
+                    });
+                }
+                left -= len;
+                k = if forward { succ(k)? } else { pred(k)? };
+            }
+            None
+        };
+        let mut candidates: Vec<(DVec2, f64, usize, f64)> = Vec::new();
+        for k in 0..segs.len() {
+            let Some(next) = succ(k) else { continue };
+            let v = segs[k].p1;
+            let (Some(before), Some(after)) = (walk(k, false), walk(next, true)) else {
+                continue;
+            };
+            let (d1, d2) = (v - before, after - v);
+            let turn = d1.perp_dot(d2).atan2(d1.dot(d2)).abs().to_degrees();
+            if turn >= MIN_CORNER_DEGREES {
+                // The sector left of before -> v -> after: from (after - v) counter-clockwise
+                // to (before - v).
+                let (f, b) = (after - v, before - v);
+                let mut left = f.perp_dot(b).atan2(f.dot(b));
+                if left < 0.0 {
+                    left += std::f64::consts::TAU;
+                }
+                candidates.push((v, turn, k, left));
+            }
+        }
+        // Non-maximum suppression within half a cell, then the interface test.
+        let mut buckets: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+        let cell_of = |p: DVec2| ((p.x / half).floor() as i64, (p.y / half).floor() as i64);
+        for (c, &(p, _, _, _)) in candidates.iter().enumerate() {
+            buckets.entry(cell_of(p)).or_default().push(c);
+        }
+        let mut corners = Vec::new();
+        for (c, &(p, turn, k, left)) in candidates.iter().enumerate() {
+            let (bi, bj) = cell_of(p);
+            let beaten = (-1..=1).any(|di| {
+                (-1..=1).any(|dj| {
+                    buckets.get(&(bi + di, bj + dj)).is_some_and(|list| {
+                        list.iter().any(|&o| {
+                            let (q, t, _, _) = candidates[o];
+                            o != c && q.distance(p) <= half && (t > turn || (t == turn && o < c))
+                        })
+                    })
+                })
+            });
+            if beaten {
+                continue;
+            }
+            // On the interface: w − ½ changes sign across the vertex along the bisector;
+            // the material is on the side where it is positive.
+            let Some(next) = succ(k) else { continue };
+            let (f, b) = (segs[next].p1 - p, segs[k].p0 - p);
+            let mut local = f.perp_dot(b).atan2(f.dot(b));
+            if local < 0.0 {
+                local += std::f64::consts::TAU;
+            }
+            let bis = DVec2::from_angle(0.5 * local).rotate(f.normalize_or_zero());
+            let eta = 1e-6 * h;
+            let (g1, g2) = (
+                self.level_local(p + eta * bis),
+                self.level_local(p - eta * bis),
+            );
+            if (g1 > 0.0) != (g2 > 0.0) && g1 != 0.0 && g2 != 0.0 {
+                let material = if g1 > 0.0 {
+                    left
+                } else {
+                    std::f64::consts::TAU - left
+                };
+                corners.push(Corner {
+                    point: p + self.origin,
+                    turn_degrees: turn,
+                    material_degrees: material.to_degrees(),
+                });
+            }
+        }
+        corners
+    }
+}
+
+/// Corners turning less than this are not kept at all (the option filters further).
+const MIN_CORNER_DEGREES: f64 = 10.0;
+
+/// Directions of the perturbations tried at degenerate points (unit, generic).
+const PERTURB: [DVec2; 3] = [
+    DVec2::new(0.6, 0.8),
+    DVec2::new(-0.8, 0.6),
+    DVec2::new(0.28, -0.96),
+];
+
+/// How a loop segment meets a path.
+enum Hit {
+    None,
+    /// A proper crossing at path parameter `t` and segment parameter `u`; `sign` +1 when the
+    /// path enters the segment's left side.
+    Proper {
+        sign: i32,
+        t: f64,
+        u: f64,
+    },
+    /// Touching, through a vertex, collinear overlap, or an end of the path on the segment.
+    Degenerate,
+}
+
+fn classify(s: &Segment, a: DVec2, b: DVec2) -> Hit {
+    let oa = orient(s.p0, s.p1, a);
+    let ob = orient(s.p0, s.p1, b);
+    if (oa > 0.0 && ob > 0.0) || (oa < 0.0 && ob < 0.0) {
+        return Hit::None;
+    }
+    let o0 = orient(a, b, s.p0);
+    let o1 = orient(a, b, s.p1);
+    if (o0 > 0.0 && o1 > 0.0) || (o0 < 0.0 && o1 < 0.0) {
+        return Hit::None;
+    }
+    if oa == 0.0 || ob == 0.0 || o0 == 0.0 || o1 == 0.0 {
+        // Some zero and not separated: they may touch. Collinear but disjoint pieces are
+        // also reported here; the caller perturbs, which is always safe.
+        return Hit::Degenerate;
+    }
+    Hit::Proper {
+        sign: if oa < 0.0 { 1 } else { -1 },
+        t: (oa / (oa - ob)).clamp(0.0, 1.0),
+        u: (o0 / (o0 - o1)).clamp(0.0, 1.0),
+    }
+}
+
+fn on_segment(s: &Segment, p: DVec2) -> bool {
+    orient(s.p0, s.p1, p) == 0.0
+        && p.x >= s.p0.x.min(s.p1.x)
+        && p.x <= s.p0.x.max(s.p1.x)
+        && p.y >= s.p0.y.min(s.p1.y)
+        && p.y <= s.p0.y.max(s.p1.y)
+}
+
+impl Interface for SoupInterface<'_> {
+    fn level(&self, p: DVec2) -> f64 {
+        self.level_local(p - self.origin)
+    }
+
+    fn crossings(&self, a: DVec2, b: DVec2, first_only: bool, out: &mut Vec<Crossing>) {
+        let (la, lb) = (a - self.origin, b - self.origin);
+        let inside = self.inside_region(la) && self.inside_region(lb);
+        if inside {
+            if self.walk(la, lb, first_only, out).is_ok() {
+                return;
+            }
+            if first_only && out.first().is_some_and(|c| c.t == 0.0) {
+                return;
+            }
+            let eps = 1e-10 * (self.cell.x + self.cell.y);
+            for u in PERTURB {
+                let (pa, pb) = (la + eps * u, lb + eps * u);
+                if self.inside_region(pa)
+                    && self.inside_region(pb)
+                    && self.walk(pa, pb, first_only, out).is_ok()
+                {
+                    return;
+                }
+            }
+        }
+        let tol = 1e-13 * (self.cell.x + self.cell.y) / (b - a).length().max(f64::MIN_POSITIVE);
+        scan_crossings(|p| self.level(p), a, b, first_only, 64, tol, out);
+    }
+
+    fn corners(&self, min_turn_degrees: f64) -> Vec<Corner> {
+        self.corners
+            .iter()
+            .filter(|c| c.turn_degrees >= min_turn_degrees)
+            .copied()
+            .collect()
+    }
+}
+
+/// The crossings of the loops with horizontal reference lines `y_r = y0 + (r + ½) hy`.
+struct Rows {
+    y0: f64,
+    hy: f64,
+    /// Per row: `(x, sign, segment)` sorted by x.
+    crossings: Vec<Vec<(f64, i32, u32)>>,
+    /// Per row: `suffix[k]` = sum of signs of `crossings[k..]`.
+    suffix: Vec<Vec<i32>>,
+    /// Per row: the largest error bound of an approximate crossing x.
+    band: Vec<f64>,
+    /// Per row: x-intervals where a query lies on the curve (vertices and horizontal
+    /// segments on the row), sorted by start.
+    touching: Vec<Vec<(f64, f64)>>,
+}
+
+impl Rows {
+    fn new(loops: &[Segment], y0: f64, hy: f64, rows: usize) -> Rows {
+        let mut crossings = vec![Vec::new(); rows];
+        let mut touching = vec![Vec::new(); rows];
+        let mut band = vec![0.0f64; rows];
+        let y_of = |r: usize| y0 + (r as f64 + 0.5) * hy;
+        for (k, s) in loops.iter().enumerate() {
+            let (ylo, yhi) = (s.p0.y.min(s.p1.y), s.p0.y.max(s.p1.y));
+            let r0 = ((ylo - y0) / hy - 0.5).floor().max(0.0);
+            let r1 = ((yhi - y0) / hy - 0.5).ceil();
+            if !(r0.is_finite() && r1.is_finite()) || r1 < 0.0 {
+                continue;
+            }
+            let (r0, r1) = (r0 as usize, (r1 as usize).min(rows.saturating_sub(1)));
+            for r in r0..=r1 {
+                let y = y_of(r);
+                let above0 = s.p0.y >= y;
+                let above1 = s.p1.y >= y;
+                if s.p0.y == y {
+                    touching[r].push((s.p0.x, s.p0.x));
+                }
+                if s.p1.y == y {
+                    touching[r].push((s.p1.x, s.p1.x));
+                }
+                if s.p0.y == y && s.p1.y == y {
+                    touching[r].push((s.p0.x.min(s.p1.x), s.p0.x.max(s.p1.x)));
+                }
+                if above0 != above1 {
+                    let t = (y - s.p0.y) / (s.p1.y - s.p0.y);
+                    let x = s.p0.x + t * (s.p1.x - s.p0.x);
+                    let scale = s.p0.x.abs() + s.p1.x.abs() + (s.p1.x - s.p0.x).abs();
+                    band[r] = band[r].max(16.0 * f64::EPSILON * scale + f64::MIN_POSITIVE);
+                    crossings[r].push((x, if above1 { 1 } else { -1 }, k as u32));
+                }
+            }
+        }
+        let mut suffix = Vec::with_capacity(rows);
+        for r in 0..rows {
+            crossings[r].sort_by(|a, b| a.0.total_cmp(&b.0));
+            let c = &crossings[r];
+            let mut s = vec![0i32; c.len() + 1];
+            for k in (0..c.len()).rev() {
+                s[k] = s[k + 1] + c[k].1;
+            }
+            suffix.push(s);
+            touching[r].sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
+        Rows {
+            y0,
+            hy,
+            crossings,
+            suffix,
+            band,
+            touching,
+        }
+    }
+
+    fn y(&self, r: usize) -> f64 {
+        self.y0 + (r as f64 + 0.5) * self.hy
+    }
+
+    fn nearest(&self, y: f64) -> usize {
+        let r = ((y - self.y0) / self.hy - 0.5).round();
+        (r.max(0.0) as usize).min(self.crossings.len().saturating_sub(1))
+    }
+
+    /// Signed crossings right of `x` on row `r`, or `None` when `(x, y_r)` is on the curve.
+    fn count_right_of(&self, r: usize, x: f64, loops: &[Segment]) -> Option<i32> {
+        let row = &self.crossings[r];
+        let band = self.band[r];
+        let lo = row.partition_point(|c| c.0 < x - band);
+        let hi = row.partition_point(|c| c.0 <= x + band);
+        let mut count = self.suffix[r][hi];
+        let p = DVec2::new(x, self.y(r));
+        for &(_, sign, k) in &row[lo..hi] {
+            let s = &loops[k as usize];
+            let o = orient(s.p0, s.p1, p);
+            if o == 0.0 {
+                return None;
+            }
+            if o * sign as f64 > 0.0 {
+                count += sign;
+            }
+        }
+        let t = &self.touching[r];
+        let end = t.partition_point(|iv| iv.0 <= x);
+        if t[..end].iter().any(|iv| iv.1 >= x) {
+            return None;
+        }
+        Some(count)
+    }
+}

@@ -1,0 +1,399 @@
+//! Connectivity of the mesh being fitted: boundary structure, wedges, pillowing.
+
+use glam::DVec2;
+use quadout::{BoundaryLoop, QuadMesh, Side};
+
+pub(crate) const NONE: u32 = u32::MAX;
+
+/// Compressed rows: `items[start[k]..start[k + 1]]` for key `k`.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Csr<T> {
+    pub start: Vec<u32>,
+    pub items: Vec<T>,
+}
+
+impl<T: Copy> Csr<T> {
+    pub(crate) fn from_pairs(keys: usize, pairs: &[(u32, T)]) -> Csr<T> {
+        let mut start = vec![0u32; keys + 1];
+        for &(k, _) in pairs {
+            start[k as usize + 1] += 1;
+        }
+        for k in 0..keys {
+            start[k + 1] += start[k];
+        }
+        let mut fill = start.clone();
+        let mut items: Vec<T> = Vec::with_capacity(pairs.len());
+        // Placeholders, overwritten below (T: Copy, pairs non-empty when items are needed).
+        if let Some(&(_, first)) = pairs.first() {
+            items.resize(pairs.len(), first);
+        }
+        for &(k, v) in pairs {
+            items[fill[k as usize] as usize] = v;
+            fill[k as usize] += 1;
+        }
+        Csr { start, items }
+    }
+
+    pub(crate) fn get(&self, k: u32) -> &[T] {
+        let (s, e) = (self.start[k as usize], self.start[k as usize + 1]);
+        &self.items[s as usize..e as usize]
+    }
+}
+
+/// What a node of the fitted mesh is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Role {
+    /// On a boundary loop, once (a manifold boundary node).
+    Boundary,
+    /// On a boundary loop twice: a kept pinch point, fixed where it is.
+    Pinch,
+    /// The pillow copy of a boundary node (one per wedge).
+    Copy,
+    /// Anything else.
+    Interior,
+}
+
+/// The boundary of a staircase mesh as node sequences.
+pub(crate) struct BoundaryInfo {
+    /// Per node: how many times it appears on the loops (0 interior, 1 boundary, 2 pinch).
+    pub visits: Vec<u8>,
+    /// Per boundary node visited once: previous and next node along its loop.
+    pub prev: Vec<u32>,
+    pub next: Vec<u32>,
+}
+
+impl BoundaryInfo {
+    pub(crate) fn new(mesh: &QuadMesh) -> BoundaryInfo {
+        let n = mesh.num_nodes();
+        let mut visits = vec![0u8; n];
+        let mut prev = vec![NONE; n];
+        let mut next = vec![NONE; n];
+        for l in mesh.loops() {
+            let len = l.sides.len();
+            for (k, &side) in l.sides.iter().enumerate() {
+                let [a, b] = mesh.side_nodes(side);
+                let [_, c] = mesh.side_nodes(l.sides[(k + 1) % len]);
+                visits[b as usize] = visits[b as usize].saturating_add(1);
+                prev[b as usize] = a;
+                next[b as usize] = c;
+            }
+        }
+        for v in 0..n {
+            if visits[v] != 1 {
+                prev[v] = NONE;
+                next[v] = NONE;
+            }
+        }
+        BoundaryInfo { visits, prev, next }
+    }
+}
+
+/// The mesh being fitted: connectivity and provenance fixed, positions moving.
+pub(crate) struct Work {
+    pub pos: Vec<DVec2>,
+    /// Where each node goes when relaxed fully: the staircase (pillow copies inset).
+    pub safe: Vec<DVec2>,
+    pub node_grid: Vec<u32>,
+    pub quads: Vec<[u32; 4]>,
+    pub elem_cell: Vec<u32>,
+    pub loops: Vec<BoundaryLoop>,
+    pub role: Vec<Role>,
+    /// For copies: the boundary node copied; else `NONE`.
+    pub copy_of: Vec<u32>,
+    /// Per node of the staircase that is a boundary node: previous/next along the loop.
+    pub prev: Vec<u32>,
+    pub next: Vec<u32>,
+    /// Number of nodes of the staircase (copies come after).
+    pub staircase_nodes: usize,
+    /// Number of staircase elements (pillow elements come after).
+    pub staircase_elements: usize,
+    /// Kept pinch nodes with each wedge's `(incoming from, outgoing to)` boundary neighbours.
+    pub pinch_wedges: Vec<(u32, Vec<(u32, u32)>)>,
+}
+
+/// Offset of a pillow copy from its boundary node in the fully relaxed (safe) mesh, in
+/// units of the smaller cell side: small enough (< 1/4) that every staircase element with
+/// inset corners stays convex.
+pub(crate) const SAFE_INSET: f64 = 0.2;
+/// Offset of the two copies of a split pinch node into their own cells in the safe mesh.
+pub(crate) const SAFE_SPLIT: f64 = 0.04;
+
+impl Work {
+    /// The working mesh of `mesh` with one layer of pillow elements along every loop when
+    /// `pillow`, else the staircase itself. Positions start at the safe positions.
+    pub(crate) fn new(mesh: &QuadMesh, info: &BoundaryInfo, pillow: bool) -> Work {
+        let grid = mesh.grid();
+        let hmin = grid.cell_size().x.min(grid.cell_size().y);
+        let n0 = mesh.num_nodes();
+        let m0 = mesh.num_elements();
+        let quads0 = mesh.quads();
+        let grid_pos: Vec<DVec2> = (0..n0 as u32)
+            .map(|v| {
+                let (i, j) = mesh.node_grid_coords(v);
+                grid.node(i, j)
+            })
+            .collect();
+        // Node -> (element, corner) incidences.
+        let mut pairs = Vec::with_capacity(4 * m0);
+        for (e, q) in quads0.iter().enumerate() {
+            for (k, &v) in q.iter().enumerate() {
+                pairs.push((v, (e as u32, k as u8)));
+            }
+        }
+        let incid = Csr::from_pairs(n0, &pairs);
+        // Split pinch copies: boundary nodes sharing their grid node with another node.
+        let mut split = vec![false; n0];
+        for v in 1..n0 {
+            if mesh.node_grid_indices()[v] == mesh.node_grid_indices()[v - 1] {
+                split[v] = true;
+                split[v - 1] = true;
+            }
+        }
+        // Fans of each boundary node: element groups around it connected through edges at
+        // it. fan[(e, k)] is the fan index of element e's corner k at a boundary node.
+        let mut fan_of_corner: Vec<[u8; 4]> = vec![[0; 4]; m0];
+        let mut fans_at: Vec<u8> = vec![0; n0];
+        for v in 0..n0 {
+            if info.visits[v] == 0 {
+                continue;
+            }
+            let inc = incid.get(v as u32);
+            let mut parent: Vec<usize> = (0..inc.len()).collect();
+            fn find(p: &mut [usize], mut x: usize) -> usize {
+                while p[x] != x {
+                    p[x] = p[p[x]];
+                    x = p[x];
+                }
+                x
+            }
+            let others = |&(e, k): &(u32, u8)| {
+                let q = quads0[e as usize];
+                [q[(k as usize + 1) % 4], q[(k as usize + 3) % 4]]
+            };
+            for a in 0..inc.len() {
+                for b in a + 1..inc.len() {
+                    let (oa, ob) = (others(&inc[a]), others(&inc[b]));
+                    if oa.iter().any(|u| ob.contains(u)) {
+                        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+                        if ra != rb {
+                            parent[ra.max(rb)] = ra.min(rb);
+                        }
+                    }
+                }
+            }
+            let mut label = vec![u8::MAX; inc.len()];
+            let mut count = 0u8;
+            for a in 0..inc.len() {
+                let r = find(&mut parent, a);
+                if label[r] == u8::MAX {
+                    label[r] = count;
+                    count += 1;
+                }
+                label[a] = label[r];
+                let (e, k) = inc[a];
+                fan_of_corner[e as usize][k as usize] = label[a];
+            }
+            fans_at[v] = count;
+        }
+        // Each fan's incoming and outgoing boundary sides at its node: the element edges at
+        // the node (from the fan's elements) that are boundary sides.
+        let mut boundary_sides = std::collections::HashSet::new();
+        for l in mesh.loops() {
+            for &s in &l.sides {
+                let [a, b] = mesh.side_nodes(s);
+                boundary_sides.insert((a, b));
+            }
+        }
+        let fan_sides = |v: usize, fan: u8| -> Option<(u32, u32)> {
+            let (mut inc, mut out) = (None, None);
+            for &(e, k) in incid.get(v as u32) {
+                if fan_of_corner[e as usize][k as usize] != fan {
+                    continue;
+                }
+                let q = quads0[e as usize];
+                let (a, w) = (q[(k as usize + 3) % 4], q[(k as usize + 1) % 4]);
+                if boundary_sides.contains(&(a, v as u32)) {
+                    inc = Some(a);
+                }
+                if boundary_sides.contains(&(v as u32, w)) {
+                    out = Some(w);
+                }
+            }
+            Some((inc?, out?))
+        };
+        let bisector = |v: usize, a: u32, w: u32| -> DVec2 {
+            let d1 = (grid_pos[a as usize] - grid_pos[v]).normalize_or_zero();
+            let d2 = (grid_pos[w as usize] - grid_pos[v]).normalize_or_zero();
+            // Material sector: from d2 counter-clockwise to d1.
+            let mut ang = d2.perp_dot(d1).atan2(d2.dot(d1));
+            if ang <= 0.0 {
+                ang += std::f64::consts::TAU;
+            }
+            DVec2::from_angle(0.5 * ang).rotate(d2)
+        };
+        let fan_bisector = |v: usize, fan: u8| -> DVec2 {
+            fan_sides(v, fan).map_or(DVec2::ZERO, |(a, w)| bisector(v, a, w))
+        };
+        let mut pinch_wedges = Vec::new();
+        for v in 0..n0 {
+            if fans_at[v] >= 2 {
+                let wedges: Vec<(u32, u32)> =
+                    (0..fans_at[v]).filter_map(|f| fan_sides(v, f)).collect();
+                pinch_wedges.push((v as u32, wedges));
+            }
+        }
+        let mut safe: Vec<DVec2> = grid_pos.clone();
+        for v in 0..n0 {
+            if split[v] && fans_at[v] == 1 {
+                safe[v] += SAFE_SPLIT * hmin * fan_bisector(v, 0);
+            }
+        }
+        let mut role: Vec<Role> = (0..n0)
+            .map(|v| match info.visits[v] {
+                0 => Role::Interior,
+                1 => Role::Boundary,
+                _ => Role::Pinch,
+            })
+            .collect();
+        let mut node_grid = mesh.node_grid_indices().to_vec();
+        let mut copy_of = vec![NONE; n0];
+        let mut quads: Vec<[u32; 4]> = quads0.to_vec();
+        let mut elem_cell = mesh.element_cells().to_vec();
+        let mut loops = mesh.loops().to_vec();
+        if pillow {
+            // Copy ids: first_copy[v] + fan.
+            let mut first_copy = vec![NONE; n0];
+            let mut next_id = n0 as u32;
+            for v in 0..n0 {
+                if fans_at[v] > 0 {
+                    first_copy[v] = next_id;
+                    for f in 0..fans_at[v] {
+                        safe.push(grid_pos[v] + SAFE_INSET * hmin * fan_bisector(v, f));
+                        node_grid.push(mesh.node_grid_indices()[v]);
+                        role.push(Role::Copy);
+                        copy_of.push(v as u32);
+                    }
+                    next_id += fans_at[v] as u32;
+                }
+            }
+            let copy = |v: u32, e: usize, k: usize| -> u32 {
+                first_copy[v as usize] + fan_of_corner[e][k] as u32
+            };
+            for (e, q) in quads.iter_mut().enumerate() {
+                for k in 0..4 {
+                    if fans_at[q[k] as usize] > 0 {
+                        q[k] = copy(q[k], e, k);
+                    }
+                }
+            }
+            for l in &mut loops {
+                for side in &mut l.sides {
+                    let e = side.element as usize;
+                    let s = side.side as usize;
+                    let q0 = quads0[e];
+                    let (a, b) = (q0[s], q0[(s + 1) % 4]);
+                    let new = [a, b, copy(b, e, (s + 1) % 4), copy(a, e, s)];
+                    *side = Side {
+                        element: quads.len() as u32,
+                        side: 0,
+                    };
+                    quads.push(new);
+                    elem_cell.push(mesh.element_cells()[e]);
+                }
+            }
+        }
+        let pos = safe.clone();
+        Work {
+            pos,
+            safe,
+            node_grid,
+            quads,
+            elem_cell,
+            loops,
+            role,
+            copy_of,
+            prev: info.prev.clone(),
+            next: info.next.clone(),
+            staircase_nodes: n0,
+            staircase_elements: m0,
+            pinch_wedges,
+        }
+    }
+
+    pub(crate) fn num_nodes(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// Node -> (element, corner) incidences.
+    pub(crate) fn incidences(&self) -> Csr<(u32, u8)> {
+        let mut pairs = Vec::with_capacity(4 * self.quads.len());
+        for (e, q) in self.quads.iter().enumerate() {
+            for (k, &v) in q.iter().enumerate() {
+                pairs.push((v, (e as u32, k as u8)));
+            }
+        }
+        Csr::from_pairs(self.num_nodes(), &pairs)
+    }
+
+    /// Node -> edge neighbours, ascending, each once.
+    pub(crate) fn neighbours(&self) -> Csr<u32> {
+        let mut pairs = Vec::with_capacity(8 * self.quads.len());
+        for q in &self.quads {
+            for k in 0..4 {
+                let (a, b) = (q[k], q[(k + 1) % 4]);
+                pairs.push((a, b));
+                pairs.push((b, a));
+            }
+        }
+        pairs.sort_unstable();
+        pairs.dedup();
+        Csr::from_pairs(self.num_nodes(), &pairs)
+    }
+
+    /// Graph distance of every node from the boundary loops (0 on them), up to `limit`
+    /// (nodes farther get `limit + 1`).
+    pub(crate) fn rings(&self, nbrs: &Csr<u32>, limit: u32) -> Vec<u32> {
+        let mut ring = vec![limit + 1; self.num_nodes()];
+        let mut frontier: Vec<u32> = Vec::new();
+        for l in &self.loops {
+            for &s in &l.sides {
+                let q = self.quads[s.element as usize];
+                let a = q[s.side as usize];
+                if ring[a as usize] != 0 {
+                    ring[a as usize] = 0;
+                    frontier.push(a);
+                }
+            }
+        }
+        for d in 1..=limit {
+            let mut next = Vec::new();
+            for &v in &frontier {
+                for &u in nbrs.get(v) {
+                    if ring[u as usize] > d {
+                        ring[u as usize] = d;
+                        next.push(u);
+                    }
+                }
+            }
+            frontier = next;
+        }
+        ring
+    }
+
+    /// The corners of element `e` at the current positions.
+    pub(crate) fn corners(&self, e: usize) -> [DVec2; 4] {
+        self.quads[e].map(|v| self.pos[v as usize])
+    }
+
+    /// Boundary edges as node pairs, loop by loop.
+    pub(crate) fn boundary_edges(&self) -> Vec<[u32; 2]> {
+        let mut out = Vec::new();
+        for l in &self.loops {
+            for &s in &l.sides {
+                let q = self.quads[s.element as usize];
+                out.push([q[s.side as usize], q[(s.side as usize + 1) % 4]]);
+            }
+        }
+        out
+    }
+}
