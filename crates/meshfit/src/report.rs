@@ -243,10 +243,11 @@ pub(crate) fn point_segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     p.distance(a + t * d)
 }
 
-/// Distance from `p` to the interface found along `±n` within `reach`: the nearer crossing,
-/// or the distance to the straight piece it lies on when that is smaller. An upper bound on
-/// the Euclidean distance; exact when the nearest interface point lies on that piece or
-/// along `n`. `None` when neither direction crosses the interface within `reach`.
+/// Distance from `p` to the interface found along `±n` within `reach` (when neither crosses
+/// it, along `n` turned by ±45° and ±90°): the nearest crossing, or the distance to the
+/// straight piece it lies on when that is smaller. An upper bound on the Euclidean
+/// distance; exact when the nearest interface point lies on that piece or along a direction
+/// tried. `None` when no direction crosses the interface within `reach`.
 pub(crate) fn distance_along(
     iface: &(impl Interface + ?Sized),
     p: DVec2,
@@ -255,14 +256,31 @@ pub(crate) fn distance_along(
 ) -> Option<f64> {
     let mut best: Option<f64> = None;
     let mut out = Vec::with_capacity(1);
-    for dir in [n, -n] {
-        iface.crossings(p, p + reach * dir, true, &mut out);
-        if let Some(c) = out.first() {
-            let mut d = c.point.distance(p);
-            if let Some((a, b)) = c.piece {
-                d = d.min(point_segment_distance(p, a, b));
+    let d45 = DVec2::from_angle(std::f64::consts::FRAC_PI_4);
+    let tries: [&[DVec2]; 2] = [
+        &[n, -n],
+        &[
+            d45.rotate(n),
+            -d45.rotate(n),
+            d45.rotate(-n.perp()),
+            -d45.rotate(-n.perp()),
+            n.perp(),
+            -n.perp(),
+        ],
+    ];
+    for dirs in tries {
+        for &dir in dirs {
+            iface.crossings(p, p + reach * dir, true, &mut out);
+            if let Some(c) = out.first() {
+                let mut d = c.point.distance(p);
+                if let Some((a, b)) = c.piece {
+                    d = d.min(point_segment_distance(p, a, b));
+                }
+                best = Some(best.map_or(d, |x: f64| x.min(d)));
             }
-            best = Some(best.map_or(d, |x: f64| x.min(d)));
+        }
+        if best.is_some() {
+            break;
         }
     }
     best

@@ -7,3 +7,9 @@ mod util;
 /// Circles and ellipses over the whole range of cell sizes: nodes on the curve, area
 /// converging at second order, quality.
 mod convergence;
+
+/// The real fixtures: glyphs at the clean topology, messy Chesapeake.
+mod fixtures;
+
+/// The interfaces against the direct winding-number sum and known shapes.
+mod interface;

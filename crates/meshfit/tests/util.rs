@@ -192,3 +192,45 @@ pub fn loglog_slope(points: &[(f64, f64)]) -> f64 {
     }
     num / den
 }
+
+/// The threshold the CLI's `--betti B0,B1` picks: the middle of the widest range of
+/// thresholds over which the diagram of `fractions` has Betti numbers `target` (the last
+/// range reaching down to the lowest fraction takes its top). `None` when no range has them.
+pub fn threshold_for_betti(fractions: &VolumeFractions, target: [usize; 2]) -> Option<f64> {
+    let diagram = dualcomplex::persistence(fractions).expect("persistence");
+    let curve = diagram.betti_curve();
+    let lowest = fractions
+        .values()
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    (0..curve.len())
+        .filter(|&k| curve[k].1 == target)
+        .map(|k| {
+            let top = curve[k].0;
+            let below = curve.get(k + 1).map(|c| c.0);
+            let width = top - below.unwrap_or(lowest);
+            let t = below.map_or(top, |b| 0.5 * (b + top));
+            (width, t)
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, t)| t)
+}
+
+/// Geometry measured against a clean reference: the 99th percentile and the maximum of the
+/// boundary's distance to the clean curves (nodes and edge midpoints, in units of `h`), and
+/// the relative area error against the clean area.
+pub struct Fidelity {
+    pub p99: f64,
+    pub max: f64,
+    pub area_error: f64,
+}
+
+pub fn fidelity(mesh: &QuadMesh, clean: &Curves, clean_area: f64, h: f64) -> Fidelity {
+    let d = boundary_distances(mesh, clean, 4.0 * h);
+    Fidelity {
+        p99: quantile(&d, 0.99) / h,
+        max: d.iter().copied().fold(0.0, f64::max) / h,
+        area_error: (area(mesh) - clean_area) / clean_area,
+    }
+}

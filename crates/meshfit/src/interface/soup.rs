@@ -41,7 +41,10 @@ const MARGIN_CELLS: f64 = 4.0;
 /// jump of `N` cancels the jump of `A`. A sign change of `w − ½` *at a jump* is the exact
 /// intersection of the path with that soup segment (computed on the segment, so the point
 /// lies on it to rounding); a sign change *inside a piece* (only where chords make `w`
-/// vary continuously) is bracketed between the piece's ends and refined by Illinois.
+/// vary continuously) is bracketed by sampling the piece at 1/16 of a cell and refined by
+/// Illinois; two sign changes closer than that (only near open ends) can be missed. On a
+/// chord `w` is continuous, and a sign change across it is a crossing at the chord (the
+/// level set of a straight gap is its chord).
 ///
 /// # Tolerance
 /// A crossing on a soup segment is within a few ulps of the segment (relative to the soup's
@@ -214,8 +217,8 @@ impl<'s> SoupInterface<'s> {
         events.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
         let smooth = self.chords.is_some();
         let at = |t: f64| a + t * (b - a);
-        let mut g_prev = n as f64 + a_angle / TAU - 0.5;
-        if g_prev == 0.0 {
+        let g_a = n as f64 + a_angle / TAU - 0.5;
+        if g_a == 0.0 {
             out.push(Crossing {
                 point: a + self.origin,
                 t: 0.0,
@@ -225,60 +228,83 @@ impl<'s> SoupInterface<'s> {
                 return Ok(());
             }
         }
-        let mut t_prev = 0.0;
         let tol = 1e-13 * (self.cell.x + self.cell.y) / (b - a).length().max(f64::MIN_POSITIVE);
-        let piece_end = |n: i64, t_prev: f64, t_end: f64, g_prev: f64, out: &mut Vec<Crossing>| {
-            // The level just before t_end, and a smooth root inside the piece if it changed sign.
-            let te = t_end - 1e-12 * (t_end - t_prev);
-            let g_end = n as f64 + self.chord_angle(at(te)) / TAU - 0.5;
-            if g_prev != 0.0 && g_end != 0.0 && (g_end > 0.0) != (g_prev > 0.0) {
-                let g = |t: f64| n as f64 + self.chord_angle(at(t)) / TAU - 0.5;
-                let root = super::illinois(g, t_prev, te, g_prev, g_end, tol);
-                out.push(Crossing {
-                    point: at(root) + self.origin,
-                    t: root,
-                    piece: None,
-                });
-            }
-            g_end
-        };
-        for &(t, sign, k, u) in &events {
-            if smooth {
-                g_prev = piece_end(n, t_prev, t, g_prev, out);
-                if first_only && !out.is_empty() {
-                    return Ok(());
-                }
-            }
-            n += sign as i64;
-            let s = &self.loops[k as usize];
-            let x = s.p0 + u * (s.p1 - s.p0);
-            let g_next = n as f64 + self.chord_angle(x) / TAU - 0.5;
-            if (k as usize) < self.soup_segments {
-                let changed = g_next == 0.0 || (g_prev != 0.0 && (g_next > 0.0) != (g_prev > 0.0));
-                if changed {
+        let differs = |x: f64, y: f64| x != 0.0 && y != 0.0 && (x > 0.0) != (y > 0.0);
+        // Pieces between consecutive events: `w` is continuous inside each (N fixed, the
+        // chord angle smooth), so it is evaluated just inside the piece's ends, never on a
+        // segment or chord itself.
+        let mut g_end = g_a;
+        for piece in 0..=events.len() {
+            let t_lo = if piece == 0 { 0.0 } else { events[piece - 1].0 };
+            let t_hi = events.get(piece).map_or(1.0, |e| e.0);
+            let eta = 1e-12 * (t_hi - t_lo);
+            let g_lo = if piece == 0 {
+                g_a
+            } else {
+                let (t, sign, k, u) = events[piece - 1];
+                n += sign as i64;
+                let g_lo = if smooth {
+                    n as f64 + self.chord_angle(at(t_lo + eta)) / TAU - 0.5
+                } else {
+                    n as f64 - 0.5
+                };
+                // A jump across ½ on a soup segment: the crossing is on the segment. On a
+                // chord `w` is continuous, but the level set of a straight gap runs along the
+                // chord itself (it subtends π from every point on it): a sign change between
+                // the two sides is a crossing at the chord.
+                if g_lo == 0.0 || differs(g_end, g_lo) {
+                    let s = &self.loops[k as usize];
+                    let on_soup = (k as usize) < self.soup_segments;
                     out.push(Crossing {
-                        point: x + self.origin,
+                        point: s.p0 + u * (s.p1 - s.p0) + self.origin,
                         t,
-                        piece: Some((s.p0 + self.origin, s.p1 + self.origin)),
+                        piece: on_soup.then(|| (s.p0 + self.origin, s.p1 + self.origin)),
                     });
                     if first_only {
                         return Ok(());
                     }
                 }
-            }
-            g_prev = g_next;
-            t_prev = t;
-        }
-        if smooth {
-            let g_b = n as f64 + self.chord_angle(b) / TAU - 0.5;
-            if g_prev != 0.0 && g_b != 0.0 && (g_b > 0.0) != (g_prev > 0.0) {
+                g_lo
+            };
+            g_end = g_lo;
+            if smooth && t_hi > t_lo {
+                // Sampled at 1/16 of a cell inside the piece, each sign change refined.
+                let t_start = if piece == 0 { 0.0 } else { t_lo + eta };
+                let t_end = if piece == events.len() {
+                    1.0
+                } else {
+                    t_hi - eta
+                };
+                let len = (t_end - t_start) * (b - a).length();
+                let steps =
+                    ((len / (self.cell.min_element() / 16.0)).ceil() as usize).clamp(1, 4096);
                 let g = |t: f64| n as f64 + self.chord_angle(at(t)) / TAU - 0.5;
-                let root = super::illinois(g, t_prev, 1.0, g_prev, g_b, tol);
-                out.push(Crossing {
-                    point: at(root) + self.origin,
-                    t: root,
-                    piece: None,
-                });
+                let (mut t0, mut g0) = (t_start, g_lo);
+                for s in 1..=steps {
+                    let t1 = if s == steps {
+                        t_end
+                    } else {
+                        t_start + (t_end - t_start) * s as f64 / steps as f64
+                    };
+                    let g1 = g(t1);
+                    if differs(g0, g1) {
+                        let root = super::illinois(g, t0, t1, g0, g1, tol);
+                        out.push(Crossing {
+                            point: at(root) + self.origin,
+                            t: root,
+                            piece: None,
+                        });
+                        if first_only {
+                            return Ok(());
+                        }
+                    }
+                    if g1 != 0.0 {
+                        (t0, g0) = (t1, g1);
+                    } else {
+                        t0 = t1;
+                    }
+                }
+                g_end = g0;
             }
         }
         Ok(())
@@ -479,11 +505,19 @@ impl Interface for SoupInterface<'_> {
     fn crossings(&self, a: DVec2, b: DVec2, first_only: bool, out: &mut Vec<Crossing>) {
         let (la, lb) = (a - self.origin, b - self.origin);
         let inside = self.inside_region(la) && self.inside_region(lb);
+        let exact_start = |out: &mut Vec<Crossing>| {
+            // A crossing at the start is the start itself, not its round trip to the frame.
+            for c in out.iter_mut().filter(|c| c.t == 0.0) {
+                c.point = a;
+            }
+        };
         if inside {
             if self.walk(la, lb, first_only, out).is_ok() {
+                exact_start(out);
                 return;
             }
             if first_only && out.first().is_some_and(|c| c.t == 0.0) {
+                exact_start(out);
                 return;
             }
             let eps = 1e-10 * (self.cell.x + self.cell.y);
