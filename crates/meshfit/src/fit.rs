@@ -445,13 +445,15 @@ pub fn fit<I: Interface>(
             cell,
         )
     });
-    let area: f64 = (0..work.quads.len())
+    // Summed in element order (a parallel sum would depend on the thread count).
+    let areas: Vec<f64> = (0..work.quads.len())
         .into_par_iter()
         .map(|e| {
             let c = work.corners(e);
             0.5 * (0..4).map(|k| c[k].perp_dot(c[(k + 1) % 4])).sum::<f64>()
         })
-        .sum();
+        .collect();
+    let area: f64 = areas.iter().sum();
 
     tr("report");
     let pillow_elements = work.quads.len() - work.staircase_elements;

@@ -197,45 +197,13 @@ fn fraction_interface_reproduces_a_straight_line() {
     }
 }
 
-fn ring_strategy() -> impl Strategy<Value = Vec<Vec<DVec2>>> {
-    // One to three random star-shaped rings, some with a gap (an open chain).
-    prop::collection::vec(
-        (
-            -1.0f64..1.0,
-            -1.0f64..1.0,
-            0.3f64..1.2,
-            prop::collection::vec(0.6f64..1.4, 5..20),
-            any::<bool>(),
-        ),
-        1..4,
-    )
-    .prop_map(|rings| {
-        rings
-            .into_iter()
-            .map(|(cx, cy, r, radii, gap)| {
-                let n = radii.len();
-                let mut pts: Vec<DVec2> = (0..=n)
-                    .map(|k| {
-                        let a = (k % n) as f64 * std::f64::consts::TAU / n as f64;
-                        DVec2::new(cx, cy) + DVec2::from_angle(a) * r * radii[k % n]
-                    })
-                    .collect();
-                if gap {
-                    pts.pop();
-                }
-                pts
-            })
-            .collect()
-    })
-}
-
 proptest! {
     #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
 
     // Random rings with gaps and overlaps: every crossing found is where the direct sum
     // changes sign, and no sign change between samples is missed.
     #[test]
-    fn crossings_agree_with_the_direct_sum(rings in ring_strategy(), seed in 0u64..1000) {
+    fn crossings_agree_with_the_direct_sum(rings in util::rings(), seed in 0u64..1000) {
         let (soup, _) = Soup::from_polylines(&rings).unwrap();
         let grid = Grid::new(BBox::new(DVec2::splat(-3.0), DVec2::splat(3.0)), 24, 24).unwrap();
         let iface = SoupInterface::new(&soup, &grid);

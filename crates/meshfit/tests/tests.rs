@@ -13,3 +13,12 @@ mod fixtures;
 
 /// The interfaces against the direct winding-number sum and known shapes.
 mod interface;
+
+/// The guarantees on random inputs, threads, and fraction-grid inputs.
+mod guarantees;
+
+/// Fitted meshes read back by meshio and Gmsh.
+mod readback;
+
+/// Reports of small fits, as snapshots.
+mod snapshots;

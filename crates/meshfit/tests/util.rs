@@ -234,3 +234,37 @@ pub fn fidelity(mesh: &QuadMesh, clean: &Curves, clean_area: f64, h: f64) -> Fid
         area_error: (area(mesh) - clean_area) / clean_area,
     }
 }
+
+/// One to three random star-shaped rings around the origin (radius up to 1.7), some with
+/// a gap (an open chain), overlapping each other at times.
+pub fn rings() -> impl proptest::strategy::Strategy<Value = Vec<Vec<DVec2>>> {
+    use proptest::prelude::*;
+    prop::collection::vec(
+        (
+            -1.0f64..1.0,
+            -1.0f64..1.0,
+            0.3f64..1.2,
+            prop::collection::vec(0.6f64..1.4, 5..20),
+            any::<bool>(),
+        ),
+        1..4,
+    )
+    .prop_map(|rings| {
+        rings
+            .into_iter()
+            .map(|(cx, cy, r, radii, gap)| {
+                let n = radii.len();
+                let mut pts: Vec<DVec2> = (0..=n)
+                    .map(|k| {
+                        let a = (k % n) as f64 * std::f64::consts::TAU / n as f64;
+                        DVec2::new(cx, cy) + DVec2::from_angle(a) * r * radii[k % n]
+                    })
+                    .collect();
+                if gap {
+                    pts.pop();
+                }
+                pts
+            })
+            .collect()
+    })
+}
