@@ -404,7 +404,8 @@ fn escape(t: &str) -> String {
 pub struct MeshSvgOptions {
     /// Width of the picture in pixels; the height follows the window's aspect ratio.
     pub width: u32,
-    /// The part of the plane drawn; `None`: the mesh's bounds grown by 2 % on every side.
+    /// The part of the plane drawn; `None`: the mesh's bounds grown by 2 % on every side and
+    /// by the legend's height at the top.
     pub window: Option<vfgrid::BBox>,
     /// Elements whose scaled Jacobian is below this are filled orange (`None`: none).
     pub highlight_below: Option<f64>,
@@ -449,7 +450,13 @@ pub fn write_mesh<W: Write>(
         None => match mesh.bounds() {
             Some((lo, hi)) => {
                 let pad = 0.02 * (hi - lo).max_element().max(f64::MIN_POSITIVE);
-                vfgrid::BBox::new(lo - DVec2::splat(pad), hi + DVec2::splat(pad))
+                let (lo, hi) = (lo - DVec2::splat(pad), hi + DVec2::splat(pad));
+                // Room above the mesh for the legend lines.
+                let width = options.width.max(16) as f64;
+                let font = (width / 64.0).clamp(10.0, 48.0);
+                let lines = 1.0 + f64::from(u8::from(options.title.is_some()));
+                let legend = font * (1.3 * lines + 0.5) * (hi.x - lo.x) / width;
+                vfgrid::BBox::new(lo, hi + DVec2::new(0.0, legend))
             }
             None => mesh.grid().bbox(),
         },

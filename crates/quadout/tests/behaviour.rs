@@ -258,3 +258,77 @@ fn fill_holes_except_keeps_the_chosen_hole_and_the_outside() {
         [1, 1]
     );
 }
+
+// A mesh rebuilt from its own parts is the same mesh, for every pinch mode.
+#[test]
+fn from_parts_rebuilds_an_extracted_mesh() {
+    let f = util::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/ring_pinch.txt"
+    )));
+    for mode in [PinchMode::Keep, PinchMode::Split] {
+        let mesh = QuadMesh::extract(&f.grid, &f.mask, mode).unwrap();
+        let rebuilt = QuadMesh::from_parts(quadout::MeshParts {
+            grid: *mesh.grid(),
+            nodes: mesh.nodes().to_vec(),
+            node_grid: mesh.node_grid_indices().to_vec(),
+            quads: mesh.quads().to_vec(),
+            element_cells: mesh.element_cells().to_vec(),
+            loops: mesh.loops().to_vec(),
+        })
+        .unwrap();
+        assert_eq!(rebuilt, mesh);
+        assert_eq!(rebuilt.betti(), mesh.betti());
+    }
+}
+
+// Each invariant of from_parts refused with its own message.
+#[test]
+fn from_parts_refuses_broken_parts() {
+    let g = grid(2, 1);
+    let mesh = QuadMesh::extract(&g, &bitvec![1; 2], PinchMode::Keep).unwrap();
+    let parts = || quadout::MeshParts {
+        grid: *mesh.grid(),
+        nodes: mesh.nodes().to_vec(),
+        node_grid: mesh.node_grid_indices().to_vec(),
+        quads: mesh.quads().to_vec(),
+        element_cells: mesh.element_cells().to_vec(),
+        loops: mesh.loops().to_vec(),
+    };
+    let refused = |p: quadout::MeshParts, what: &str| {
+        let err = QuadMesh::from_parts(p).unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains(what), "{text:?} does not say {what:?}");
+    };
+    let mut p = parts();
+    p.quads[0].reverse();
+    refused(p, "not counter-clockwise");
+    let mut p = parts();
+    p.quads[1][0] = 99;
+    refused(p, "out of range");
+    let mut p = parts();
+    p.nodes[0].x = f64::NAN;
+    refused(p, "not finite");
+    let mut p = parts();
+    p.element_cells[0] = 7;
+    refused(p, "comes from cell");
+    let mut p = parts();
+    p.loops[0].sides.pop();
+    refused(p, "not closed");
+    let mut p = parts();
+    p.loops[0].kind = LoopKind::Hole;
+    refused(p, "signed area");
+    let mut p = parts();
+    p.loops.clear();
+    refused(p, "boundary sides");
+    let mut p = parts();
+    p.node_grid.pop();
+    assert!(matches!(
+        QuadMesh::from_parts(p).unwrap_err().kind(),
+        ErrorKind::LengthMismatch { .. }
+    ));
+    // Two elements over the same edge in the same direction.
+    let mut p = parts();
+    p.quads[1] = p.quads[0];
+    refused(p, "same direction");
+}

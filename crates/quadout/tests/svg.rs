@@ -112,3 +112,21 @@ fn decode_base64(s: &str) -> Vec<u8> {
     }
     out
 }
+
+// The mesh picture of a small staircase: elements by fraction, edges, loops, curves.
+#[test]
+fn mesh_picture_of_a_staircase() {
+    let f = fixture();
+    let (mesh, _) = util::mesh(&f, &DefectOptions::default());
+    let mut out = Vec::new();
+    let options = svg::MeshSvgOptions {
+        width: 320,
+        highlight_below: Some(0.5),
+        title: Some("ring & pinch".into()),
+        ..svg::MeshSvgOptions::default()
+    };
+    svg::write_mesh(&mut out, &mesh, &curves(), &options).unwrap();
+    let text = String::from_utf8(out).unwrap();
+    assert!(text.contains("ring &amp; pinch"));
+    insta::assert_snapshot!("ring_pinch_mesh_svg", text);
+}
