@@ -397,7 +397,20 @@ pub fn fit<I: Interface>(
             &work, &incid, &nbrs, frozen, &classes, interface, radius, reach,
         );
         s.laplacian_untangle(&mut pos, &offending);
-        s.optimise(&mut pos, RELAX_PASSES, goal);
+        // Only around the offending elements (two rings of elements).
+        let mut start: Vec<u32> = Vec::new();
+        for &e in &offending {
+            for &v in &work.quads[e as usize] {
+                for &(f, _) in incid.get(v) {
+                    for &u in &work.quads[f as usize] {
+                        start.extend(nbrs.get(u).iter().copied());
+                    }
+                }
+            }
+        }
+        start.sort_unstable();
+        start.dedup();
+        s.optimise_from(&mut pos, RELAX_PASSES, goal, Some(&start));
     }
     if !fell_back {
         let p = check(&work, &pos, cell, None);

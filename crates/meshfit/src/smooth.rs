@@ -16,6 +16,8 @@ use crate::topology::{Csr, NONE, Work};
 /// it raises the worst scaled Jacobian around the node by this much.
 const MAX_STEPS: usize = 12;
 const MIN_GAIN: f64 = 1e-3;
+/// The search stops when its step falls below this fraction of the node's mean edge.
+const MIN_STEP: f64 = 1e-3;
 
 /// Free nodes stay within this many cell diagonals of their staircase position.
 pub(crate) const FREE_LIMIT: f64 = 1.5;
@@ -245,7 +247,10 @@ impl<'a, I: Interface> Smoother<'a, I> {
         }
     }
 
-    /// A compass search from `pos[v]` raising the worst scaled Jacobian around `v`.
+    /// A compass search from `pos[v]` raising the worst scaled Jacobian around `v`: the best
+    /// of eight directions (two along the interface for a sliding node) at the current step,
+    /// the step halving when none helps. (Gradient steps on the minimum were tried: they
+    /// stall at its kinks and leave more nodes to relax.)
     fn optimise_node(&self, pos: &[DVec2], v: u32) -> Option<DVec2> {
         let motion = self.motion[v as usize];
         if motion == Motion::Fixed {
@@ -282,36 +287,39 @@ impl<'a, I: Interface> Smoother<'a, I> {
         ];
         let mut moved = false;
         let start_q = best_q;
+        let ok = |c: DVec2| c.distance(home) <= limit;
         for _ in 0..MAX_STEPS {
             let mut improved = false;
-            let candidates: Vec<DVec2> = match motion {
-                Motion::Free => dirs.iter().map(|&d| best_p + step * d).collect(),
-                Motion::Slide => {
-                    let (prev, next) = (self.work.prev[v as usize], self.work.next[v as usize]);
-                    let t = (pos[next as usize] - pos[prev as usize]).normalize_or_zero();
-                    [best_p + step * t, best_p - step * t]
-                        .into_iter()
-                        .filter_map(|x| self.onto_interface(pos, v, x))
-                        .collect()
-                }
-                Motion::Fixed => Vec::new(),
-            };
-            for c in candidates {
-                if c.distance(home) > limit {
-                    continue;
-                }
-                let q = self.local_quality(pos, v, c);
-                if q > best_q + 1e-12 {
-                    best_q = q;
-                    best_p = c;
-                    improved = true;
+            {
+                let candidates: Vec<DVec2> = match motion {
+                    Motion::Free => dirs.iter().map(|&d| best_p + step * d).collect(),
+                    Motion::Slide => {
+                        let (prev, next) = (self.work.prev[v as usize], self.work.next[v as usize]);
+                        let t = (pos[next as usize] - pos[prev as usize]).normalize_or_zero();
+                        [best_p + step * t, best_p - step * t]
+                            .into_iter()
+                            .filter_map(|x| self.onto_interface(pos, v, x))
+                            .collect()
+                    }
+                    Motion::Fixed => Vec::new(),
+                };
+                for c in candidates {
+                    if !ok(c) {
+                        continue;
+                    }
+                    let q = self.local_quality(pos, v, c);
+                    if q > best_q + 1e-12 {
+                        best_q = q;
+                        best_p = c;
+                        improved = true;
+                    }
                 }
             }
             if improved {
                 moved = true;
             } else {
                 step *= 0.5;
-                if step < 1e-3 * scale {
+                if step < MIN_STEP * scale {
                     break;
                 }
             }
@@ -325,8 +333,28 @@ impl<'a, I: Interface> Smoother<'a, I> {
     /// search is deterministic, so an unchanged neighbourhood gives no move). Returns the
     /// number of passes made.
     pub(crate) fn optimise(&self, pos: &mut [DVec2], passes: usize, goal: f64) -> usize {
+        self.optimise_from(pos, passes, goal, None)
+    }
+
+    /// [`Smoother::optimise`] starting from the nodes `start` only (all when `None`).
+    pub(crate) fn optimise_from(
+        &self,
+        pos: &mut [DVec2],
+        passes: usize,
+        goal: f64,
+        start: Option<&[u32]>,
+    ) -> usize {
         let n = pos.len();
-        let mut active = vec![true; n];
+        let mut active = match start {
+            None => vec![true; n],
+            Some(list) => {
+                let mut a = vec![false; n];
+                for &v in list {
+                    a[v as usize] = true;
+                }
+                a
+            }
+        };
         let mut done = 0;
         for _ in 0..passes {
             done += 1;

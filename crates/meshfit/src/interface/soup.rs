@@ -41,8 +41,10 @@ const MARGIN_CELLS: f64 = 4.0;
 /// jump of `N` cancels the jump of `A`. A sign change of `w − ½` *at a jump* is the exact
 /// intersection of the path with that soup segment (computed on the segment, so the point
 /// lies on it to rounding); a sign change *inside a piece* (only where chords make `w`
-/// vary continuously) is bracketed by sampling the piece at 1/16 of a cell and refined by
-/// Illinois; two sign changes closer than that (only near open ends) can be missed. On a
+/// vary continuously) is bracketed by steps within which the level provably keeps its sign
+/// (a Lipschitz bound from the distances to the open ends; steps never shorter than 1/64 of
+/// a cell) and refined by Illinois: two sign changes closer than 1/64 of a cell (only right
+/// at an open end) can be missed. On a
 /// chord `w` is continuous, and a sign change across it is a crossing at the chord (the
 /// level set of a straight gap is its chord).
 ///
@@ -268,24 +270,24 @@ impl<'s> SoupInterface<'s> {
             };
             g_end = g_lo;
             if smooth && t_hi > t_lo {
-                // Sampled at 1/16 of a cell inside the piece, each sign change refined.
+                // Stepped so that no root can lie inside a step (see `safe_step`), each
+                // sign change refined.
                 let t_start = if piece == 0 { 0.0 } else { t_lo + eta };
                 let t_end = if piece == events.len() {
                     1.0
                 } else {
                     t_hi - eta
                 };
-                let len = (t_end - t_start) * (b - a).length();
-                let steps =
-                    ((len / (self.cell.min_element() / 16.0)).ceil() as usize).clamp(1, 4096);
+                let length = (b - a).length();
                 let g = |t: f64| n as f64 + self.chord_angle(at(t)) / TAU - 0.5;
                 let (mut t0, mut g0) = (t_start, g_lo);
-                for s in 1..=steps {
-                    let t1 = if s == steps {
-                        t_end
-                    } else {
-                        t_start + (t_end - t_start) * s as f64 / steps as f64
-                    };
+                let floor = self.cell.min_element() / 64.0;
+                for _ in 0..100_000 {
+                    if t0 >= t_end {
+                        break;
+                    }
+                    let ds = self.safe_step(at(t0), g0).max(floor);
+                    let t1 = (t0 + ds / length).min(t_end);
                     let g1 = g(t1);
                     if differs(g0, g1) {
                         let root = super::illinois(g, t0, t1, g0, g1, tol);
@@ -308,6 +310,26 @@ impl<'s> SoupInterface<'s> {
             }
         }
         Ok(())
+    }
+
+    /// A step length from `p` (local) within which the level, `g` at `p`, cannot reach
+    /// zero with `N` fixed: the chord angle of an open end at distance `r` changes by at most
+    /// `1/r` per unit length, so with every end at least half its distance away within the
+    /// step, `|Δg| <= 2 Σ 1/(2π r) · step`; the step keeps that below `|g|` and below half the
+    /// distance to the nearest end. Infinite without open ends.
+    fn safe_step(&self, p: DVec2, g: f64) -> f64 {
+        let mut lip = 0.0;
+        let mut rmin = f64::INFINITY;
+        for &(q, w) in self.soup.local_open_ends() {
+            let r = q.distance(p);
+            rmin = rmin.min(r);
+            lip += w.unsigned_abs() as f64 / r.max(f64::MIN_POSITIVE);
+        }
+        if lip == 0.0 {
+            return f64::INFINITY;
+        }
+        let lip = lip / TAU;
+        (0.5 * rmin).min(0.5 * g.abs() / lip)
     }
 
     /// A soup segment through the local point `p` (exactly), if any.
