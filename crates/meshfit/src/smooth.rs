@@ -15,6 +15,9 @@ use crate::topology::{Csr, NONE, Work};
 /// Compass search: at most this many steps per node and call, and a move counts only when
 /// it raises the worst scaled Jacobian around the node by this much.
 const MAX_STEPS: usize = 12;
+/// Nodes per parallel task: below this a colour is updated on one thread (rayon's task
+/// overhead dominates small colours).
+const MIN_CHUNK: usize = 256;
 const MIN_GAIN: f64 = 1e-3;
 /// The search stops when its step falls below this fraction of the node's mean edge.
 const MIN_STEP: f64 = 1e-3;
@@ -199,6 +202,7 @@ impl<'a, I: Interface> Smoother<'a, I> {
                 let snapshot: &[DVec2] = pos;
                 let moves: Vec<(u32, DVec2)> = class
                     .par_iter()
+                    .with_min_len(MIN_CHUNK)
                     .filter_map(|&v| {
                         let p = self.laplace_target(snapshot, v)?;
                         if smart {
@@ -363,6 +367,7 @@ impl<'a, I: Interface> Smoother<'a, I> {
                 let snapshot: &[DVec2] = pos;
                 let moves: Vec<(u32, DVec2)> = class
                     .par_iter()
+                    .with_min_len(MIN_CHUNK)
                     .filter(|&&v| active[v as usize] && self.quality_at(snapshot, v) < goal)
                     .filter_map(|&v| self.optimise_node(snapshot, v).map(|p| (v, p)))
                     .collect();
