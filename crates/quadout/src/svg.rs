@@ -435,7 +435,7 @@ impl Default for MeshSvgOptions {
 /// `volume_fraction` cell field when there is one (the ramp of [`write_cells`]' retained
 /// cells; else one light blue), element edges in white when elements are large enough
 /// on screen, elements below [`MeshSvgOptions::highlight_below`] orange, the boundary loops
-/// black, and `curves` red on top.
+/// black, and `curves` red on top (only the runs of segments meeting the window).
 ///
 /// Elements of one colour share one `<path>`, so the file grows with the elements drawn,
 /// about 60 bytes each.
@@ -542,19 +542,30 @@ pub fn write_mesh<W: Write>(
         ))?;
     }
     o.str("</g>\n")?;
+    let meets = |a: DVec2, b: DVec2| {
+        a.x.max(b.x) >= window.min.x
+            && a.y.max(b.y) >= window.min.y
+            && a.x.min(b.x) <= window.max.x
+            && a.y.min(b.y) <= window.max.y
+    };
+    // The loops' sides that meet the window, as runs.
     o.str("<path fill=\"none\" stroke=\"#000000\" stroke-width=\"1.2\" stroke-linejoin=\"round\" d=\"")?;
     for l in mesh.loops() {
-        for (k, &side) in l.sides.iter().enumerate() {
-            let [a, _] = mesh.side_nodes(side);
-            let p = to_px(nodes[a as usize]);
-            o.fmt(format_args!(
-                "{}{:.2} {:.2}",
-                if k == 0 { "M" } else { "L" },
-                p.x,
-                p.y
-            ))?;
+        let mut open = false;
+        for &side in &l.sides {
+            let [a, b] = mesh.side_nodes(side).map(|v| nodes[v as usize]);
+            if !meets(a, b) {
+                open = false;
+                continue;
+            }
+            if !open {
+                let p = to_px(a);
+                o.fmt(format_args!("M{:.2} {:.2}", p.x, p.y))?;
+                open = true;
+            }
+            let q = to_px(b);
+            o.fmt(format_args!("L{:.2} {:.2}", q.x, q.y))?;
         }
-        o.str("Z")?;
     }
     o.str("\"/>\n")?;
     if !curves.is_empty() {
@@ -562,16 +573,24 @@ pub fn write_mesh<W: Write>(
             "<g fill=\"none\" stroke=\"#d62728\" stroke-width=\"{}\" stroke-linejoin=\"round\">\n",
             options.curve_width
         ))?;
+        // Only the runs of segments whose boxes meet the window.
         for c in curves.iter().filter(|c| c.len() >= 2) {
-            o.str("<polyline points=\"")?;
-            for (k, &p) in c.iter().enumerate() {
-                let q = to_px(p);
-                if k > 0 {
-                    o.str(" ")?;
+            let mut k = 0;
+            while k + 1 < c.len() {
+                if !meets(c[k], c[k + 1]) {
+                    k += 1;
+                    continue;
                 }
+                o.str("<polyline points=\"")?;
+                let q = to_px(c[k]);
                 o.fmt(format_args!("{:.2},{:.2}", q.x, q.y))?;
+                while k + 1 < c.len() && meets(c[k], c[k + 1]) {
+                    let q = to_px(c[k + 1]);
+                    o.fmt(format_args!(" {:.2},{:.2}", q.x, q.y))?;
+                    k += 1;
+                }
+                o.str("\"/>\n")?;
             }
-            o.str("\"/>\n")?;
         }
         o.str("</g>\n")?;
     }
