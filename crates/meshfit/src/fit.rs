@@ -28,7 +28,7 @@ pub struct FitOptions {
     /// The quality floor (Sculpt's guaranteed quality, `--min-quality`): where smoothing
     /// leaves an element below this scaled Jacobian, the boundary nodes around it move back
     /// toward their staircase positions until it is not (fidelity gives way to quality).
-    /// Guaranteed when the fully relaxed mesh (the pillowed staircase, about 0.7) meets it;
+    /// Guaranteed when the fully relaxed mesh (the pillowed staircase, 0.66) meets it;
     /// elements still below are reported ([`FitReport::shortfalls`]). In `(−1, 1]`.
     /// Default 0.3.
     pub min_quality: f64,
@@ -166,13 +166,6 @@ pub fn fit<I: Interface>(
     options: &FitOptions,
 ) -> Result<Fitted, Error> {
     options.validate()?;
-    let trace = std::env::var_os("MESHFIT_TRACE").is_some();
-    let clock = std::time::Instant::now();
-    let tr = |what: &str| {
-        if trace {
-            eprintln!("[meshfit] {what}: {:.3} s", clock.elapsed().as_secs_f64());
-        }
-    };
     let grid = *staircase.grid();
     let h = grid.cell_size();
     let radius = h.length();
@@ -182,7 +175,6 @@ pub fn fit<I: Interface>(
     let n0 = work.staircase_nodes;
     let n = work.num_nodes();
 
-    tr("work");
     let mut targets = project::project(&work, interface, radius);
     let corners: Vec<_> = if options.feature_angle < 180.0 {
         interface
@@ -197,7 +189,6 @@ pub fn fit<I: Interface>(
         Vec::new()
     };
     let (_, missed) = project::snap_corners(&work, &mut targets, &corners, radius, 0.5 * radius);
-    tr("project+corners");
     let mut pos = work.pos.clone();
     for v in 0..n0 {
         if let Target::Projected(p) | Target::Corner(p) = targets[v] {
@@ -232,9 +223,6 @@ pub fn fit<I: Interface>(
         .map(|e| sj(work.quads[e].map(|v| work.safe[v as usize])))
         .reduce(|| f64::INFINITY, f64::min);
     let floor = options.min_quality.min(safe_min - 1e-9);
-    if trace {
-        eprintln!("[meshfit] safe mesh min SJ {safe_min:.4}, floor {floor:.4}");
-    }
     let reach = 0.5 * radius;
     let held: Vec<Motion> = motion
         .iter()
@@ -253,7 +241,6 @@ pub fn fit<I: Interface>(
         reach,
     );
     smoother.laplacian(&mut pos, LAPLACE_PASSES, false, goal);
-    tr("laplace1");
     let smoother = Smoother::new(
         &work,
         &incid,
@@ -265,10 +252,8 @@ pub fn fit<I: Interface>(
         reach,
     );
     smoother.laplacian(&mut pos, SLIDE_PASSES, true, goal);
-    tr("laplace2");
     let passes = smoother.optimise(&mut pos, options.smooth_iters, goal);
 
-    tr("optimise");
     // Check, and relax where needed: boundary nodes of (and around) offending elements and
     // edges move back toward their staircase positions a quarter at a time; the free nodes
     // are re-optimised around them with the boundary held.
@@ -306,22 +291,12 @@ pub fn fit<I: Interface>(
             }
             fell_back = true;
             let p = check(&work, &pos, cell, None);
-            if trace {
-                eprintln!("[meshfit] fell back to the pillowed staircase");
-            }
             if !p.is_empty() {
                 return Err(Error::new(ErrorKind::GuaranteeFailed(describe(&p))));
             }
             break;
         }
         rounds += 1;
-        if trace {
-            eprintln!(
-                "[meshfit] round {rounds}: {}; {} elements below {floor:.3}",
-                describe(&problems),
-                poor.len()
-            );
-        }
         // Per offending element: its boundary nodes not yet home move a step back; when
         // none is left, all its nodes go home (its safe shape is valid and above the floor)
         // and the boundary nodes of the elements around it move a step back. After
@@ -468,7 +443,6 @@ pub fn fit<I: Interface>(
         .collect();
     let area: f64 = areas.iter().sum();
 
-    tr("report");
     let pillow_elements = work.quads.len() - work.staircase_elements;
     let mut mesh = QuadMesh::from_parts(MeshParts {
         grid,
@@ -486,7 +460,6 @@ pub fn fit<I: Interface>(
             "Betti numbers {betti:?} differ from the cells' {expected:?}"
         ))));
     }
-    tr("mesh");
     let report = FitReport {
         pillow: options.pillow,
         nodes: mesh.num_nodes(),

@@ -376,13 +376,6 @@ impl<'a, I: Interface> Smoother<'a, I> {
                     moved.push(v);
                 }
             }
-            if std::env::var_os("MESHFIT_TRACE").is_some() {
-                eprintln!(
-                    "[meshfit]   pass {done}: {} moved, {} active",
-                    moved.len(),
-                    active.iter().filter(|a| **a).count()
-                );
-            }
             if moved.is_empty() {
                 break;
             }

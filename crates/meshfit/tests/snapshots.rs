@@ -87,3 +87,22 @@ fn letter_a() {
     .unwrap();
     insta::assert_snapshot!(report(&a, grid, PinchResolution::Keep));
 }
+
+// With the `serde` feature the report and options serialize (the CLI's `--json`).
+#[cfg(feature = "serde")]
+#[test]
+fn report_serializes() {
+    let ring = vec![util::ellipse(DVec2::ZERO, 1.0, 1.0, 0.0, 512)];
+    let grid = util::grid_over(
+        BBox::from_points(ring[0].iter().copied()),
+        0.25,
+        DVec2::new(0.3, 0.6),
+    );
+    let case = util::fit_soup(&ring, grid, 0.5, &FitOptions::default());
+    let json = serde_json::to_value(&case.fitted.report).unwrap();
+    assert_eq!(json["betti"], serde_json::json!([1, 0]));
+    assert!(json["quality"]["min_scaled_jacobian"].as_f64().unwrap() > 0.5);
+    let options: FitOptions =
+        serde_json::from_value(serde_json::to_value(FitOptions::default()).unwrap()).unwrap();
+    assert_eq!(options, FitOptions::default());
+}
