@@ -138,22 +138,26 @@ const RELAX_PASSES: usize = 3;
 ///    (never farther, so no node jumps to a far piece of curve). Nodes with none stay.
 ///    Kept pinch nodes stay where they are.
 /// 3. **Corners**: each corner of the interface turning by more than
-///    [`FitOptions::feature_angle`] at the scale of a cell goes to the nearest projected
-///    boundary node (within half a diagonal of it, one corner per node) and stays there.
+///    [`FitOptions::feature_angle`] at the scale of a cell, where the material's angle is
+///    between 35° and 325°, goes to the nearest projected boundary node (within half a
+///    diagonal of it, one corner per node) and stays there.
 /// 4. **Smooth**: Laplacian passes of the interior nodes within three rings of the boundary
 ///    (boundary held), then smart Laplacian passes with boundary nodes sliding along the
 ///    interface (moved along the tangent, then back onto the interface along the normal,
 ///    always within the radius), then local optimisation raising the worst scaled Jacobian
-///    around each node, until every element reaches [`FitOptions::min_quality`] or
+///    around each node, until every element reaches [`FitOptions::target_quality`] or
 ///    [`FitOptions::smooth_iters`] passes. Coloured Gauss–Seidel: deterministic for any
 ///    thread count.
 /// 5. **Check and relax**: every element strictly convex and counter-clockwise (exact
-///    orientation of each corner, scaled Jacobian > 0), no two boundary edges meeting
-///    except consecutive ones at their node, pinch wedges apart, no component inside
-///    another. Offending nodes (and their neighbours) move back toward their staircase
-///    positions in steps of a quarter, up to thirty rounds; then, if needed, every node
-///    does (the pillowed staircase, valid by construction). The Betti numbers of the
-///    result are compared with the staircase's.
+///    orientation of each corner, scaled Jacobian > 0) and at least
+///    [`FitOptions::min_quality`], no two boundary edges meeting except consecutive ones at
+///    their node, pinch wedges apart, no component inside another. The boundary nodes of
+///    each offending element (when all are home, all its nodes, and the boundary nodes
+///    around it) move back toward their staircase positions in steps of a quarter, the
+///    free nodes around them re-optimised, for up to thirty rounds; then whole
+///    neighbourhoods go home at once for up to thirty more; then, if ever needed, every
+///    node (the pillowed staircase, valid by construction). Every element is checked once
+///    more at the end, and the Betti numbers compared with the staircase's.
 ///
 /// Cell and node fields of `staircase` are carried over by provenance (a pillow element
 /// takes the value of the element it was built on, a copy that of its node).
