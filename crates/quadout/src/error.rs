@@ -74,6 +74,10 @@ pub enum ErrorKind {
         /// What is there.
         reason: String,
     },
+    /// Occurs when the parts given to [`QuadMesh::from_parts`](crate::QuadMesh::from_parts)
+    /// break one of its invariants (an id out of range, a clockwise quad, an open loop, ...).
+    #[error("invalid mesh parts: {0}")]
+    InvalidParts(String),
     /// Occurs on an I/O failure.
     #[error(transparent)]
     Io(#[from] std::io::Error),
