@@ -10,7 +10,9 @@
 //! 4. [`phom`]: its persistent homology: births, deaths, Betti numbers at any threshold.
 //! 5. [`quadout`]: the quad mesh of the retained cells (`fraction >= threshold`), its defects
 //!    and quality, in VTK/VTU/Gmsh/Abaqus/OBJ/Exodus II, and pictures.
-//! 6. [`vfreport`]: one self-contained HTML file in which to see the filtration and choose
+//! 6. [`meshfit`]: the mesh fitted to the geometry (pillowed, projected onto the interface,
+//!    smoothed to a guaranteed quality), topology kept.
+//! 7. [`vfreport`]: one self-contained HTML file in which to see the filtration and choose
 //!    the topology.
 //!
 //! The workflows a user runs are here too, each one call: [`Pipeline::run`] (soup → grid →
@@ -61,6 +63,7 @@ pub mod report;
 pub mod sweep;
 
 pub use dualcomplex;
+pub use meshfit;
 pub use phom;
 pub use quadout;
 pub use vfgrid;
@@ -187,6 +190,9 @@ pub enum Error {
     /// From `vfreport`.
     #[error(transparent)]
     Report(#[from] vfreport::Error),
+    /// From `meshfit`.
+    #[error(transparent)]
+    Fit(#[from] meshfit::Error),
 }
 
 /// Parses the plain-text segment-soup format: one polyline per line, `x0 y0 x1 y1 …`

@@ -21,8 +21,9 @@ pub enum ThresholdChoice {
 }
 
 /// What to mesh: a threshold choice, optionally keeping only the most persistent features,
-/// and how to treat defects (pinch points, small components).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// how to treat defects (pinch points, small components), and whether to fit the mesh to
+/// the geometry (the default, as Sculpt does) or leave the staircase of cells.
+#[derive(Clone, Debug, PartialEq)]
 pub struct MeshRequest {
     /// The threshold, or the topology to choose it by.
     pub choice: ThresholdChoice,
@@ -31,19 +32,35 @@ pub struct MeshRequest {
     pub keep: Option<[usize; 2]>,
     /// Pinch points and small components.
     pub defects: quadout::DefectOptions,
+    /// Fit the mesh to the geometry with these options (`None`: the staircase of cells,
+    /// Sculpt's `--stair`).
+    pub fit: Option<meshfit::FitOptions>,
 }
 
 impl MeshRequest {
-    /// The cells with fraction `>= t`, defects left as they are.
+    /// The cells with fraction `>= t`, defects left as they are, fitted to the geometry.
     pub fn at(t: f64) -> MeshRequest {
         MeshRequest {
             choice: ThresholdChoice::Threshold(t),
             keep: None,
             defects: quadout::DefectOptions::default(),
+            fit: Some(meshfit::FitOptions::default()),
         }
     }
 
-    /// The cells of the widest threshold range with Betti numbers `(b0, b1)`.
+    /// The staircase of cells, not fitted.
+    pub fn staircase(mut self) -> MeshRequest {
+        self.fit = None;
+        self
+    }
+
+    /// Fitted with these options.
+    pub fn fitted(mut self, options: meshfit::FitOptions) -> MeshRequest {
+        self.fit = Some(options);
+        self
+    }
+
+    /// The cells of the widest threshold range with Betti numbers `(b0, b1)`, fitted.
     pub fn with_betti(b0: usize, b1: usize) -> MeshRequest {
         MeshRequest {
             choice: ThresholdChoice::Betti { b0, b1 },
@@ -86,6 +103,9 @@ pub struct MeshOutcome {
     pub defects: quadout::DefectReport,
     /// Sculpt's quality figures.
     pub quality: quadout::QualityReport,
+    /// What fitting did and how close the mesh is to the interface (user units); `None` for
+    /// a staircase.
+    pub fit: Option<meshfit::FitReport>,
     /// Things the user should know (how the threshold was chosen, a target not reached).
     pub notes: Vec<String>,
 }
@@ -158,11 +178,7 @@ impl Run {
         };
         let resolved =
             quadout::resolve_defects(grid, &mask, Some(self.fractions.values()), &request.defects)?;
-        let mut mesh = resolved.extract(grid)?;
-        if mesh.is_empty() {
-            return Err(Error::EmptyMesh(t));
-        }
-        mesh.add_cell_field("volume_fraction", self.fractions.values())?;
+        let (mesh, fit) = self.mesh_of(&resolved, request.fit.as_ref(), t)?;
         let mesh_betti = mesh.betti();
         if let Some([b0, b1]) = request.keep
             && mesh_betti != [b0, b1]
@@ -183,8 +199,95 @@ impl Run {
             keep,
             defects: resolved.report,
             quality,
+            fit,
             notes,
         })
+    }
+
+    /// The mesh of the resolved cells: the staircase, or fitted to the interface. Fitting
+    /// happens where the soup lives (the local frame, see [`crate::frame`]), then nodes and
+    /// the report's lengths go back to user units; a fraction grid is fitted to the interface
+    /// reconstructed from its fractions, in its own units.
+    fn mesh_of(
+        &self,
+        resolved: &quadout::Resolved,
+        fit: Option<&meshfit::FitOptions>,
+        t: f64,
+    ) -> Result<(quadout::QuadMesh, Option<meshfit::FitReport>), Error> {
+        let values = self.fractions.values();
+        let Some(options) = fit else {
+            let mut mesh = resolved.extract(self.fractions.grid())?;
+            if mesh.is_empty() {
+                return Err(Error::EmptyMesh(t));
+            }
+            mesh.add_cell_field("volume_fraction", values)?;
+            return Ok((mesh, None));
+        };
+        let (grid, frame) = match &self.soup {
+            Some(_) => (self.local_grid, self.frame),
+            None => (*self.fractions.grid(), crate::Frame::IDENTITY),
+        };
+        let mut staircase = resolved.extract(&grid)?;
+        if staircase.is_empty() {
+            return Err(Error::EmptyMesh(t));
+        }
+        staircase.add_cell_field("volume_fraction", values)?;
+        // The exact area inside: the integral of the winding number, the raw fractions'
+        // sum times the cell area.
+        let options = meshfit::FitOptions {
+            exact_area: Some(values.iter().sum::<f64>() * grid.cell_area()),
+            ..options.clone()
+        };
+        let fitted = match &self.soup {
+            Some(soup) => meshfit::fit(
+                &staircase,
+                &meshfit::SoupInterface::new(soup, &grid),
+                &options,
+            )?,
+            None => meshfit::fit(
+                &staircase,
+                &meshfit::FractionInterface::new(&self.fractions),
+                &options,
+            )?,
+        };
+        let (mut mesh, mut report) = (fitted.mesh, fitted.report);
+        if frame != crate::Frame::IDENTITY {
+            for p in mesh.nodes_mut() {
+                *p = frame.to_user(*p);
+            }
+            report_to_user(&mut report, &frame);
+        }
+        Ok((mesh, Some(report)))
+    }
+}
+
+/// The lengths, areas and positions of a fit report, from the local frame to user units.
+fn report_to_user(r: &mut meshfit::FitReport, frame: &crate::Frame) {
+    let length = |l: &mut f64| *l = frame.length_to_user(*l);
+    for s in &mut r.shortfalls {
+        s.centroid = frame.to_user(s.centroid);
+    }
+    let b = &mut r.boundary;
+    for p in &mut b.corners_missed {
+        *p = frame.to_user(*p);
+    }
+    for n in b.unprojected.iter_mut().chain(b.relaxed.iter_mut()) {
+        n.position = frame.to_user(n.position);
+        if let Some(d) = &mut n.distance {
+            length(d);
+        }
+    }
+    length(&mut b.max_distance);
+    length(&mut b.rms_distance);
+    if let Some(h) = &mut r.hausdorff {
+        length(&mut h.mesh_to_interface);
+        length(&mut h.interface_to_mesh);
+        length(&mut h.distance);
+        length(&mut h.reach);
+    }
+    r.area.mesh = frame.area_to_user(r.area.mesh);
+    if let Some(a) = &mut r.area.exact {
+        *a = frame.area_to_user(*a);
     }
 }
 

@@ -502,3 +502,61 @@ fn i11_11_a_killed_write_leaves_the_old_file_and_its_temporary_is_cleaned() {
     assert!(r.status.success(), "{}", stderr(&r));
     assert!(!temporary(), "stale temporary removed");
 }
+
+// See: issue 12. A fitted mesh is the default; --stair gives the cells as they are.
+#[test]
+fn i12_fitted_by_default_staircase_on_request() {
+    let dir = scratch("i12");
+    let input = fixture("glyphs_sans_clean.txt");
+    let out = dir.join("m.vtu");
+    let o = out.to_str().unwrap();
+    let base = [
+        "mesh",
+        input.as_str(),
+        "--cells",
+        "160x40",
+        "--threshold",
+        "0.5",
+        "-o",
+        o,
+    ];
+    let fitted = ok_json(&base);
+    let mut args = base.to_vec();
+    args.push("--stair");
+    let stair = ok_json(&args);
+    assert!(stair["fit"].is_null());
+    let report = &fitted["fit"];
+    assert!(report["pillow_elements"].as_u64().unwrap() > 0, "{report}");
+    assert_eq!(
+        fitted["mesh_betti"], stair["mesh_betti"],
+        "the topology is kept"
+    );
+    assert!(report["quality"]["min_scaled_jacobian"].as_f64().unwrap() > 0.3);
+    // Boundary nodes lie on the interface (a few relax back, never further than the
+    // projection radius, a cell diagonal).
+    let (hx, hy): (f64, f64) = ((462.9883 - 0.7812) / 160.0, (74.2188 + 20.8008) / 40.0);
+    let boundary = &report["boundary"];
+    assert!(
+        boundary["rms_distance"].as_f64().unwrap() < 0.1 * hx.min(hy),
+        "{boundary}"
+    );
+    assert!(boundary["max_distance"].as_f64().unwrap() <= (hx * hx + hy * hy).sqrt());
+    let mut args = base.to_vec();
+    args.extend(["--no-pillow", "--smooth-iters", "5", "--min-quality", "0.2"]);
+    let plain = ok_json(&args);
+    assert_eq!(plain["fit"]["pillow_elements"], 0);
+    for bad in ["1.5", "-1", "NaN"] {
+        let mut args = base.to_vec();
+        args.extend(["--min-quality", bad]);
+        let r = run(&args);
+        assert_eq!(r.status.code(), Some(2), "--min-quality {bad}");
+        assert!(stderr(&r).contains("--min-quality"), "{}", stderr(&r));
+    }
+    let mut args = base.to_vec();
+    args.extend(["--stair", "--no-pillow"]);
+    assert_eq!(
+        run(&args).status.code(),
+        Some(2),
+        "--stair with fitting options"
+    );
+}

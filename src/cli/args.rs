@@ -107,6 +107,8 @@ pub enum Command {
         /// Drop components of fewer cells than this (Sculpt's --min_vol_cells).
         #[arg(long, default_value_t = 0, value_name = "N")]
         min_cells: usize,
+        #[command(flatten)]
+        fit: FitArgs,
     },
     /// One self-contained HTML file to see the filtration and choose the topology.
     Report {
@@ -147,6 +149,26 @@ pub enum Command {
         #[arg(long, value_name = "PATH")]
         svg: Option<PathBuf>,
     },
+}
+
+/// How the mesh is fitted to the geometry (Sculpt's conventions).
+#[derive(Args, Clone, Debug)]
+pub struct FitArgs {
+    /// Write the staircase of cells, not fitted to the geometry.
+    #[arg(long, conflicts_with_all = ["pillow", "no_pillow", "smooth_iters", "min_quality"])]
+    pub stair: bool,
+    /// A layer of elements along the boundary before projecting (the default).
+    #[arg(long, conflicts_with = "no_pillow")]
+    pub pillow: bool,
+    /// No pillow layer.
+    #[arg(long)]
+    pub no_pillow: bool,
+    /// Smoothing passes at most [default: 30].
+    #[arg(long, value_name = "N")]
+    pub smooth_iters: Option<usize>,
+    /// The guaranteed scaled-Jacobian floor, in (-1, 1] [default: 0.3].
+    #[arg(long, value_name = "SJ", allow_hyphen_values = true)]
+    pub min_quality: Option<f64>,
 }
 
 /// What to do at pinch points.

@@ -106,8 +106,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             svg,
             pinches,
             min_cells,
+            fit,
         } => {
-            let request = request::mesh_request(threshold, betti, keep, pinches, min_cells)?;
+            let request = request::mesh_request(threshold, betti, keep, pinches, min_cells, &fit)?;
             mesh(
                 &input,
                 &request,
@@ -252,6 +253,36 @@ fn write_cells_svg(
             mask,
             Some(run.fractions.values()),
             None,
+            &run.polylines,
+            &options,
+        )?)
+    })?;
+    Ok(())
+}
+
+/// The picture of a mesh: the fitted mesh over the input curves, or the staircase's cells.
+fn write_mesh_svg(
+    outputs: &mut Outputs,
+    run: &Run,
+    outcome: &vfmesh::MeshOutcome,
+    path: &Path,
+) -> anyhow::Result<()> {
+    if outcome.fit.is_none() {
+        let title = format!("cells meshed at fraction >= {}", outcome.threshold);
+        return write_cells_svg(outputs, run, &outcome.mask, path, &title);
+    }
+    let options = quadout::svg::MeshSvgOptions {
+        title: Some(format!(
+            "mesh fitted to the geometry, cells at fraction >= {}",
+            outcome.threshold
+        )),
+        highlight_below: Some(0.3),
+        ..Default::default()
+    };
+    outputs.write(path, |w| {
+        Ok(quadout::svg::write_mesh(
+            w,
+            &outcome.mesh,
             &run.polylines,
             &options,
         )?)
@@ -436,7 +467,7 @@ fn print_mesh(p: &mut Printer, output: &Path, o: &vfmesh::MeshOutcome) -> anyhow
             "output": output, "threshold": o.threshold, "threshold_convention": ">=",
             "chosen_interval": o.chosen_range, "predicted_betti": o.predicted_betti,
             "mesh_betti": o.mesh_betti, "keep": o.keep, "defects": o.defects,
-            "quality": o.quality, "notes": o.notes,
+            "quality": o.quality, "fit": o.fit, "notes": o.notes,
         }))?;
     } else {
         print::mesh(p, &[output], o)?;
@@ -567,6 +598,7 @@ fn demo(out: &Path, cells: usize, progress: &Progress, p: &mut Printer) -> anyho
         &out.join("mesh_0.5.svg"),
         "cells with volume fraction >= 0.5",
     )?;
+    write_mesh_svg(&mut outputs, &run, &mesh, &out.join("mesh_fitted.svg"))?;
     let command = vfmesh::vfreport::MeshCommand::new(
         "fixtures/real/chesapeake_lite_messy.txt",
         ["--cells".to_string(), format!("{cells}x{cells}")],

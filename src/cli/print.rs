@@ -137,7 +137,13 @@ pub fn mesh(p: &mut Printer, outputs: &[&std::path::Path], o: &MeshOutcome) -> i
         o.mesh_betti[1]
     ))?;
     p.line(o.defects.to_string().trim_end())?;
-    p.line(format!("mesh quality:\n{}", o.quality))
+    match &o.fit {
+        Some(fit) => p.line(format!(
+            "fitted to the geometry:\n{}",
+            fit.to_string().trim_end()
+        )),
+        None => p.line(format!("mesh quality (staircase):\n{}", o.quality)),
+    }
 }
 
 /// A sweep table as text.

@@ -9,7 +9,7 @@ use glam::DVec2;
 use vfmesh::input::{InputFormat, ReadOptions};
 use vfmesh::{GridSpec, Limits, MeshRequest, Pipeline, ThresholdChoice, check_threshold, vfgrid};
 
-use super::args::{Format, InputArgs, Pinches, SourceArgs};
+use super::args::{FitArgs, Format, InputArgs, Pinches, SourceArgs};
 
 /// A validated input: where, which format, how to read it.
 pub struct Source {
@@ -241,6 +241,7 @@ pub fn mesh_request(
     keep: Option<(usize, usize)>,
     pinches: Pinches,
     min_cells: usize,
+    fit: &FitArgs,
 ) -> anyhow::Result<MeshRequest> {
     let choice = match (threshold, betti) {
         (Some(t), _) => ThresholdChoice::Threshold(check_threshold(t)?),
@@ -255,10 +256,30 @@ pub fn mesh_request(
         },
         min_component_cells: min_cells,
     };
+    let fit = if fit.stair {
+        None
+    } else {
+        let mut options = vfmesh::meshfit::FitOptions {
+            pillow: !fit.no_pillow,
+            ..Default::default()
+        };
+        if let Some(n) = fit.smooth_iters {
+            options.smooth_iters = n;
+        }
+        if let Some(q) = fit.min_quality {
+            if !(q > -1.0 && q <= 1.0) {
+                bail!("--min-quality {q}: a scaled Jacobian in (-1, 1]");
+            }
+            options.min_quality = q;
+            options.target_quality = options.target_quality.max(q);
+        }
+        Some(options)
+    };
     Ok(MeshRequest {
         choice,
         keep: keep.map(|(b0, b1)| [b0, b1]),
         defects,
+        fit,
     })
 }
 

@@ -53,7 +53,14 @@ fn run_task() -> anyhow::Result<()> {
     }
 }
 
-const BENCHED: [&str; 5] = ["winding", "vfgrid", "phom", "dualcomplex", "quadout"];
+const BENCHED: [&str; 6] = [
+    "winding",
+    "vfgrid",
+    "phom",
+    "dualcomplex",
+    "quadout",
+    "meshfit",
+];
 
 fn bench(crates: &[String]) -> anyhow::Result<()> {
     let chosen: Vec<&str> = if crates.is_empty() {
