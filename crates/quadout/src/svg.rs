@@ -340,21 +340,7 @@ fn draw<W: Write>(w: W, s: &Scene, opt: &SvgOptions) -> Result<(), Error> {
             d.small_components_found.len()
         ));
     }
-    let font = (width / 64.0).clamp(10.0, 48.0);
-    o.fmt(format_args!(
-        "<g font-family=\"sans-serif\" font-size=\"{font:.0}\" fill=\"#000000\" stroke=\"#ffffff\" stroke-width=\"{:.1}\" paint-order=\"stroke\">\n",
-        font / 6.0
-    ))?;
-    for (k, line) in legend.iter().enumerate() {
-        o.fmt(format_args!(
-            "<text x=\"{:.0}\" y=\"{:.0}\">{line}</text>\n",
-            font * 0.5,
-            font * (1.3 * k as f64 + 1.3)
-        ))?;
-    }
-    o.str("</g>\n</svg>\n")?;
-    o.finish()?;
-    Ok(())
+    finish_with_legend(o, &legend, width)
 }
 
 /// The boundary of the retained cells as one black path of unit segments, unless it has
@@ -436,6 +422,26 @@ fn raster<W: Write>(w: W, s: &Scene) -> Result<(), Error> {
     }
     stream.finish().map_err(io)?;
     writer.finish().map_err(io)?;
+    Ok(())
+}
+
+/// The legend lines at the top left, haloed so they read over any shading, then the end of
+/// the document.
+fn finish_with_legend<W: Write>(mut o: Out<W>, legend: &[String], width: f64) -> Result<(), Error> {
+    let font = (width / 64.0).clamp(10.0, 48.0);
+    o.fmt(format_args!(
+        "<g font-family=\"sans-serif\" font-size=\"{font:.0}\" fill=\"#000000\" stroke=\"#ffffff\" stroke-width=\"{:.1}\" paint-order=\"stroke\">\n",
+        font / 6.0
+    ))?;
+    for (k, line) in legend.iter().enumerate() {
+        o.fmt(format_args!(
+            "<text x=\"{:.0}\" y=\"{:.0}\">{line}</text>\n",
+            font * 0.5,
+            font * (1.3 * k as f64 + 1.3)
+        ))?;
+    }
+    o.str("</g>\n</svg>\n")?;
+    o.finish()?;
     Ok(())
 }
 
@@ -654,19 +660,5 @@ pub fn write_mesh<W: Write>(
         line.push_str(&format!("; orange: scaled Jacobian < {t} ({low})"));
     }
     legend.push(escape(&line));
-    let font = (width / 64.0).clamp(10.0, 48.0);
-    o.fmt(format_args!(
-        "<g font-family=\"sans-serif\" font-size=\"{font:.0}\" fill=\"#000000\" stroke=\"#ffffff\" stroke-width=\"{:.1}\" paint-order=\"stroke\">\n",
-        font / 6.0
-    ))?;
-    for (k, line) in legend.iter().enumerate() {
-        o.fmt(format_args!(
-            "<text x=\"{:.0}\" y=\"{:.0}\">{line}</text>\n",
-            font * 0.5,
-            font * (1.3 * k as f64 + 1.3)
-        ))?;
-    }
-    o.str("</g>\n</svg>\n")?;
-    o.finish()?;
-    Ok(())
+    finish_with_legend(o, &legend, width)
 }
