@@ -476,6 +476,7 @@ fn i11_11_a_killed_write_leaves_the_old_file_and_its_temporary_is_cleaned() {
             "3000",
             "--threshold",
             "0.5",
+            "--stair",
             "-q",
             "-o",
             o,

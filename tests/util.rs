@@ -60,19 +60,7 @@ pub fn square(dir: &Path) -> String {
     path.display().to_string()
 }
 
-/// True when the peer runs; with `VFMESH_REQUIRE_PEERS=1` (CI) a missing peer fails.
+/// True when the peer runs (the project's rule for missing peers: see the `peers` crate).
 pub fn peer_available(what: &str, probe: &mut Command) -> bool {
-    let ok = probe.output().map(|o| o.status.success()).unwrap_or(false);
-    if !ok {
-        assert!(
-            std::env::var("VFMESH_REQUIRE_PEERS").as_deref() != Ok("1"),
-            "{what} is missing and VFMESH_REQUIRE_PEERS=1"
-        );
-        use std::io::Write;
-        let _ = writeln!(
-            std::io::stderr(),
-            "\n*** SKIPPED: {what} missing; see .ci/run ***\n"
-        );
-    }
-    ok
+    peers::available(what, probe)
 }

@@ -20,10 +20,6 @@ for line in open(sys.argv[1]):
             print(g, dim, repr(float(b)), repr(float(d)))
 "#;
 
-fn peers_required() -> bool {
-    std::env::var("VFMESH_REQUIRE_PEERS").is_ok_and(|v| v == "1")
-}
-
 #[test]
 fn gudhi_cubical_complex_agrees() {
     let mut rng = Rng::new(2024);
@@ -71,14 +67,7 @@ fn gudhi_cubical_complex_agrees() {
                 Ok(o) => String::from_utf8_lossy(&o.stderr).into_owned(),
                 Err(e) => e.to_string(),
             };
-            if peers_required() {
-                panic!("VFMESH_REQUIRE_PEERS=1 but python3 + gudhi failed: {why}");
-            }
-            eprintln!(
-                "\n********\nSKIPPED the GUDHI cross-check: python3 with gudhi and numpy is \
-                 not available ({why}).\nInstall with `pip install gudhi numpy`; CI sets \
-                 VFMESH_REQUIRE_PEERS=1 and fails instead.\n********\n"
-            );
+            peers::missing("python3 with gudhi and numpy", &why);
             return;
         }
     };

@@ -11,29 +11,8 @@ use quadout::{DefectOptions, PinchResolution, QuadMesh};
 
 use crate::util;
 
-/// True when the peer can run; panics when it cannot and CI requires it.
-fn peer_available(what: &str, probe: &mut Command) -> bool {
-    let ok = probe.output().map(|o| o.status.success()).unwrap_or(false);
-    if !ok {
-        let msg = format!("{what} is not available");
-        if std::env::var("VFMESH_REQUIRE_PEERS").as_deref() == Ok("1") {
-            panic!("{msg} and VFMESH_REQUIRE_PEERS=1");
-        }
-        // Straight to the stderr handle: libtest captures `eprintln!` of passing tests.
-        use std::io::Write;
-        let _ = writeln!(
-            std::io::stderr(),
-            "\n*** SKIPPED: {msg}; install it (see .ci/run) to run this test ***\n"
-        );
-    }
-    ok
-}
-
 fn meshio_available() -> bool {
-    peer_available(
-        "python3 with meshio, netCDF4 and numpy",
-        Command::new("python3").args(["-c", "import meshio, netCDF4, numpy"]),
-    )
+    peers::python_modules(&["meshio", "netCDF4", "numpy"])
 }
 
 const FILES: [(&str, &str); 8] = [
@@ -200,7 +179,7 @@ fn meshio_reads_every_format() {
 
 #[test]
 fn gmsh_opens_the_msh() {
-    if !peer_available("gmsh", Command::new("gmsh").arg("--version")) {
+    if !peers::available("gmsh", Command::new("gmsh").arg("--version")) {
         return;
     }
     let ring = util::load(Path::new(concat!(

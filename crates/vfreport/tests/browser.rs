@@ -22,23 +22,6 @@ use vfreport::ReportOptions;
 
 use crate::util::{Case, fnv, target_dir};
 
-/// True when the peer can run; panics when it cannot and CI requires it.
-fn peer_available(what: &str, ok: bool) -> bool {
-    if !ok {
-        let msg = format!("{what} is not available");
-        if std::env::var("VFMESH_REQUIRE_PEERS").as_deref() == Ok("1") {
-            panic!("{msg} and VFMESH_REQUIRE_PEERS=1");
-        }
-        // Straight to the stderr handle: libtest captures `eprintln!` of passing tests.
-        use std::io::Write;
-        let _ = writeln!(
-            std::io::stderr(),
-            "\n*** SKIPPED: {msg}; install it (see .ci/run) to run this test ***\n"
-        );
-    }
-    ok
-}
-
 fn harness_dir() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/browser"))
 }
@@ -55,9 +38,9 @@ fn peers_available() -> bool {
         .unwrap_or(false);
     let browser = Path::new(&chromium()).exists();
     let modules = harness_dir().join("node_modules/playwright-core").exists();
-    peer_available("node", node)
-        && peer_available(&format!("chromium at {}", chromium()), browser)
-        && peer_available(
+    peers::present("node", node)
+        && peers::present(&format!("chromium at {}", chromium()), browser)
+        && peers::present(
             "playwright-core (run `npm ci` in crates/vfreport/tests/browser)",
             modules,
         )
