@@ -561,3 +561,70 @@ fn i12_fitted_by_default_staircase_on_request() {
         "--stair with fitting options"
     );
 }
+
+// See: issue 10. The diagram as a `.npy` array that numpy loads in one call.
+#[test]
+fn i10_the_diagram_npy_is_read_back_by_numpy() {
+    let dir = scratch("i10_npy");
+    let input = fixture("chesapeake_lite_messy.txt");
+    let (npy, json) = (dir.join("d.npy"), dir.join("d.json"));
+    for out in [&npy, &json] {
+        let r = run(&[
+            "persistence",
+            &input,
+            "--cells",
+            "96x160",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(r.status.success(), "{}", stderr(&r));
+    }
+    let fractions = dir.join("f.npy");
+    let r = run(&[
+        "fractions",
+        &input,
+        "--cells",
+        "96x160",
+        "-o",
+        fractions.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    if !crate::util::peer_available(
+        "python3 with numpy",
+        std::process::Command::new("python3").args(["-c", "import numpy"]),
+    ) {
+        return;
+    }
+    // numpy reads both files; the diagram's rows equal the JSON pairs, value for value.
+    let script = r#"
+import json, sys, numpy as np
+d = np.load(sys.argv[1]); j = json.load(open(sys.argv[2])); f = np.load(sys.argv[3])
+assert d.dtype == np.float64 and d.ndim == 2 and d.shape[1] == 7, (d.dtype, d.shape)
+assert f.dtype == np.float64 and f.shape == (160, 96), (f.dtype, f.shape)
+pairs = j["pairs"]
+assert d.shape[0] == len(pairs), (d.shape, len(pairs))
+for row, p in zip(d, pairs):
+    death = -np.inf if p["death"] is None else p["death"]
+    cell = [-1, -1] if p["death_cell"] is None else p["death_cell"]
+    want = [p["dim"], p["birth"], death, *p["birth_cell"], *cell]
+    assert list(row) == want, (list(row), want)
+print(d.shape[0], int(np.isinf(d[:, 2]).sum()))
+"#;
+    let out = std::process::Command::new("python3")
+        .args(["-c", script])
+        .args([&npy, &json, &fractions])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let printed = String::from_utf8_lossy(&out.stdout);
+    let counts: Vec<usize> = printed
+        .split_whitespace()
+        .map(|t| t.parse().unwrap())
+        .collect();
+    assert!(counts[0] > 10, "{printed}");
+    assert_eq!(counts[1], 1, "one essential component");
+}
