@@ -84,7 +84,8 @@ impl Interval {
         self.birth <= t && (self.is_essential() || t < self.death)
     }
 
-    fn sort_key(&self, other: &Self) -> std::cmp::Ordering {
+    /// The diagram's order: by dimension, birth, death, then cells.
+    pub(crate) fn sort_key(&self, other: &Self) -> std::cmp::Ordering {
         (self.dim)
             .cmp(&other.dim)
             .then(self.birth.total_cmp(&other.birth))
@@ -145,8 +146,23 @@ impl Diagram {
     }
 
     /// A diagram from intervals (sorted here) and zero-persistence counts per dimension.
-    pub fn from_intervals(mut intervals: Vec<Interval>, mut zero_persistence: Vec<usize>) -> Self {
+    pub fn from_intervals(mut intervals: Vec<Interval>, zero_persistence: Vec<usize>) -> Self {
         intervals.par_sort_unstable_by(Interval::sort_key);
+        Diagram::from_sorted_intervals(intervals, zero_persistence)
+    }
+
+    /// As [`Diagram::from_intervals`], for intervals already in its order (checked in debug
+    /// builds).
+    pub(crate) fn from_sorted_intervals(
+        intervals: Vec<Interval>,
+        mut zero_persistence: Vec<usize>,
+    ) -> Self {
+        debug_assert!(
+            intervals
+                .windows(2)
+                .all(|w| w[0].sort_key(&w[1]) != std::cmp::Ordering::Greater),
+            "intervals in diagram order"
+        );
         if let Some(top) = intervals.iter().map(|i| i.dim as usize + 1).max()
             && zero_persistence.len() < top
         {

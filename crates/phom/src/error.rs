@@ -91,6 +91,14 @@ pub enum ErrorKind {
         /// Rows.
         ny: usize,
     },
+    /// Occurs when a tile side is zero.
+    #[error("tile of {nx} x {ny} cells has no cells")]
+    EmptyTile {
+        /// Columns.
+        nx: usize,
+        /// Rows.
+        ny: usize,
+    },
     /// Occurs when a cell index is outside the grid.
     #[error("cell {cell} is outside a grid of {len} cells")]
     CellOutOfRange {

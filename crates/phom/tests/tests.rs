@@ -9,5 +9,8 @@ mod spaces;
 // The union-find grid path against the reduction of the cubical complex.
 mod grid;
 
+// The tiled union-find against the untiled reference, tile sizes down to one cell.
+mod tiled;
+
 // Bad matrices and grids are errors, never panics.
 mod errors;
