@@ -253,35 +253,36 @@ impl VfDiagram {
             keys.par_sort_unstable();
             keys.into_iter().map(from_descending_key).collect()
         });
-        let lists: [(&[f64], i8, usize); 4] = [
+        let lists: [(&[f64], isize, usize); 4] = [
             (&births[0], 1, 0),
             (&births[1], 1, 1),
             (&deaths[0], -1, 0),
             (&deaths[1], -1, 1),
         ];
         let mut heads = [0usize; 4];
-        let next_value = |heads: &[usize; 4]| -> Option<f64> {
-            lists
-                .iter()
-                .zip(heads)
-                .filter_map(|((l, _, _), &h)| l.get(h).copied())
-                .max_by(f64::total_cmp)
-        };
+        // The next value of each list (−∞ once it is used up).
+        let mut next = lists.map(|(l, _, _)| l.first().copied().unwrap_or(f64::NEG_INFINITY));
+        let mut betti = [0isize; 2];
+        let mut top = hi;
         // The range being grown: ranges are maximal, so one is passed on only when the next
         // differs from it.
         let mut open: Option<BettiRange> = None;
-        let mut betti = [0isize; 2];
-        let mut top = hi;
         loop {
             // Apply every event at or above the current range's top (events above `hi` all
             // land in the first range).
-            for (k, (list, delta, dim)) in lists.iter().enumerate() {
-                while heads[k] < list.len() && list[heads[k]] >= top {
-                    betti[*dim] += *delta as isize;
+            for k in 0..4 {
+                let (list, delta, dim) = lists[k];
+                while next[k] >= top {
+                    betti[dim] += delta;
                     heads[k] += 1;
+                    next[k] = list.get(heads[k]).copied().unwrap_or(f64::NEG_INFINITY);
                 }
             }
-            let below = next_value(&heads).map_or(lo, |v| v.max(lo));
+            let below = next
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max)
+                .max(lo);
             let (b0, b1) = (betti[0].max(0) as usize, betti[1].max(0) as usize);
             match &mut open {
                 // Events that cancel (a birth and a death at one value) change nothing.

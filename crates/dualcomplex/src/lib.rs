@@ -119,8 +119,9 @@ pub fn persistence_with(
 ) -> Result<VfDiagram, Error> {
     match method {
         Method::UnionFind => {
-            ordinals::check_grid(nx, ny, fractions, ordinals::UNION_FIND_CELLS)?;
-            let d = grid2d::persistence_with(nx, ny, fractions, Direction::Superlevel)?;
+            ordinals::check_shape(nx, ny, fractions, ordinals::UNION_FIND_CELLS)?;
+            let d = grid2d::persistence_with(nx, ny, fractions, Direction::Superlevel)
+                .map_err(|e| nan_as_fraction(e, fractions))?;
             Ok(VfDiagram::from_negated(nx, d))
         }
         Method::UnionFindV => {
@@ -266,4 +267,14 @@ pub fn representative(
         (_, Some(d)) => Ok(hole_at(nx, ny, vf.values(), t, d)?.map(Representative::Hole)),
         _ => Ok(None),
     }
+}
+
+/// `phom`'s NaN error in this crate's terms (a volume fraction of a cell); other errors pass.
+fn nan_as_fraction(e: phom::Error, fractions: &[f64]) -> Error {
+    if matches!(e.kind(), phom::ErrorKind::NotANumber { .. }) {
+        if let Err(nan) = ordinals::check_not_nan(fractions) {
+            return nan;
+        }
+    }
+    e.into()
 }

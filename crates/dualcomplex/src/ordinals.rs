@@ -38,6 +38,26 @@ pub(crate) fn check_grid(
     fractions: &[f64],
     limit: usize,
 ) -> Result<(), Error> {
+    check_shape(nx, ny, fractions, limit)?;
+    check_not_nan(fractions)
+}
+
+/// NaN is an error naming the first such cell. The union-find path leaves this to
+/// `phom::grid2d`, which finds NaN while it reads the values anyway.
+pub(crate) fn check_not_nan(fractions: &[f64]) -> Result<(), Error> {
+    if let Some(cell) = fractions.par_iter().position_first(|v| v.is_nan()) {
+        return Err(ErrorKind::NotANumber { cell }.into());
+    }
+    Ok(())
+}
+
+/// [`check_grid`] without the NaN scan.
+pub(crate) fn check_shape(
+    nx: usize,
+    ny: usize,
+    fractions: &[f64],
+    limit: usize,
+) -> Result<(), Error> {
     let n = nx.checked_mul(ny);
     if nx == 0 || ny == 0 || n != Some(fractions.len()) {
         return Err(ErrorKind::ShapeMismatch {
@@ -53,9 +73,6 @@ pub(crate) fn check_grid(
             limit,
         }
         .into());
-    }
-    if let Some(cell) = fractions.par_iter().position_first(|v| v.is_nan()) {
-        return Err(ErrorKind::NotANumber { cell }.into());
     }
     Ok(())
 }

@@ -125,24 +125,49 @@ impl VolumeFractions {
     }
 
     /// The cells whose raw fraction is above 1 or below 0, with the extremes (the first cell
-    /// in row-major order wins a tie). One pass, no allocation.
+    /// in row-major order wins a tie). In parallel over chunks, merged in order, so the result
+    /// does not depend on the thread count.
     pub fn out_of_range(&self) -> OutOfRange {
+        use rayon::prelude::*;
+        const CHUNK: usize = 1 << 16;
         let nx = self.grid.nx();
         let at = |k: usize| [k % nx, k / nx];
-        let mut r = OutOfRange::default();
-        for (k, &v) in self.values.iter().enumerate() {
-            if v > 1.0 {
-                r.above_one += 1;
-                if r.max.is_none_or(|(m, _)| v > m) {
-                    r.max = Some((v, at(k)));
+        let parts: Vec<OutOfRange> = self
+            .values
+            .par_chunks(CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| {
+                let mut r = OutOfRange::default();
+                for (k, &v) in chunk.iter().enumerate() {
+                    if v > 1.0 {
+                        r.above_one += 1;
+                        if r.max.is_none_or(|(m, _)| v > m) {
+                            r.max = Some((v, at(c * CHUNK + k)));
+                        }
+                    } else if v < 0.0 {
+                        r.below_zero += 1;
+                        if r.min.is_none_or(|(m, _)| v < m) {
+                            r.min = Some((v, at(c * CHUNK + k)));
+                        }
+                    }
                 }
-            } else if v < 0.0 {
-                r.below_zero += 1;
-                if r.min.is_none_or(|(m, _)| v < m) {
-                    r.min = Some((v, at(k)));
-                }
+                r
+            })
+            .collect();
+        parts.into_iter().fold(OutOfRange::default(), |mut r, p| {
+            r.above_one += p.above_one;
+            r.below_zero += p.below_zero;
+            if let Some((v, cell)) = p.max
+                && r.max.is_none_or(|(m, _)| v > m)
+            {
+                r.max = Some((v, cell));
             }
-        }
-        r
+            if let Some((v, cell)) = p.min
+                && r.min.is_none_or(|(m, _)| v < m)
+            {
+                r.min = Some((v, cell));
+            }
+            r
+        })
     }
 }
