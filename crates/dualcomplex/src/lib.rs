@@ -271,10 +271,10 @@ pub fn representative(
 
 /// `phom`'s NaN error in this crate's terms (a volume fraction of a cell); other errors pass.
 fn nan_as_fraction(e: phom::Error, fractions: &[f64]) -> Error {
-    if matches!(e.kind(), phom::ErrorKind::NotANumber { .. }) {
-        if let Err(nan) = ordinals::check_not_nan(fractions) {
-            return nan;
-        }
+    if matches!(e.kind(), phom::ErrorKind::NotANumber { .. })
+        && let Err(nan) = ordinals::check_not_nan(fractions)
+    {
+        return nan;
     }
     e.into()
 }
