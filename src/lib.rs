@@ -37,9 +37,15 @@
 //! let polylines = vfmesh::parse_soup_text(text, "inline.txt")?;
 //! let run = Pipeline::new(polylines, GridSpec::Cells { nx: 8, ny: 8 }).run()?;
 //! assert_eq!(run.diagram()?.betti(0.5), [1, 1]);
-//! let outcome = run.mesh(&MeshRequest::at(0.5))?;
-//! assert_eq!(outcome.mesh.num_elements(), 64 - 16);
-//! assert_eq!(outcome.mesh_betti, [1, 1]);
+//! // The staircase: the retained cells themselves, 64 minus the 16 of the hole.
+//! let staircase = run.mesh(&MeshRequest::at(0.5).staircase())?;
+//! assert_eq!(staircase.mesh.num_elements(), 64 - 16);
+//! assert_eq!(staircase.mesh_betti, [1, 1]);
+//! // The default mesh is fitted to the geometry (pillowed, so it has more elements),
+//! // with the same topology.
+//! let fitted = run.mesh(&MeshRequest::at(0.5))?;
+//! assert!(fitted.mesh.num_elements() > staircase.mesh.num_elements());
+//! assert_eq!(fitted.mesh_betti, [1, 1]);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
