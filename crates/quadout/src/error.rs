@@ -78,6 +78,18 @@ pub enum ErrorKind {
     /// break one of its invariants (an id out of range, a clockwise quad, an open loop, ...).
     #[error("invalid mesh parts: {0}")]
     InvalidParts(String),
+    /// Occurs when a voxel grid's origin, cell size or counts are not valid (see
+    /// [`VoxelGrid::new`](crate::VoxelGrid::new)).
+    #[error("invalid voxel grid: {0}")]
+    InvalidGrid(String),
+    /// Occurs when a format cannot hold what is asked of it (volume elements in OBJ).
+    #[error("{format} cannot hold {what}")]
+    Unsupported {
+        /// The format.
+        format: &'static str,
+        /// What it cannot hold.
+        what: &'static str,
+    },
     /// Occurs on an I/O failure.
     #[error(transparent)]
     Io(#[from] std::io::Error),

@@ -67,6 +67,8 @@ pub mod atomic;
 mod b64;
 pub mod defects;
 mod error;
+mod hex;
+pub mod hexdefects;
 mod mesh;
 mod quality;
 pub mod svg;
@@ -78,9 +80,14 @@ pub use defects::{
     keep_features, resolve_defects,
 };
 pub use error::{Error, ErrorKind};
+pub use hex::{HEX_CORNERS, HEX_FACES, HexMesh, NonManifoldMode, VoxelGrid};
+pub use hexdefects::{
+    HexDefectOptions, HexDefectReport, HexResolved, NonManifoldResolution, build_hex_mesh,
+    cell_betti3, resolve_hex_defects,
+};
 pub use mesh::{
     BoundaryLoop, Field, FieldData, LoopKind, MeshParts, NodeSet, PinchMode, QuadMesh, Side,
     SideSet,
 };
-pub use quality::{QualityReport, quality, scaled_jacobian};
-pub use write::{Format, abaqus, exodus, msh, obj, vtk, vtu, write_mesh};
+pub use quality::{QualityReport, hex_quality, hex_scaled_jacobian, quality, scaled_jacobian};
+pub use write::{Format, abaqus, exodus, msh, obj, vtk, vtu, write_hex_mesh, write_mesh};

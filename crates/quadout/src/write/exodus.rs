@@ -11,24 +11,28 @@
 //!   `file_size` (1: 64-bit offsets), `maximum_name_length` (32), `int64_status` (0),
 //!   `title`.
 //! - Dimensions `len_string` (33), `len_line` (81), `four`, `len_name` (33), `time_step`
-//!   (unlimited), `num_dim` (2), `num_nodes`, `num_elem`, `num_el_blk` (1), `num_node_sets`,
-//!   `num_side_sets`, `num_el_in_blk1`, `num_nod_per_el1` (4), `num_nod_ns<k>`,
-//!   `num_side_ss<k>`, and `num_elem_var` / `num_nod_var` when there are fields.
-//! - `coordx`, `coordy` (double), `coor_names`; one element block (id 1, `block_1`) of
-//!   `QUAD4`: `connect1` (1-based, counter-clockwise) with `elem_type = "QUAD4"`;
+//!   (unlimited), `num_dim` (2 for quads, 3 for hexes), `num_nodes`, `num_elem`, `num_el_blk`
+//!   (1), `num_node_sets`, `num_side_sets`, `num_el_in_blk1`, `num_nod_per_el1` (4 or 8),
+//!   `num_nod_ns<k>`, `num_side_ss<k>`, and `num_elem_var` / `num_nod_var` when there are
+//!   fields.
+//! - `coordx`, `coordy` (and `coordz` for hexes; double), `coor_names`; one element block
+//!   (id 1, `block_1`): `connect1` (1-based) with `elem_type = "QUAD4"` (counter-clockwise,
+//!   [`write`]) or `"HEX8"` ([`HEX_CORNERS`](crate::HEX_CORNERS) order, [`write_hex`]);
 //!   `eb_status`, `eb_prop1` (`name = "ID"`), `eb_names`.
-//! - One node set and one side set per [`SideSet`](crate::SideSet) (`outer`, `hole_<k>`, ids
-//!   1..): `node_ns<k>`, `elem_ss<k>` (1-based elements), `side_ss<k>` (Exodus QUAD4 side
-//!   numbers 1..=4, side `s` from node `s` to `s + 1`), `*_status`, `*_prop1`, `*_names`.
+//! - One node set and one side set per [`SideSet`](crate::SideSet) (`outer`, `hole_<k>` or
+//!   `cavity_<k>`, ids 1..): `node_ns<k>`, `elem_ss<k>` (1-based elements), `side_ss<k>`
+//!   (Exodus side numbers: QUAD4 1..=4, side `s` from node `s` to `s + 1`; HEX8 1..=6 as in
+//!   [`HEX_FACES`](crate::HEX_FACES)), `*_status`, `*_prop1`, `*_names`.
 //! - Cell and node fields as element and nodal variables at one time step (`time_whole` =
 //!   0): `name_elem_var`, `elem_var_tab`, `vals_elem_var<v>eb1`, `name_nod_var`,
 //!   `vals_nod_var<v>`, all double.
 
 use std::io::Write;
 
-use super::Out;
 use super::netcdf3::{Attr, Header, NcType, write_var};
+use super::{Mesh, Out};
 use crate::error::{Error, ErrorKind};
+use crate::hex::HexMesh;
 use crate::mesh::QuadMesh;
 
 /// Options of the Exodus II writer.
@@ -36,6 +40,15 @@ use crate::mesh::QuadMesh;
 pub struct Options {
     /// The `title` attribute (at most 80 bytes are kept).
     pub title: String,
+}
+
+impl Options {
+    /// The options [`write_hex_mesh`](crate::write_hex_mesh) uses: title `quadout hex mesh`.
+    pub fn hex() -> Options {
+        Options {
+            title: "quadout hex mesh".to_string(),
+        }
+    }
 }
 
 impl Default for Options {
@@ -69,6 +82,16 @@ fn doubles<W: Write>(o: &mut Out<W>, v: impl Iterator<Item = f64>) -> std::io::R
 /// Writes `mesh` as an Exodus II file. Errors when the mesh is empty (netCDF-3 has no
 /// zero-length fixed dimensions) or a variable would exceed netCDF-3's 4 GiB.
 pub fn write<W: Write>(w: W, mesh: &QuadMesh, options: &Options) -> Result<(), Error> {
+    write_any(w, Mesh::Quad(mesh), options)
+}
+
+/// Writes a hex mesh as an Exodus II file: one `HEX8` block, coordinates x, y, z, side sets
+/// by element and HEX8 side (1..=6), node sets. Errors as [`write`].
+pub fn write_hex<W: Write>(w: W, mesh: &HexMesh, options: &Options) -> Result<(), Error> {
+    write_any(w, Mesh::Hex(mesh), options)
+}
+
+fn write_any<W: Write>(w: W, mesh: Mesh, options: &Options) -> Result<(), Error> {
     if mesh.is_empty() {
         return Err(Error::new(ErrorKind::EmptyMesh {
             format: "Exodus II",
@@ -102,7 +125,8 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh, options: &Options) -> Result<(), E
     h.dim("four", 4);
     let len_name = h.dim("len_name", LEN_NAME as u64);
     let time_step = h.dim("time_step", 0);
-    let num_dim = h.dim("num_dim", 2);
+    let dim = mesh.dim();
+    let num_dim = h.dim("num_dim", dim as u64);
     let num_nodes = h.dim("num_nodes", n);
     h.dim("num_elem", m);
     let num_el_blk = h.dim("num_el_blk", 1);
@@ -112,7 +136,8 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh, options: &Options) -> Result<(), E
         (0, 0)
     };
     let in_blk = h.dim("num_el_in_blk1", m);
-    let per_el = h.dim("num_nod_per_el1", 4);
+    let npe = mesh.npe();
+    let per_el = h.dim("num_nod_per_el1", npe as u64);
     let mut ns_dims = Vec::new();
     for (k, s) in node_sets.iter().enumerate() {
         ns_dims.push(h.dim(&format!("num_nod_ns{}", k + 1), s.nodes.len() as u64));
@@ -149,13 +174,19 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh, options: &Options) -> Result<(), E
     if let Some(d) = num_nod_var {
         h.var("name_nod_var", NcType::Char, &[d, len_name], vec![]);
     }
-    h.var("coordx", NcType::Double, &[num_nodes], vec![]);
-    h.var("coordy", NcType::Double, &[num_nodes], vec![]);
+    let coords = ["coordx", "coordy", "coordz"];
+    for name in &coords[..dim] {
+        h.var(name, NcType::Double, &[num_nodes], vec![]);
+    }
+    let elem_type = match mesh {
+        Mesh::Quad(_) => "QUAD4",
+        Mesh::Hex(_) => "HEX8",
+    };
     h.var(
         "connect1",
         NcType::Int,
         &[in_blk, per_el],
-        vec![("elem_type".into(), Attr::Text("QUAD4".into()))],
+        vec![("elem_type".into(), Attr::Text(elem_type.into()))],
     );
     for (k, &d) in ns_dims.iter().enumerate() {
         h.var(&format!("node_ns{}", k + 1), NcType::Int, &[d], vec![]);
@@ -191,7 +222,9 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh, options: &Options) -> Result<(), E
         write_var(&mut o, &layout, next(), |o| ints(o, set_ids().map(|_| 1)))?;
         write_var(&mut o, &layout, next(), |o| ints(o, set_ids()))?;
     }
-    write_var(&mut o, &layout, next(), |o| names(o, &["x", "y"]))?;
+    write_var(&mut o, &layout, next(), |o| {
+        names(o, &["x", "y", "z"][..dim])
+    })?;
     write_var(&mut o, &layout, next(), |o| names(o, &["block_1"]))?;
     let set_names: Vec<&str> = side_sets.iter().map(|s| s.name.as_str()).collect();
     if nsets > 0 {
@@ -207,21 +240,13 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh, options: &Options) -> Result<(), E
         let list: Vec<&str> = node_fields.iter().map(|f| f.name.as_str()).collect();
         write_var(&mut o, &layout, next(), |o| names(o, &list))?;
     }
-    let nodes = mesh.nodes();
+    for c in 0..dim {
+        write_var(&mut o, &layout, next(), |o| {
+            doubles(o, (0..mesh.num_nodes()).map(|k| mesh.point(k)[c]))
+        })?;
+    }
     write_var(&mut o, &layout, next(), |o| {
-        doubles(o, nodes.iter().map(|p| p.x))
-    })?;
-    write_var(&mut o, &layout, next(), |o| {
-        doubles(o, nodes.iter().map(|p| p.y))
-    })?;
-    write_var(&mut o, &layout, next(), |o| {
-        super::write_values(o, mesh.quads().iter(), |q| {
-            let mut b = [0u8; 16];
-            for c in 0..4 {
-                b[4 * c..4 * c + 4].copy_from_slice(&(q[c] as i32 + 1).to_be_bytes());
-            }
-            b
-        })
+        ints(o, mesh.conn().iter().map(|&v| v as i32 + 1))
     })?;
     for s in &node_sets {
         write_var(&mut o, &layout, next(), |o| {

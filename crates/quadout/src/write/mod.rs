@@ -11,8 +11,109 @@ pub mod vtu;
 
 use std::io::Write;
 
-use crate::error::Error;
-use crate::mesh::QuadMesh;
+use crate::error::{Error, ErrorKind};
+use crate::hex::HexMesh;
+use crate::mesh::{Field, NodeSet, QuadMesh, SideSet};
+
+/// A mesh of either kind as the writers see it: the element-generic core the VTU, VTK,
+/// Exodus II and Abaqus writers share, so quads and hexes go through the same code.
+#[derive(Clone, Copy)]
+pub(crate) enum Mesh<'a> {
+    Quad(&'a QuadMesh),
+    Hex(&'a HexMesh),
+}
+
+impl Mesh<'_> {
+    pub(crate) fn num_nodes(&self) -> usize {
+        match self {
+            Mesh::Quad(m) => m.num_nodes(),
+            Mesh::Hex(m) => m.num_nodes(),
+        }
+    }
+
+    pub(crate) fn num_elements(&self) -> usize {
+        match self {
+            Mesh::Quad(m) => m.num_elements(),
+            Mesh::Hex(m) => m.num_elements(),
+        }
+    }
+
+    pub(crate) fn is_empty(&self) -> bool {
+        self.num_elements() == 0
+    }
+
+    /// Nodes per element.
+    pub(crate) fn npe(&self) -> usize {
+        match self {
+            Mesh::Quad(_) => 4,
+            Mesh::Hex(_) => 8,
+        }
+    }
+
+    /// Spatial dimension: 2 for quads (z = 0), 3 for hexes.
+    pub(crate) fn dim(&self) -> usize {
+        match self {
+            Mesh::Quad(_) => 2,
+            Mesh::Hex(_) => 3,
+        }
+    }
+
+    /// Every element's node ids, [`npe`](Self::npe) per element.
+    pub(crate) fn conn(&self) -> &[u32] {
+        match self {
+            Mesh::Quad(m) => m.quads().as_flattened(),
+            Mesh::Hex(m) => m.hexes().as_flattened(),
+        }
+    }
+
+    /// Node `k` as `[x, y, z]` (z = 0 for quads).
+    #[inline]
+    pub(crate) fn point(&self, k: usize) -> [f64; 3] {
+        match self {
+            Mesh::Quad(m) => {
+                let p = m.nodes()[k];
+                [p.x, p.y, 0.0]
+            }
+            Mesh::Hex(m) => m.nodes()[k].to_array(),
+        }
+    }
+
+    pub(crate) fn cell_fields(&self) -> &[Field] {
+        match self {
+            Mesh::Quad(m) => m.cell_fields(),
+            Mesh::Hex(m) => m.cell_fields(),
+        }
+    }
+
+    pub(crate) fn node_fields(&self) -> &[Field] {
+        match self {
+            Mesh::Quad(m) => m.node_fields(),
+            Mesh::Hex(m) => m.node_fields(),
+        }
+    }
+
+    pub(crate) fn side_sets(&self) -> Vec<SideSet> {
+        match self {
+            Mesh::Quad(m) => m.side_sets(),
+            Mesh::Hex(m) => m.side_sets(),
+        }
+    }
+
+    pub(crate) fn node_sets(&self) -> Vec<NodeSet> {
+        match self {
+            Mesh::Quad(m) => m.node_sets(),
+            Mesh::Hex(m) => m.node_sets(),
+        }
+    }
+
+    /// `quad` or `hex`, for titles.
+    pub(crate) fn kind(&self) -> &'static str {
+        match self {
+            Mesh::Quad(_) => "quad",
+            Mesh::Hex(_) => "hex",
+        }
+    }
+}
 
 /// Bytes buffered before a write to the underlying writer.
 const CHUNK: usize = 1 << 20;
@@ -196,6 +297,27 @@ impl Format {
         Format::Obj,
         Format::Exodus,
     ];
+}
+
+/// Writes a hex mesh in `format` with that format's default options: C3D8 for Abaqus, the
+/// title `quadout hex mesh` for Exodus II.
+///
+/// Errors with [`ErrorKind::Unsupported`] for [`Format::Obj`], which cannot hold volume
+/// elements: [`obj::write_hex_boundary`] writes the boundary surface instead, when that is
+/// what is wanted.
+pub fn write_hex_mesh<W: Write>(w: W, mesh: &HexMesh, format: Format) -> Result<(), Error> {
+    match format {
+        Format::VtkAscii => vtk::write_hex(w, mesh, vtk::Encoding::Ascii),
+        Format::VtkBinary => vtk::write_hex(w, mesh, vtk::Encoding::Binary),
+        Format::Vtu => vtu::write_hex(w, mesh, vtu::Encoding::Appended),
+        Format::Msh => msh::write_hex(w, mesh),
+        Format::Abaqus => abaqus::write_hex(w, mesh, &abaqus::HexOptions::default()),
+        Format::Obj => Err(Error::new(ErrorKind::Unsupported {
+            format: "OBJ",
+            what: "volume elements (hexahedra); write the boundary surface with obj::write_hex_boundary",
+        })),
+        Format::Exodus => exodus::write_hex(w, mesh, &exodus::Options::hex()),
+    }
 }
 
 /// Writes `mesh` in `format` with that format's default options.

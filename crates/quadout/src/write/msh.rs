@@ -155,3 +155,143 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
     o.finish()?;
     Ok(())
 }
+
+/// Writes a hex mesh as an MSH 4.1 ASCII file:
+///
+/// - `$PhysicalNames`: the volume group `block_1` (dimension 3, tag 1) and one surface group
+///   per side set (dimension 2, tags 1..: `outer`, `cavity_<k>`).
+/// - `$Entities`: one surface per side set (tags 1.., each in its group, no bounding
+///   curves) and one volume (tag 1, in `block_1`) bounded by them.
+/// - `$Nodes`: one block on the volume; tags are node ids + 1.
+/// - `$Elements`: one block of 8-node hexahedra (type 5, [`HEX_CORNERS`](crate::HEX_CORNERS)
+///   order, Gmsh's) on the volume, tags 1..=m in element order; then per side set one block
+///   of 4-node quadrangles (type 3) on its surface, the set's faces in order with their
+///   nodes ordered outward, tags continuing after the hexes.
+/// - Node sets are not written as groups: the node set of a side set is the nodes of its
+///   surface group, which meshio and Gmsh give back.
+/// - Fields as `$ElementData` / `$NodeData` (one time step, time 0); a boundary quad takes
+///   the value of the element it is a face of, so every element has a value (meshio needs
+///   that).
+pub fn write_hex<W: Write>(w: W, mesh: &crate::HexMesh) -> Result<(), Error> {
+    let mut o = Out::new(w);
+    let (n, m) = (mesh.num_nodes(), mesh.num_elements());
+    let sets = mesh.side_sets();
+    o.str("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n")?;
+    o.str("$PhysicalNames\n")?;
+    o.fmt(format_args!("{}\n", 1 + sets.len()))?;
+    o.str("3 1 \"block_1\"\n")?;
+    for (k, s) in sets.iter().enumerate() {
+        o.fmt(format_args!("2 {} \"{}\"\n", k + 1, s.name))?;
+    }
+    o.str("$EndPhysicalNames\n")?;
+
+    let bounds = |faces: &mut dyn Iterator<Item = u32>| {
+        let (mut a, mut b) = (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY);
+        for v in faces {
+            let p = mesh.nodes()[v as usize];
+            a = a.min(p);
+            b = b.max(p);
+        }
+        (a, b)
+    };
+    o.str("$Entities\n")?;
+    o.fmt(format_args!("0 0 {} 1\n", sets.len()))?;
+    for (k, s) in sets.iter().enumerate() {
+        let (a, b) = bounds(&mut s.sides.iter().flat_map(|&f| mesh.face_nodes(f)));
+        o.fmt(format_args!(
+            "{} {} {} {} {} {} {} 1 {} 0\n",
+            k + 1,
+            a.x,
+            a.y,
+            a.z,
+            b.x,
+            b.y,
+            b.z,
+            k + 1
+        ))?;
+    }
+    let (lo, hi) = mesh.bounds().unwrap_or_default();
+    o.fmt(format_args!(
+        "1 {} {} {} {} {} {} 1 1 {}",
+        lo.x,
+        lo.y,
+        lo.z,
+        hi.x,
+        hi.y,
+        hi.z,
+        sets.len()
+    ))?;
+    for k in 0..sets.len() {
+        o.fmt(format_args!(" {}", k + 1))?;
+    }
+    o.str("\n$EndEntities\n")?;
+
+    o.str("$Nodes\n")?;
+    o.fmt(format_args!("1 {n} {} {n}\n", n.min(1)))?;
+    o.fmt(format_args!("3 1 0 {n}\n"))?;
+    for k in 1..=n {
+        o.ints(&[k as u64], b"", b"\n")?;
+    }
+    for p in mesh.nodes() {
+        o.fmt(format_args!("{} {} {}\n", p.x, p.y, p.z))?;
+    }
+    o.str("$EndNodes\n")?;
+
+    let nfaces: usize = sets.iter().map(|s| s.sides.len()).sum();
+    let total = m + nfaces;
+    o.str("$Elements\n")?;
+    o.fmt(format_args!(
+        "{} {total} {} {total}\n",
+        1 + sets.len(),
+        total.min(1)
+    ))?;
+    o.fmt(format_args!("3 1 5 {m}\n"))?;
+    let mut line = [0u64; 9];
+    for (e, h) in mesh.hexes().iter().enumerate() {
+        line[0] = e as u64 + 1;
+        for (k, &v) in h.iter().enumerate() {
+            line[k + 1] = v as u64 + 1;
+        }
+        o.ints(&line, b" ", b"\n")?;
+    }
+    let mut tag = m as u64;
+    for (k, s) in sets.iter().enumerate() {
+        o.fmt(format_args!("2 {} 3 {}\n", k + 1, s.sides.len()))?;
+        for &f in &s.sides {
+            tag += 1;
+            let [a, b, c, d] = mesh.face_nodes(f).map(|v| v as u64 + 1);
+            o.ints(&[tag, a, b, c, d], b" ", b"\n")?;
+        }
+    }
+    o.str("$EndElements\n")?;
+
+    for f in mesh.node_fields() {
+        o.fmt(format_args!(
+            "$NodeData\n1\n\"{}\"\n1\n0.0\n3\n0\n1\n{n}\n",
+            f.name
+        ))?;
+        for k in 0..n {
+            value(&mut o, k + 1, &f.data, k)?;
+        }
+        o.str("$EndNodeData\n")?;
+    }
+    for f in mesh.cell_fields() {
+        o.fmt(format_args!(
+            "$ElementData\n1\n\"{}\"\n1\n0.0\n3\n0\n1\n{total}\n",
+            f.name
+        ))?;
+        for e in 0..m {
+            value(&mut o, e + 1, &f.data, e)?;
+        }
+        let mut tag = m;
+        for s in &sets {
+            for side in &s.sides {
+                tag += 1;
+                value(&mut o, tag, &f.data, side.element as usize)?;
+            }
+        }
+        o.str("$EndElementData\n")?;
+    }
+    o.finish()?;
+    Ok(())
+}

@@ -27,3 +27,30 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
     o.finish()?;
     Ok(())
 }
+
+/// OBJ holds no volume elements, so a hex mesh is refused by
+/// [`write_hex_mesh`](crate::write_hex_mesh); this writes its **boundary surface** instead,
+/// when that is what is wanted (a picture, a surface to check): `v x y z` per node of the
+/// mesh (every node, so ids match the mesh's), then one group per side set (`g outer`,
+/// `g cavity_<k>`) with `f a b c d` per boundary face, 1-based, counter-clockwise seen from
+/// outside the material (normals point out of the solid, into cavities).
+pub fn write_hex_boundary<W: Write>(w: W, mesh: &crate::HexMesh) -> Result<(), Error> {
+    let mut o = Out::new(w);
+    o.fmt(format_args!(
+        "# quadout hex mesh boundary: {} nodes, {} faces\no boundary\n",
+        mesh.num_nodes(),
+        mesh.boundary_faces().len()
+    ))?;
+    for p in mesh.nodes() {
+        o.fmt(format_args!("v {} {} {}\n", p.x, p.y, p.z))?;
+    }
+    for s in mesh.side_sets() {
+        o.fmt(format_args!("g {}\n", s.name))?;
+        for &f in &s.sides {
+            o.str("f ")?;
+            o.ints(&mesh.face_nodes(f).map(|v| v as u64 + 1), b" ", b"\n")?;
+        }
+    }
+    o.finish()?;
+    Ok(())
+}

@@ -1,9 +1,11 @@
 //! VTK XML unstructured grid files (`.vtu`): `<VTKFile type="UnstructuredGrid"
 //! version="1.0" byte_order="LittleEndian" header_type="UInt64">`, as ParaView reads them.
 //!
-//! - `Points`: `Float64`, 3 components (z = 0).
-//! - `Cells`: `connectivity` (`Int32`, 0-based, counter-clockwise), `offsets` (`Int32`, or
-//!   `Int64` past 2^31 - 1) and `types` (`UInt8`, 9 = `VTK_QUAD`).
+//! - `Points`: `Float64`, 3 components (z = 0 for quads).
+//! - `Cells`: `connectivity` (`Int32`, 0-based; quads counter-clockwise, hexes in
+//!   [`HEX_CORNERS`](crate::HEX_CORNERS) order), `offsets` (`Int32`, or `Int64` past
+//!   2^31 - 1) and `types` (`UInt8`, 9 = `VTK_QUAD` from [`write`], 12 = `VTK_HEXAHEDRON`
+//!   from [`write_hex`]).
 //! - `CellData` / `PointData`: one `DataArray` per field, `Float64` or `Int64`.
 //! - [`Encoding::Appended`]: every array in one `<AppendedData encoding="raw">` block after
 //!   `_`, each as a `UInt64` byte count followed by the little-endian values; the XML offsets
@@ -14,9 +16,10 @@
 
 use std::io::Write;
 
-use super::{Out, write_values};
+use super::{Mesh, Out, write_values};
 use crate::b64::Base64;
 use crate::error::Error;
+use crate::hex::HexMesh;
 use crate::mesh::{Field, FieldData, QuadMesh};
 
 /// How array data are stored.
@@ -58,53 +61,72 @@ impl Array<'_> {
         }
     }
 
-    fn byte_len(&self, mesh: &QuadMesh) -> u64 {
+    fn byte_len(&self, mesh: Mesh) -> u64 {
         let (n, m) = (mesh.num_nodes() as u64, mesh.num_elements() as u64);
         match self {
             Array::Field(f) => 8 * f.data.len() as u64,
             Array::Points => 24 * n,
-            Array::Connectivity => 16 * m,
+            Array::Connectivity => 4 * mesh.npe() as u64 * m,
             Array::Offsets { wide } => m * if *wide { 8 } else { 4 },
             Array::Types => m,
         }
     }
 
     /// The `UInt64` byte count, then the values.
-    fn emit<S: Write>(&self, mesh: &QuadMesh, s: &mut S) -> std::io::Result<()> {
+    fn emit<S: Write>(&self, mesh: Mesh, s: &mut S) -> std::io::Result<()> {
         s.write_all(&self.byte_len(mesh).to_le_bytes())?;
+        let npe = mesh.npe();
         match self {
             Array::Field(f) => match &f.data {
                 FieldData::F64(v) => write_values(s, v.iter().copied(), f64::to_le_bytes),
                 FieldData::I64(v) => write_values(s, v.iter().copied(), i64::to_le_bytes),
             },
-            Array::Points => write_values(s, mesh.nodes().iter(), |p| {
+            Array::Points => write_values(s, (0..mesh.num_nodes()).map(|k| mesh.point(k)), |p| {
                 let mut b = [0u8; 24];
-                b[..8].copy_from_slice(&p.x.to_le_bytes());
-                b[8..16].copy_from_slice(&p.y.to_le_bytes());
-                b
-            }),
-            Array::Connectivity => write_values(s, mesh.quads().iter(), |q| {
-                let mut b = [0u8; 16];
-                for k in 0..4 {
-                    b[4 * k..4 * k + 4].copy_from_slice(&(q[k] as i32).to_le_bytes());
+                for c in 0..3 {
+                    b[8 * c..8 * c + 8].copy_from_slice(&p[c].to_le_bytes());
                 }
                 b
             }),
+            Array::Connectivity => {
+                write_values(s, mesh.conn().iter(), |&v| (v as i32).to_le_bytes())
+            }
             Array::Offsets { wide: true } => {
-                write_values(s, 1..=mesh.num_elements() as i64, |k| (4 * k).to_le_bytes())
+                let npe = npe as i64;
+                write_values(s, 1..=mesh.num_elements() as i64, |k| {
+                    (npe * k).to_le_bytes()
+                })
             }
             Array::Offsets { wide: false } => {
-                write_values(s, 1..=mesh.num_elements() as i32, |k| (4 * k).to_le_bytes())
+                let npe = npe as i32;
+                write_values(s, 1..=mesh.num_elements() as i32, |k| {
+                    (npe * k).to_le_bytes()
+                })
             }
-            Array::Types => write_values(s, 0..mesh.num_elements(), |_| [9u8]),
+            Array::Types => {
+                let ty = match mesh {
+                    Mesh::Quad(_) => 9u8,
+                    Mesh::Hex(_) => 12u8,
+                };
+                write_values(s, 0..mesh.num_elements(), |_| [ty])
+            }
         }
     }
 }
 
 /// Writes `mesh` as a VTU file.
 pub fn write<W: Write>(w: W, mesh: &QuadMesh, encoding: Encoding) -> Result<(), Error> {
+    write_any(w, Mesh::Quad(mesh), encoding)
+}
+
+/// Writes a hex mesh as a VTU file (`VTK_HEXAHEDRON` cells).
+pub fn write_hex<W: Write>(w: W, mesh: &HexMesh, encoding: Encoding) -> Result<(), Error> {
+    write_any(w, Mesh::Hex(mesh), encoding)
+}
+
+fn write_any<W: Write>(w: W, mesh: Mesh, encoding: Encoding) -> Result<(), Error> {
     let (n, m) = (mesh.num_nodes(), mesh.num_elements());
-    let wide = 4 * m as u64 > i32::MAX as u64;
+    let wide = (mesh.npe() * m) as u64 > i32::MAX as u64;
     let point_data: Vec<Array> = mesh.node_fields().iter().map(Array::Field).collect();
     let cell_data: Vec<Array> = mesh.cell_fields().iter().map(Array::Field).collect();
     let cells = [Array::Connectivity, Array::Offsets { wide }, Array::Types];
