@@ -26,3 +26,17 @@ mod behaviour;
 /// What an output path holds: files replaced atomically, links followed, devices and FIFOs
 /// written through, directories refused, stale temporaries removed.
 mod atomic;
+
+/// Voxel fixtures, the hex `check` helper, and independent references (homology by ranks
+/// over Z/2, a mesh-level manifold check).
+mod hexutil;
+
+/// Hex extraction, defects, Betti numbers and quality of each voxel fixture (data driven).
+mod hexextract;
+
+/// Properties of hex meshes on random voxel masks: Betti numbers against the labelling and
+/// the ranks, the voxel defect rule against the mesh, resolution leaves no defect.
+mod hexinvariants;
+
+/// Targeted hex behaviour: errors, node order and sides, split and its fallback, fill choice.
+mod hexbehaviour;
