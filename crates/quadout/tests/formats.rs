@@ -86,3 +86,36 @@ fn quad_files_are_byte_identical() {
     }
     insta::assert_snapshot!("quad_fingerprints", out);
 }
+
+fn hex_text(mesh: &quadout::HexMesh, format: Format) -> String {
+    let mut out = Vec::new();
+    quadout::write_hex_mesh(&mut out, mesh, format).expect("write");
+    String::from_utf8(out).expect("text format")
+}
+
+// The hex text formats of two small meshes: a block with a cavity (side sets outer and
+// cavity_1) and two voxels sharing an edge, split (node copies).
+#[test]
+fn hex_text_formats() {
+    use quadout::{HexDefectOptions, NonManifoldResolution};
+    for (name, nonmanifold) in [
+        ("block_cavity", NonManifoldResolution::Keep),
+        ("edge_pair", NonManifoldResolution::Split),
+    ] {
+        let f = crate::hexutil::fixture(name);
+        let options = HexDefectOptions {
+            nonmanifold,
+            min_component_voxels: 0,
+        };
+        let (mesh, _) = crate::hexutil::mesh(&f, &options);
+        insta::assert_snapshot!(format!("hex_vtk_{name}"), hex_text(&mesh, Format::VtkAscii));
+        insta::assert_snapshot!(format!("hex_msh_{name}"), hex_text(&mesh, Format::Msh));
+        insta::assert_snapshot!(format!("hex_inp_{name}"), hex_text(&mesh, Format::Abaqus));
+        let mut obj = Vec::new();
+        quadout::obj::write_hex_boundary(&mut obj, &mesh).unwrap();
+        insta::assert_snapshot!(
+            format!("hex_obj_boundary_{name}"),
+            String::from_utf8(obj).unwrap()
+        );
+    }
+}

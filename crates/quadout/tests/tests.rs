@@ -40,3 +40,6 @@ mod hexinvariants;
 
 /// Targeted hex behaviour: errors, node order and sides, split and its fallback, fill choice.
 mod hexbehaviour;
+
+/// Every hex format read back by meshio, Gmsh and VTK.
+mod hexreadback;
