@@ -1,5 +1,6 @@
-//! The quad mesh of the retained cells of a grid, its defects and quality, and writers for
-//! the formats analysts load (VTK, VTU, Gmsh, Abaqus, OBJ, Exodus II) plus SVG pictures.
+//! The quad mesh of the retained cells of a grid (and the hex mesh of the retained voxels of
+//! a 3D grid), its defects and quality, and writers for the formats analysts load (VTK, VTU,
+//! Gmsh, Abaqus, OBJ, Exodus II) plus SVG pictures.
 //!
 //! The pipeline ends here: a [`vfgrid::Grid`] and a mask of retained cells (one bit per cell,
 //! `mask[j * nx + i]`) become a [`QuadMesh`]; [`resolve_defects`] first drops small
@@ -53,11 +54,75 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
+//! # Three dimensions: HEX8 meshes of voxels
+//! A 3D grid of voxels ([`VoxelGrid`]: origin, voxel size, `nx × ny × nz`) and a mask of
+//! retained voxels become a [`HexMesh`]; [`resolve_hex_defects`] drops small components and
+//! keeps, fills or splits non-manifold edges and vertices; [`hex_quality`] reports the
+//! scaled Jacobian; [`HexMesh::betti`] gives `[b0, b1, b2]` from the mesh itself, to check
+//! against [`cell_betti3`] of the mask (what a persistence diagram predicts).
+//!
+//! - **Indexing:** z up, rows from the bottom. Voxel `(i, j, k)` has index
+//!   `(k * ny + j) * nx + i` and spans `origin + cell * (i, j, k)` to `origin + cell *
+//!   (i + 1, j + 1, k + 1)`; grid node `(i, j, k)` has index `(k * (ny + 1) + j) * (nx + 1)
+//!   + i`. Mask, per-voxel fields and per-node fields use these indices.
+//! - **Numbering:** nodes are the used grid nodes in grid-node order (copies of a split node
+//!   follow each other), elements the retained voxels in voxel order; provenance:
+//!   [`HexMesh::element_voxels`], [`HexMesh::node_grid_indices`].
+//! - **Node order** ([`HEX_CORNERS`]): the bottom face counter-clockwise seen from above,
+//!   `(i, j, k), (i+1, j, k), (i+1, j+1, k), (i, j+1, k)`, then the same at `k + 1`: the order
+//!   of VTK's hexahedron, Exodus's and Gmsh's HEX8 and Abaqus's C3D8.
+//! - **Sides** ([`HEX_FACES`]): local face `s` in `0..6` is Exodus side `s + 1`: 1 = nodes
+//!   1, 2, 6, 5 (−y); 2 = 2, 3, 7, 6 (+x); 3 = 3, 4, 8, 7 (+y); 4 = 1, 5, 8, 4 (−x); 5 = 1, 4,
+//!   3, 2 (−z); 6 = 5, 6, 7, 8 (+z), each ordered with its normal pointing out of the element.
+//!   Abaqus numbers the same faces differently (see [`abaqus`]).
+//! - **Sets:** side set and node set `outer` (faces bounding the void connected to the
+//!   outside) and `cavity_<k>` (one per enclosed void region, void voxels 6-connected),
+//!   the element block `block_1`.
+//! - **Connectivity and defects:** retained voxels are closed cubes (26-connected), void is
+//!   6-connected; the rules for non-manifold edges and vertices are in [`hexdefects`].
+//!
+//! ```
+//! use bitvec::prelude::*;
+//! use glam::DVec3;
+//! use quadout::{Format, HexDefectOptions, NonManifoldResolution, VoxelGrid};
+//!
+//! // A 3 × 3 × 3 block with its centre voxel void: one cavity.
+//! let grid = VoxelGrid::new(DVec3::ZERO, DVec3::ONE, 3, 3, 3)?;
+//! let mut mask = bitvec![1; 27];
+//! mask.set(grid.voxel_index(1, 1, 1), false);
+//! assert_eq!(quadout::cell_betti3(&grid, &mask)?, [1, 0, 1]);
+//!
+//! let options = HexDefectOptions {
+//!     nonmanifold: NonManifoldResolution::Split,
+//!     min_component_voxels: 2,
+//! };
+//! let (mesh, report) = quadout::build_hex_mesh(&grid, &mask, None, &options)?;
+//! assert_eq!((mesh.num_nodes(), mesh.num_elements()), (64, 26));
+//! assert!(report.edges_found.is_empty() && report.vertices_found.is_empty());
+//! assert_eq!(mesh.betti(), [1, 0, 1]);
+//! let names: Vec<String> = mesh.side_sets().into_iter().map(|s| s.name).collect();
+//! assert_eq!(names, ["outer", "cavity_1"]);
+//!
+//! const EPS: f64 = 1e-12;
+//! let q = quadout::hex_quality(&mesh);
+//! assert!((q.min_scaled_jacobian.unwrap() - 1.0).abs() <= EPS);
+//!
+//! let mut exo = Vec::new();
+//! quadout::write_hex_mesh(&mut exo, &mesh, Format::Exodus)?;
+//! assert!(exo.starts_with(b"CDF\x02"));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! # Formats
 //! Each writer's module documents the exact version it writes: [`vtk`] (legacy 4.2, ASCII
 //! and binary), [`vtu`] (XML `UnstructuredGrid` 1.0), [`msh`] (Gmsh 4.1 ASCII), [`abaqus`]
 //! (`.inp`, CPS4/CPE4), [`obj`] (Wavefront), [`exodus`] (Exodus II on netCDF-3 64-bit
-//! offset), and [`svg`] for people.
+//! offset), and [`svg`] for people. Hex meshes go to the same formats
+//! ([`write_hex_mesh`], or each module's `write_hex`): VTK cell type 12, VTU cell type 12,
+//! Exodus `HEX8`, Abaqus `C3D8`/`C3D8R`, MSH 8-node hexahedra (type 5) with the side sets as
+//! physical surface groups of quads (type 3). OBJ holds no volume elements:
+//! [`write_hex_mesh`] refuses it with [`ErrorKind::Unsupported`], and
+//! [`obj::write_hex_boundary`] writes the boundary surface when that is wanted.
 //!
 //! # Crate features
 //! - `serde`: `Serialize`/`Deserialize` for the reports and mesh metadata types.

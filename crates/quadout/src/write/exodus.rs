@@ -17,7 +17,7 @@
 //!   fields.
 //! - `coordx`, `coordy` (and `coordz` for hexes; double), `coor_names`; one element block
 //!   (id 1, `block_1`): `connect1` (1-based) with `elem_type = "QUAD4"` (counter-clockwise,
-//!   [`write`]) or `"HEX8"` ([`HEX_CORNERS`](crate::HEX_CORNERS) order, [`write_hex`]);
+//!   [`write()`]) or `"HEX8"` ([`HEX_CORNERS`](crate::HEX_CORNERS) order, [`write_hex`]);
 //!   `eb_status`, `eb_prop1` (`name = "ID"`), `eb_names`.
 //! - One node set and one side set per [`SideSet`](crate::SideSet) (`outer`, `hole_<k>` or
 //!   `cavity_<k>`, ids 1..): `node_ns<k>`, `elem_ss<k>` (1-based elements), `side_ss<k>`
@@ -86,7 +86,7 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh, options: &Options) -> Result<(), E
 }
 
 /// Writes a hex mesh as an Exodus II file: one `HEX8` block, coordinates x, y, z, side sets
-/// by element and HEX8 side (1..=6), node sets. Errors as [`write`].
+/// by element and HEX8 side (1..=6), node sets. Errors as [`write()`].
 pub fn write_hex<W: Write>(w: W, mesh: &HexMesh, options: &Options) -> Result<(), Error> {
     write_any(w, Mesh::Hex(mesh), options)
 }

@@ -2,7 +2,7 @@
 //! `UNSTRUCTURED_GRID`, ASCII or binary.
 //!
 //! - `POINTS n double`: x, y and z per node (z = 0 for quads).
-//! - Quads ([`write`]): `CELLS m 5m`, `4 n0 n1 n2 n3` per element, 0-based node ids,
+//! - Quads ([`write()`]): `CELLS m 5m`, `4 n0 n1 n2 n3` per element, 0-based node ids,
 //!   counter-clockwise; `CELL_TYPES m`: 9 (`VTK_QUAD`) per element.
 //! - Hexes ([`write_hex`]): `CELLS m 9m`, `8 n0 … n7` per element in
 //!   [`HEX_CORNERS`](crate::HEX_CORNERS) order; `CELL_TYPES m`: 12 (`VTK_HEXAHEDRON`).

@@ -4,7 +4,7 @@
 //! - `Points`: `Float64`, 3 components (z = 0 for quads).
 //! - `Cells`: `connectivity` (`Int32`, 0-based; quads counter-clockwise, hexes in
 //!   [`HEX_CORNERS`](crate::HEX_CORNERS) order), `offsets` (`Int32`, or `Int64` past
-//!   2^31 - 1) and `types` (`UInt8`, 9 = `VTK_QUAD` from [`write`], 12 = `VTK_HEXAHEDRON`
+//!   2^31 - 1) and `types` (`UInt8`, 9 = `VTK_QUAD` from [`write()`], 12 = `VTK_HEXAHEDRON`
 //!   from [`write_hex`]).
 //! - `CellData` / `PointData`: one `DataArray` per field, `Float64` or `Int64`.
 //! - [`Encoding::Appended`]: every array in one `<AppendedData encoding="raw">` block after
