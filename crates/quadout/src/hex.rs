@@ -67,7 +67,6 @@ pub(crate) const HEX_EDGES: [[usize; 2]; 12] = [
 /// `(i, j, k)` (`0 ≤ i ≤ nx`, ...) sits at `origin + cell * (i, j, k)` and has index
 /// `(k * (ny + 1) + j) * (nx + 1) + i`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct VoxelGrid {
     origin: DVec3,
     cell: DVec3,

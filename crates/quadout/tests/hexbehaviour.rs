@@ -313,3 +313,21 @@ fn filling_a_checkerboard_leaves_no_defect() {
     let mesh = r.extract(&g).unwrap();
     assert!(hexutil::nonmanifold_places(&mesh).is_empty());
 }
+
+// The hex defect report is part of the machine-readable record of a run (feature `serde`).
+#[cfg(feature = "serde")]
+#[test]
+fn hex_reports_serialize() {
+    let f = hexutil::fixture("sealed_edge_cavity");
+    let options = HexDefectOptions {
+        nonmanifold: NonManifoldResolution::Split,
+        min_component_voxels: 2,
+    };
+    let (mesh, report) = hexutil::mesh(&f, &options);
+    insta::assert_yaml_snapshot!("sealed_edge_cavity_hex_defect_report", report);
+    insta::assert_yaml_snapshot!("sealed_edge_cavity_hex_quality", quadout::hex_quality(&mesh), {
+        ".min_scaled_jacobian" => insta::rounded_redaction(6),
+        ".avg_scaled_jacobian" => insta::rounded_redaction(6),
+        ".min_edge_length" => insta::rounded_redaction(6),
+    });
+}
