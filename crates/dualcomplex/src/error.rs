@@ -51,6 +51,34 @@ pub enum ErrorKind {
         /// Rows.
         ny: usize,
     },
+    /// Occurs when the number of fractions is not `nx * ny * nz`, or an array has no voxels.
+    #[error("array of {nx} x {ny} x {nz} voxels needs {} fractions, found {found}", nx.saturating_mul(*ny).saturating_mul(*nz))]
+    ShapeMismatch3 {
+        /// Voxels along x.
+        nx: usize,
+        /// Voxels along y.
+        ny: usize,
+        /// Voxels along z.
+        nz: usize,
+        /// Fractions given.
+        found: usize,
+    },
+    /// Occurs when a voxel is outside the array.
+    #[error("voxel ({i}, {j}, {k}) is outside an array of {nx} x {ny} x {nz} voxels")]
+    VoxelOutOfRange {
+        /// Index along x.
+        i: usize,
+        /// Index along y.
+        j: usize,
+        /// Index along z.
+        k: usize,
+        /// Voxels along x.
+        nx: usize,
+        /// Voxels along y.
+        ny: usize,
+        /// Voxels along z.
+        nz: usize,
+    },
     /// Occurs when a text grid cannot be read.
     #[error("{0}")]
     Parse(String),

@@ -56,14 +56,21 @@
 
 mod complex;
 mod diagram;
+mod diagram3;
 mod error;
 mod ordinals;
 pub mod text;
+mod volume;
 
 pub use complex::{Construction, Filtration};
 pub use diagram::{BettiRange, THRESHOLDS, VfDiagram, VfInterval, widest_with};
+pub use diagram3::{BettiRange3, VfDiagram3, VfInterval3, widest_with3};
 pub use error::{Error, ErrorKind};
 pub use ordinals::Ordinals;
+pub use volume::{
+    CavityVoxels, Construction3, Filtration3, Method3, Representative3, cavity_at, component3_at,
+    persistence3, persistence3_of, persistence3_with, reduce3, representative3, tunnel_loop_at,
+};
 
 use phom::column::{Column, VecColumn};
 use phom::grid2d::{self, Direction};

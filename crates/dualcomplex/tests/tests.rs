@@ -18,5 +18,12 @@ mod gudhi;
 // Bad input is an error, never a panic.
 mod errors;
 
+// 3D: helpers, and the fast path against the reductions, flood fill, summaries.
+mod util3;
+mod volume;
+
+// 3D cross-check with GUDHI and CubicalRipser (T- and V-constructions).
+mod peers3;
+
 // Threshold ranges, Betti numbers at many thresholds, most persistent, clamping.
 mod summary;

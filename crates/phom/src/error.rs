@@ -91,6 +91,16 @@ pub enum ErrorKind {
         /// Rows.
         ny: usize,
     },
+    /// Occurs when a 3D array has no voxels.
+    #[error("array of {nx} x {ny} x {nz} voxels has no voxels")]
+    EmptyVolume {
+        /// Voxels along x.
+        nx: usize,
+        /// Voxels along y.
+        ny: usize,
+        /// Voxels along z.
+        nz: usize,
+    },
     /// Occurs when a cell index is outside the grid.
     #[error("cell {cell} is outside a grid of {len} cells")]
     CellOutOfRange {

@@ -54,6 +54,7 @@ pub mod column;
 pub mod diagram;
 mod error;
 pub mod grid2d;
+pub mod grid3d;
 pub mod matrix;
 pub mod reduce;
 

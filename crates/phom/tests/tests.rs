@@ -9,5 +9,8 @@ mod spaces;
 // The union-find grid path against the reduction of the cubical complex.
 mod grid;
 
+// The 3D fast path against the reduction of the cubical complex of the array.
+mod grid3d;
+
 // Bad matrices and grids are errors, never panics.
 mod errors;

@@ -1,0 +1,339 @@
+//! The implicit cubical complex of a voxel array (T-construction): cells named by a base
+//! vertex and a type, their filtration keys computed from the voxel ranks on demand.
+//!
+//! # Frame and cells
+//! Arrays are *framed*: one layer of sentinel voxels around the `nx × ny × nz` array, so the
+//! framed index of voxel `(i, j, k)` is `((k + 1) * (ny + 2) + j + 1) * (nx + 2) + i + 1`. The
+//! grid vertex `(a, b, c)` (`0 <= a <= nx`, …) is named by the framed index of voxel
+//! `(a, b, c)`, whose lower corner it is. A cell is `(p, t)`: base vertex `p` and type
+//! `t ⊆ {x = 1, y = 2, z = 4}`, spanning `[a, a + t_x] × [b, b + t_y] × [c, c + t_z]`; its
+//! dimension is the number of bits of `t`. Its *incident voxels* are `p − δ` for every
+//! `δ ⊆ !t` (up to `2^(3 − dim)` of them; sentinels stand for voxels outside the array).
+//!
+//! # Keys
+//! A cell enters with its earliest incident voxel `x = p − δ` (smallest rank; the rank is
+//! the position in the order of voxels by `(value, index)`). Its key is the `u64`
+//!
+//! ```text
+//! rank(x) << (5 + PB) | code(δ, t) << PB | p
+//! ```
+//!
+//! where `code` numbers the 27 cells of a closed cube `0..27` in the order (dimension, `δ`,
+//! `t`) and `PB` is the number of bits of a framed index. Keys sort as (entering voxel,
+//! dimension, canonical index): the base vertices of the cells of one voxel are `x + δ`, and
+//! `δ` read as `4 dz + 2 dy + dx` orders them as the row-major vertex index does. `p`, in
+//! the low bits, is a function of the rest and changes no comparison; it lets a key be
+//! decoded without a lookup. Faces come before cofaces: a face's incident voxels include its
+//! coface's, so it enters no later, and with a smaller dimension.
+
+use std::sync::atomic::AtomicU32;
+
+/// No cell (outside the array).
+pub(crate) const NONE: u64 = u64::MAX;
+/// Rank of a sentinel voxel: never retained.
+pub(crate) const SENTINEL: u32 = u32::MAX;
+/// Owner of a face that no column has as its pivot (yet).
+pub(crate) const FREE: u32 = u32::MAX;
+/// Owner of a face in an apparent pair with its edge number `k` ([`Cubes::edges_of`]
+/// order): `APPARENT - k`. Stored reduced columns own their pivot by slot, below
+/// `APPARENT - 3`.
+pub(crate) const APPARENT: u32 = u32::MAX - 1;
+/// Largest slot of a stored column.
+pub(crate) const MAX_SLOT: u32 = APPARENT - 4;
+
+/// Strides of the framed array.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Frame {
+    pub nx: usize,
+    pub ny: usize,
+    pub nz: usize,
+    /// `nx + 2`.
+    pub w: usize,
+    /// `(nx + 2) * (ny + 2)`.
+    pub plane: usize,
+    /// `offs[δ]`: framed offset of the axis bits `δ` (bit 0: x, 1: y, 2: z).
+    pub offs: [usize; 8],
+}
+
+impl Frame {
+    pub fn new(nx: usize, ny: usize, nz: usize) -> Frame {
+        let w = nx + 2;
+        let plane = w * (ny + 2);
+        let mut offs = [0usize; 8];
+        for (d, o) in offs.iter_mut().enumerate() {
+            *o = (d & 1) + (d >> 1 & 1) * w + (d >> 2 & 1) * plane;
+        }
+        Frame {
+            nx,
+            ny,
+            nz,
+            w,
+            plane,
+            offs,
+        }
+    }
+
+    /// Length of a framed array.
+    pub fn len(&self) -> usize {
+        self.plane * (self.nz + 2)
+    }
+
+    /// Framed index of voxel `c` (unframed, `(k * ny + j) * nx + i`).
+    #[inline]
+    pub fn framed(&self, c: usize) -> usize {
+        let (i, r) = (c % self.nx, c / self.nx);
+        let (j, k) = (r % self.ny, r / self.ny);
+        (k + 1) * self.plane + (j + 1) * self.w + i + 1
+    }
+
+    /// Unframed index of framed voxel `p` (not a sentinel).
+    #[inline]
+    pub fn unframed(&self, p: usize) -> u32 {
+        let (i, r) = (p % self.w, p / self.w);
+        let (j, k) = (r % (self.ny + 2), r / (self.ny + 2));
+        (((k - 1) * self.ny + j - 1) * self.nx + i - 1) as u32
+    }
+
+    /// Framed offset of a step of `d ∈ {-1, 0, 1}³`.
+    #[inline]
+    pub fn step(&self, dx: isize, dy: isize, dz: isize) -> isize {
+        dx + dy * self.w as isize + dz * self.plane as isize
+    }
+
+    /// Bits of a framed index (of the vertex grid, which is inside the framed array).
+    pub fn position_bits(&self) -> u32 {
+        usize::BITS - self.len().leading_zeros()
+    }
+}
+
+/// The cells of a closed cube in key order: `(δ, t)` for `δ ∩ t = ∅`, by (dimension, δ, t).
+const CELLS: [(u8, u8); 27] = {
+    let mut out = [(0u8, 0u8); 27];
+    let mut k = 0;
+    let mut dim = 0;
+    while dim <= 3 {
+        let mut d = 0u8;
+        while d < 8 {
+            let mut t = 0u8;
+            while t < 8 {
+                if d & t == 0 && t.count_ones() == dim {
+                    out[k] = (d, t);
+                    k += 1;
+                }
+                t += 1;
+            }
+            d += 1;
+        }
+        dim += 1;
+    }
+    out
+};
+
+/// `CODE[δ * 8 + t]`: the position of `(δ, t)` in [`CELLS`].
+const CODE: [u8; 64] = {
+    let mut out = [u8::MAX; 64];
+    let mut k = 0;
+    while k < 27 {
+        let (d, t) = CELLS[k];
+        out[d as usize * 8 + t as usize] = k as u8;
+        k += 1;
+    }
+    out
+};
+
+/// Index of face type `s` (3, 5 or 6) among the three faces based at a vertex.
+#[inline]
+fn face_slot(s: u32) -> usize {
+    (s as usize - 2) >> 1 // 3 -> 0, 5 -> 1, 6 -> 2
+}
+
+/// Per framed voxel: its rank and the owners of the three faces based at its lower corner
+/// (types xy, xz, yz): [`FREE`], `APPARENT - k`, or the slot of a stored reduced column.
+/// One record, so that reading a face's owner brings the ranks its key needs, and back.
+pub(crate) struct Rec {
+    pub rank: u32,
+    pub owner: [AtomicU32; 3],
+}
+
+impl Rec {
+    pub fn new(rank: u32) -> Rec {
+        Rec {
+            rank,
+            owner: [FREE; 3].map(AtomicU32::new),
+        }
+    }
+}
+
+/// The complex over the framed records.
+pub(crate) struct Cubes<'a> {
+    pub f: Frame,
+    pub rec: &'a [Rec],
+    /// Bits of the position field of a key.
+    pb: u32,
+}
+
+impl<'a> Cubes<'a> {
+    pub fn new(f: Frame, rec: &'a [Rec]) -> Cubes<'a> {
+        Cubes {
+            f,
+            rec,
+            pb: f.position_bits(),
+        }
+    }
+
+    /// Position of a key (its base vertex).
+    #[inline]
+    pub fn position(&self, key: u64) -> usize {
+        (key & ((1 << self.pb) - 1)) as usize
+    }
+
+    /// True when keys of an array of `n` voxels in frame `f` fit in 64 bits.
+    pub fn fits(f: &Frame, n: usize) -> bool {
+        let rb = usize::BITS - n.saturating_sub(1).leading_zeros();
+        rb + 5 + f.position_bits() <= 64
+    }
+
+    #[inline]
+    pub fn rank(&self, v: usize) -> u32 {
+        self.rec[v].rank
+    }
+
+    /// Key of the cell of base `p` and type `t` entering with the voxel of rank `r` at
+    /// `p − offs[δ]`.
+    #[inline]
+    pub fn make_key(&self, r: u32, d: u32, t: u32, p: usize) -> u64 {
+        (r as u64) << (5 + self.pb) | (CODE[(d * 8 + t) as usize] as u64) << self.pb | p as u64
+    }
+
+    /// Key of cell `(p, t)`, `NONE` when it lies outside the array.
+    #[inline]
+    pub fn key(&self, p: usize, t: u32) -> u64 {
+        let free = !t & 7;
+        let mut best = SENTINEL;
+        let mut bd = 0u32;
+        // Subsets δ of `free`, largest first.
+        let mut d = free;
+        loop {
+            let r = self.rank(p - self.f.offs[d as usize]);
+            if r < best {
+                best = r;
+                bd = d;
+            }
+            if d == 0 {
+                break;
+            }
+            d = (d - 1) & free;
+        }
+        if best == SENTINEL {
+            NONE
+        } else {
+            self.make_key(best, bd, t, p)
+        }
+    }
+
+    /// Base vertex and type of the cell with key `key`.
+    #[inline]
+    pub fn cell(&self, key: u64) -> (usize, u32) {
+        let code = (key >> self.pb & 31) as usize;
+        ((key & ((1 << self.pb) - 1)) as usize, CELLS[code].1 as u32)
+    }
+
+    /// Framed voxel with which the cell of key `key` enters.
+    #[inline]
+    pub fn entering(&self, key: u64) -> u32 {
+        let code = (key >> self.pb & 31) as usize;
+        let p = (key & ((1 << self.pb) - 1)) as usize;
+        (p - self.f.offs[CELLS[code].0 as usize]) as u32
+    }
+
+    /// Canonical index `vertex * 8 + type` of the cell of key `key`, the vertex numbered
+    /// `(c * (ny + 1) + b) * (nx + 1) + a` on the unframed vertex grid.
+    pub fn canonical(&self, key: u64) -> u64 {
+        let (p, t) = self.cell(key);
+        let (a, r) = (p % self.f.w - 1, p / self.f.w);
+        let (b, c) = (r % (self.f.ny + 2) - 1, r / (self.f.ny + 2) - 1);
+        (((c * (self.f.ny + 1) + b) * (self.f.nx + 1) + a) * 8) as u64 + t as u64
+    }
+
+    /// Keys of the (up to four) faces of dimension 2 containing edge `(p, t)`, `NONE` for
+    /// those outside the array. Their incident voxels are the four around the edge.
+    #[inline]
+    pub fn cofaces(&self, p: usize, t: u32) -> [u64; 4] {
+        let mut out = [NONE; 4];
+        let mut k = 0;
+        for u in 0..3 {
+            let a = 1 << u;
+            if t & a != 0 {
+                continue;
+            }
+            let s = t | a;
+            out[k] = self.key(p, s);
+            out[k + 1] = self.key(p - self.f.offs[a as usize], s);
+            k += 2;
+        }
+        out
+    }
+
+    /// Base vertices and types of the four edges of face `(p, s)`, in a fixed order.
+    #[inline]
+    pub fn edges_of(&self, p: usize, s: u32) -> [(usize, u32); 4] {
+        let lo = s & s.wrapping_neg(); // lowest axis of s
+        let hi = s ^ lo;
+        [
+            (p, hi),
+            (p + self.f.offs[lo as usize], hi),
+            (p, lo),
+            (p + self.f.offs[hi as usize], lo),
+        ]
+    }
+
+    /// The youngest (largest key) edge of face `(p, s)` and its number in
+    /// [`Cubes::edges_of`].
+    #[inline]
+    pub fn youngest_face(&self, p: usize, s: u32) -> (u64, usize) {
+        let mut best = (0u64, 0usize);
+        for (k, (q, t)) in self.edges_of(p, s).into_iter().enumerate() {
+            let key = self.key(q, t);
+            if key > best.0 {
+                best = (key, k);
+            }
+        }
+        best
+    }
+
+    /// The owner of face `(p, s)`.
+    #[inline]
+    pub fn owner(&self, p: usize, s: u32) -> &AtomicU32 {
+        &self.rec[p].owner[face_slot(s)]
+    }
+
+    /// The face `f` with which edge `(p, t)` of key `e` forms an apparent pair (`e` is the
+    /// youngest edge of `f` and `f` the oldest coface of `e`), and `e`'s number among the
+    /// edges of `f`.
+    #[inline]
+    pub fn apparent_face(&self, p: usize, t: u32, e: u64) -> Option<(u64, usize)> {
+        let c = self.cofaces(p, t);
+        let f = c[0].min(c[1]).min(c[2]).min(c[3]);
+        if f == NONE {
+            return None;
+        }
+        let (q, s) = self.cell(f);
+        let (y, k) = self.youngest_face(q, s);
+        (y == e).then_some((f, k))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn codes_follow_dimension_then_delta_then_type() {
+        for w in CELLS.windows(2) {
+            let key = |(d, t): (u8, u8)| (t.count_ones(), d, t);
+            assert!(key(w[0]) < key(w[1]));
+        }
+        assert_eq!(CELLS[26], (0, 7));
+        assert_eq!(CODE.iter().filter(|&&c| c != u8::MAX).count(), 27);
+    }
+}
