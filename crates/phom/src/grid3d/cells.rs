@@ -28,18 +28,16 @@
 
 use std::sync::atomic::AtomicU32;
 
+use super::local::{self, CELLS, CODE};
+
 /// No cell (outside the array).
 pub(crate) const NONE: u64 = u64::MAX;
 /// Rank of a sentinel voxel: never retained.
 pub(crate) const SENTINEL: u32 = u32::MAX;
 /// Owner of a face that no column has as its pivot (yet).
 pub(crate) const FREE: u32 = u32::MAX;
-/// Owner of a face in an apparent pair with its edge number `k` ([`Cubes::edges_of`]
-/// order): `APPARENT - k`. Stored reduced columns own their pivot by slot, below
-/// `APPARENT - 3`.
-pub(crate) const APPARENT: u32 = u32::MAX - 1;
 /// Largest slot of a stored column.
-pub(crate) const MAX_SLOT: u32 = APPARENT - 4;
+pub(crate) const MAX_SLOT: u32 = u32::MAX - 1;
 
 /// Strides of the framed array.
 #[derive(Clone, Copy, Debug)]
@@ -106,40 +104,12 @@ impl Frame {
     }
 }
 
-/// The cells of a closed cube in key order: `(δ, t)` for `δ ∩ t = ∅`, by (dimension, δ, t).
-const CELLS: [(u8, u8); 27] = {
-    let mut out = [(0u8, 0u8); 27];
-    let mut k = 0;
-    let mut dim = 0;
-    while dim <= 3 {
-        let mut d = 0u8;
-        while d < 8 {
-            let mut t = 0u8;
-            while t < 8 {
-                if d & t == 0 && t.count_ones() == dim {
-                    out[k] = (d, t);
-                    k += 1;
-                }
-                t += 1;
-            }
-            d += 1;
-        }
-        dim += 1;
-    }
-    out
-};
-
-/// `CODE[δ * 8 + t]`: the position of `(δ, t)` in [`CELLS`].
-const CODE: [u8; 64] = {
-    let mut out = [u8::MAX; 64];
-    let mut k = 0;
-    while k < 27 {
-        let (d, t) = CELLS[k];
-        out[d as usize * 8 + t as usize] = k as u8;
-        k += 1;
-    }
-    out
-};
+/// Key of the cell of base `p` and type `t` entering with the voxel of rank `r` at
+/// `p − offs[δ]`, with `pb` position bits.
+#[inline]
+pub(crate) fn key_of(pb: u32, r: u32, d: u32, t: u32, p: usize) -> u64 {
+    (r as u64) << (5 + pb) | (CODE[(d * 8 + t) as usize] as u64) << pb | p as u64
+}
 
 /// Index of face type `s` (3, 5 or 6) among the three faces based at a vertex.
 #[inline]
@@ -147,18 +117,21 @@ fn face_slot(s: u32) -> usize {
     (s as usize - 2) >> 1 // 3 -> 0, 5 -> 1, 6 -> 2
 }
 
-/// Per framed voxel: its rank and the owners of the three faces based at its lower corner
-/// (types xy, xz, yz): [`FREE`], `APPARENT - k`, or the slot of a stored reduced column.
-/// One record, so that reading a face's owner brings the ranks its key needs, and back.
-pub(crate) struct Rec {
+/// Per framed voxel: its rank, the mask of its neighbours that entered before it (27 bits,
+/// see [`local`]), and the owners of the three faces based at its lower corner (types xy,
+/// xz, yz): [`FREE`] or the slot of the stored reduced column whose pivot it is. One record,
+/// so that the pivot checks of the reduction find together what they need.
+pub(crate) struct Vox {
     pub rank: u32,
+    pub earlier: u32,
     pub owner: [AtomicU32; 3],
 }
 
-impl Rec {
-    pub fn new(rank: u32) -> Rec {
-        Rec {
+impl Vox {
+    pub fn new(rank: u32, earlier: u32) -> Vox {
+        Vox {
             rank,
+            earlier,
             owner: [FREE; 3].map(AtomicU32::new),
         }
     }
@@ -167,16 +140,16 @@ impl Rec {
 /// The complex over the framed records.
 pub(crate) struct Cubes<'a> {
     pub f: Frame,
-    pub rec: &'a [Rec],
+    pub vox: &'a [Vox],
     /// Bits of the position field of a key.
     pb: u32,
 }
 
 impl<'a> Cubes<'a> {
-    pub fn new(f: Frame, rec: &'a [Rec]) -> Cubes<'a> {
+    pub fn new(f: Frame, vox: &'a [Vox]) -> Cubes<'a> {
         Cubes {
             f,
-            rec,
+            vox,
             pb: f.position_bits(),
         }
     }
@@ -195,14 +168,14 @@ impl<'a> Cubes<'a> {
 
     #[inline]
     pub fn rank(&self, v: usize) -> u32 {
-        self.rec[v].rank
+        self.vox[v].rank
     }
 
     /// Key of the cell of base `p` and type `t` entering with the voxel of rank `r` at
     /// `p − offs[δ]`.
     #[inline]
     pub fn make_key(&self, r: u32, d: u32, t: u32, p: usize) -> u64 {
-        (r as u64) << (5 + self.pb) | (CODE[(d * 8 + t) as usize] as u64) << self.pb | p as u64
+        key_of(self.pb, r, d, t, p)
     }
 
     /// Key of cell `(p, t)`, `NONE` when it lies outside the array.
@@ -274,66 +247,21 @@ impl<'a> Cubes<'a> {
         out
     }
 
-    /// Base vertices and types of the four edges of face `(p, s)`, in a fixed order.
-    #[inline]
-    pub fn edges_of(&self, p: usize, s: u32) -> [(usize, u32); 4] {
-        let lo = s & s.wrapping_neg(); // lowest axis of s
-        let hi = s ^ lo;
-        [
-            (p, hi),
-            (p + self.f.offs[lo as usize], hi),
-            (p, lo),
-            (p + self.f.offs[hi as usize], lo),
-        ]
-    }
-
-    /// The youngest (largest key) edge of face `(p, s)` and its number in
-    /// [`Cubes::edges_of`].
-    #[inline]
-    pub fn youngest_face(&self, p: usize, s: u32) -> (u64, usize) {
-        let mut best = (0u64, 0usize);
-        for (k, (q, t)) in self.edges_of(p, s).into_iter().enumerate() {
-            let key = self.key(q, t);
-            if key > best.0 {
-                best = (key, k);
-            }
-        }
-        best
-    }
-
     /// The owner of face `(p, s)`.
     #[inline]
     pub fn owner(&self, p: usize, s: u32) -> &AtomicU32 {
-        &self.rec[p].owner[face_slot(s)]
+        &self.vox[p].owner[face_slot(s)]
     }
 
-    /// The face `f` with which edge `(p, t)` of key `e` forms an apparent pair (`e` is the
-    /// youngest edge of `f` and `f` the oldest coface of `e`), and `e`'s number among the
-    /// edges of `f`.
+    /// The edge `(base, type)` with which the face of key `f` forms an apparent pair, if
+    /// any: decided from the earlier neighbours of the face's entering voxel
+    /// ([`local::apparent_edge`]).
     #[inline]
-    pub fn apparent_face(&self, p: usize, t: u32, e: u64) -> Option<(u64, usize)> {
-        let c = self.cofaces(p, t);
-        let f = c[0].min(c[1]).min(c[2]).min(c[3]);
-        if f == NONE {
-            return None;
-        }
-        let (q, s) = self.cell(f);
-        let (y, k) = self.youngest_face(q, s);
-        (y == e).then_some((f, k))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn codes_follow_dimension_then_delta_then_type() {
-        for w in CELLS.windows(2) {
-            let key = |(d, t): (u8, u8)| (t.count_ones(), d, t);
-            assert!(key(w[0]) < key(w[1]));
-        }
-        assert_eq!(CELLS[26], (0, 7));
-        assert_eq!(CODE.iter().filter(|&&c| c != u8::MAX).count(), 27);
+    pub fn apparent_edge(&self, f: u64) -> Option<(usize, u32)> {
+        let (d, s) = CELLS[(f >> self.pb & 31) as usize];
+        let p = self.position(f);
+        let y = p - self.f.offs[d as usize];
+        let (ed, et, _) = local::apparent_edge(self.vox[y].earlier, d as u32, s as u32)?;
+        Some((y + self.f.offs[ed as usize], et))
     }
 }

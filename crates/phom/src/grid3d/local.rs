@@ -111,6 +111,141 @@ pub(crate) const NEIGHBOURS: [(u32, [i32; 3]); 26] = {
     out
 };
 
+/// The cells of a closed cube in key order: `(δ, t)` for `δ ∩ t = ∅`, by (dimension, δ, t).
+pub(crate) const CELLS: [(u8, u8); 27] = {
+    let mut out = [(0u8, 0u8); 27];
+    let mut k = 0;
+    let mut dim = 0;
+    while dim <= 3 {
+        let mut d = 0u8;
+        while d < 8 {
+            let mut t = 0u8;
+            while t < 8 {
+                if d & t == 0 && t.count_ones() == dim {
+                    out[k] = (d, t);
+                    k += 1;
+                }
+                t += 1;
+            }
+            d += 1;
+        }
+        dim += 1;
+    }
+    out
+};
+
+/// `CODE[δ * 8 + t]`: the position of `(δ, t)` in [`CELLS`] (`u8::MAX` when `δ ∩ t ≠ ∅`).
+pub(crate) const CODE: [u8; 64] = {
+    let mut out = [u8::MAX; 64];
+    let mut k = 0;
+    while k < 27 {
+        let (d, t) = CELLS[k];
+        out[d as usize * 8 + t as usize] = k as u8;
+        k += 1;
+    }
+    out
+};
+
+/// `TOUCH[δ * 8 + t]`: the neighbours incident to the cube's cell `(δ, t)` (base vertex
+/// `x + δ`, type `t`). The cell enters with the voxel iff none of them entered before it.
+pub(crate) const TOUCH: [u32; 64] = {
+    let mut out = [0u32; 64];
+    let mut d = 0u32;
+    while d < 8 {
+        let mut t = 0u32;
+        while t < 8 {
+            if d & t == 0 {
+                out[(d * 8 + t) as usize] = incident(d, !t & 7);
+            }
+            t += 1;
+        }
+        d += 1;
+    }
+    out
+};
+
+/// True when the cube's cell `(δ, t)` enters with the voxel, given its earlier neighbours.
+#[inline]
+pub(crate) fn enters(earlier: u32, d: u32, t: u32) -> bool {
+    earlier & TOUCH[(d * 8 + t) as usize] == 0
+}
+
+/// `OLDEST[δ * 8 + t]` for an edge `(δ, t)` of the cube: the older (smaller code) of the
+/// two faces of the cube that contain it, `(δ & !u, t | u)` for the axes `u ∉ t`.
+///
+/// When the edge enters with the voxel, so do both (their incident voxels are among the
+/// edge's), while its two other cofaces have no incident voxel but later ones: this face is
+/// the edge's oldest coface.
+const OLDEST: [(u8, u8); 64] = {
+    let mut out = [(0u8, 0u8); 64];
+    let mut k = 0;
+    while k < 12 {
+        let (d, t) = (EDGES[k].d, EDGES[k].t);
+        let mut best = (u8::MAX, u8::MAX);
+        let mut code = u8::MAX;
+        let mut u = 0;
+        while u < 3 {
+            let a = 1u32 << u;
+            if t & a == 0 {
+                let (fd, fs) = (d & !a, t | a);
+                let c = CODE[(fd * 8 + fs) as usize];
+                if c < code {
+                    code = c;
+                    best = (fd as u8, fs as u8);
+                }
+            }
+            u += 1;
+        }
+        out[(d * 8 + t) as usize] = best;
+        k += 1;
+    }
+    out
+};
+
+/// The edges of face `(δ, s)` of the cube, in the order of `Cubes::edges_of`.
+#[inline]
+pub(crate) fn face_edges(d: u32, s: u32) -> [(u32, u32); 4] {
+    let lo = s & s.wrapping_neg();
+    let hi = s ^ lo;
+    [(d, hi), (d | lo, hi), (d, lo), (d | hi, lo)]
+}
+
+/// The edge with which the cube's face `(δ, s)`, entering with the voxel, forms an apparent
+/// pair (the face's youngest edge, whose oldest coface it is), and its number in
+/// [`face_edges`]; `None` when there is none.
+///
+/// The youngest edge of the face is the one of largest code among those entering with the
+/// voxel (the others entered earlier); if none enters with it, the youngest is an earlier
+/// voxel's edge, whose oldest coface is that voxel's, so there is no apparent pair.
+#[inline]
+pub(crate) fn apparent_edge(earlier: u32, d: u32, s: u32) -> Option<(u32, u32, usize)> {
+    let mut best: Option<(u32, u32, usize)> = None;
+    let mut code = 0u8;
+    for (k, (ed, et)) in face_edges(d, s).into_iter().enumerate() {
+        if enters(earlier, ed, et) {
+            let c = CODE[(ed * 8 + et) as usize];
+            if best.is_none() || c > code {
+                code = c;
+                best = Some((ed, et, k));
+            }
+        }
+    }
+    let (ed, et, k) = best?;
+    (OLDEST[(ed * 8 + et) as usize] == (d as u8, s as u8)).then_some((ed, et, k))
+}
+
+/// The face `(δ, s)` of the cube with which the cube's edge `(δ, t)`, entering with the
+/// voxel, forms an apparent pair, if any.
+#[inline]
+pub(crate) fn apparent_face(earlier: u32, d: u32, t: u32) -> Option<(u32, u32)> {
+    let (fd, fs) = OLDEST[(d * 8 + t) as usize];
+    let (fd, fs) = (fd as u32, fs as u32);
+    match apparent_edge(earlier, fd, fs) {
+        Some((ed, et, _)) if (ed, et) == (d, t) => Some((fd, fs)),
+        _ => None,
+    }
+}
+
 /// Positions with x = 0, x = 2, y = 0, y = 2.
 const X0: u32 = mask_where(0, 0);
 const X2: u32 = mask_where(0, 2);

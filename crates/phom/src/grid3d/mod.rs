@@ -21,7 +21,12 @@ use crate::{Error, ErrorKind};
 
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
-use cells::{Cubes, Frame, Rec, SENTINEL};
+use cells::{Cubes, Frame, SENTINEL, Vox};
+use local::EDGES;
+
+/// One chunk's share of the H1 columns: the non-apparent positive edges' keys, the apparent
+/// (edge, face) pairs (kept only when cells are asked for) and the count of positive edges.
+type ChunkColumns = (Vec<u64>, Vec<(u64, u64)>, usize);
 
 fn check(shape: [usize; 3], values: &[f64]) -> Result<(), Error> {
     let [nx, ny, nz] = shape;
@@ -185,14 +190,60 @@ fn run(
     drop((parent0, parent2));
     unionfind::complete(&mut prep, &split);
     drop(split);
-    let rec: Vec<Rec> = rank.par_iter().map(|&r| Rec::new(r)).collect();
-    drop(rank);
-    let cubes = Cubes::new(f, &rec);
-    let masks = |r: u32| unionfind::positive_mask(prep[r as usize]);
+    // The columns: the positive edges in no apparent pair, by rank, then code: in key order.
+    let keep = cells.is_some();
+    let pb = f.position_bits();
+    let parts: Vec<ChunkColumns> = prep
+        .par_chunks(1 << 14)
+        .enumerate()
+        .map(|(chunk, words)| {
+            let mut columns = Vec::new();
+            let mut apparent = Vec::new();
+            let mut positive = 0;
+            for (i, &word) in words.iter().enumerate() {
+                let k = chunk * (1 << 14) + i;
+                let mut m = unionfind::positive_mask(word);
+                positive += m.count_ones() as usize;
+                let earlier = unionfind::earlier(word);
+                let x = order[k] as usize;
+                while m != 0 {
+                    let e = EDGES[m.trailing_zeros() as usize];
+                    m &= m - 1;
+                    let key = cells::key_of(pb, k as u32, e.d, e.t, x + f.offs[e.d as usize]);
+                    match local::apparent_face(earlier, e.d, e.t) {
+                        Some((fd, fs)) if keep => {
+                            let face = cells::key_of(pb, k as u32, fd, fs, x + f.offs[fd as usize]);
+                            apparent.push((key, face));
+                        }
+                        Some(_) => {}
+                        None => columns.push(key),
+                    }
+                }
+            }
+            (columns, apparent, positive)
+        })
+        .collect();
+    let positive: usize = parts.iter().map(|p| p.2).sum();
+    let mut columns = Vec::with_capacity(parts.iter().map(|p| p.0.len()).sum());
+    let mut apparent_cells = Vec::new();
+    for (c, a, _) in parts {
+        columns.extend_from_slice(&c);
+        apparent_cells.extend_from_slice(&a);
+    }
+    let vox: Vec<Vox> = rank
+        .par_iter()
+        .map(|&r| match r {
+            SENTINEL => Vox::new(r, 0),
+            r => Vox::new(r, unionfind::earlier(prep[r as usize])),
+        })
+        .collect();
+    drop((prep, rank));
+    lap(&mut seconds, "h1 columns");
+    let cubes = Cubes::new(f, &vox);
     let (h1, st) = match cells {
         Some(out) => {
-            let mut keys = Vec::new();
-            let r = cohomology::h1(&cubes, masks, Some(&mut keys));
+            let mut keys = apparent_cells;
+            let r = cohomology::reduce(&cubes, &columns, Some(&mut keys));
             out.extend(
                 keys.iter()
                     .map(|&(e, f)| (cubes.canonical(e), cubes.canonical(f))),
@@ -200,10 +251,12 @@ fn run(
             out.sort_unstable();
             r
         }
-        None => cohomology::h1(&cubes, masks, None),
+        None => cohomology::reduce(&cubes, &columns, None),
     };
-    lap(&mut seconds, "h1 serial phases, sort");
-    drop((prep, rec));
+    let done = seconds.last().map_or(0.0, |s| s.1);
+    seconds.push(("h1 parallel phases (sum)", done + st.seconds[0]));
+    lap(&mut seconds, "h1 serial phases");
+    drop((columns, vox));
     let s = |p: u32| sort::signed(dir, values[f.unframed(p as usize) as usize]);
     let mut zero = vec![0usize; 3];
     let mut intervals = Vec::with_capacity(h0.len() + h1.len() + h2.len() + 1);
@@ -219,26 +272,10 @@ fn run(
     }
     let first = order[0];
     intervals.push(Interval::essential(0, s(first), f.unframed(first as usize)));
-    let start = seconds
-        .iter()
-        .rev()
-        .find(|s| s.0 == "h0/h2")
-        .map_or(0.0, |s| s.1);
-    seconds.insert(
-        seconds.len() - 1,
-        ("h1 apparent pass", start + st.seconds[0]),
-    );
-    seconds.insert(
-        seconds.len() - 1,
-        (
-            "h1 parallel phases (sum)",
-            start + st.seconds[0] + st.seconds[1],
-        ),
-    );
     lap(&mut seconds, "diagram");
     let stats = RunStats {
-        positive: st.positive,
-        apparent: st.apparent,
+        positive,
+        apparent: positive - st.columns,
         columns: st.columns,
         parallel_additions: [st.parallel_additions, st.parallel_stored],
         serial_additions: [st.serial_additions, st.serial_stored],

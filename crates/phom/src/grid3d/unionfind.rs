@@ -64,6 +64,12 @@ pub(crate) fn prepare(f: &Frame, rank: &[u32], n: usize) -> Vec<u64> {
     out.into_par_iter().map(AtomicU64::into_inner).collect()
 }
 
+/// The mask of earlier neighbours recorded in a prepared word.
+#[inline]
+pub(crate) fn earlier(word: u64) -> u32 {
+    (word & (SPLIT - 1)) as u32
+}
+
 /// The positive entering edges recorded in a prepared word.
 #[inline]
 pub(crate) fn positive_mask(word: u64) -> u16 {
