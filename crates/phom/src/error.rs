@@ -91,6 +91,7 @@ pub enum ErrorKind {
         /// Rows.
         ny: usize,
     },
+<<<<<<< HEAD
     /// Occurs when a tile side is zero.
     #[error("tile of {nx} x {ny} cells has no cells")]
     EmptyTile {
@@ -98,6 +99,17 @@ pub enum ErrorKind {
         nx: usize,
         /// Rows.
         ny: usize,
+=======
+    /// Occurs when a 3D array has no voxels.
+    #[error("array of {nx} x {ny} x {nz} voxels has no voxels")]
+    EmptyVolume {
+        /// Voxels along x.
+        nx: usize,
+        /// Voxels along y.
+        ny: usize,
+        /// Voxels along z.
+        nz: usize,
+>>>>>>> ph3
     },
     /// Occurs when a cell index is outside the grid.
     #[error("cell {cell} is outside a grid of {len} cells")]

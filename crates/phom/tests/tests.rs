@@ -12,5 +12,8 @@ mod grid;
 // The tiled union-find against the untiled reference, tile sizes down to one cell.
 mod tiled;
 
+// The 3D fast path against the reduction of the cubical complex of the array.
+mod grid3d;
+
 // Bad matrices and grids are errors, never panics.
 mod errors;
