@@ -91,7 +91,6 @@ pub enum ErrorKind {
         /// Rows.
         ny: usize,
     },
-<<<<<<< HEAD
     /// Occurs when a tile side is zero.
     #[error("tile of {nx} x {ny} cells has no cells")]
     EmptyTile {
@@ -99,7 +98,7 @@ pub enum ErrorKind {
         nx: usize,
         /// Rows.
         ny: usize,
-=======
+    },
     /// Occurs when a 3D array has no voxels.
     #[error("array of {nx} x {ny} x {nz} voxels has no voxels")]
     EmptyVolume {
@@ -109,7 +108,6 @@ pub enum ErrorKind {
         ny: usize,
         /// Voxels along z.
         nz: usize,
->>>>>>> ph3
     },
     /// Occurs when a cell index is outside the grid.
     #[error("cell {cell} is outside a grid of {len} cells")]
