@@ -1,0 +1,296 @@
+//! Boxes, exact predicates and the robust solid angle of a triangle.
+
+use glam::DVec3;
+
+/// An axis-aligned box; empty when `min > max` in some axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct BBox3 {
+    /// Lower corner.
+    pub min: DVec3,
+    /// Upper corner.
+    pub max: DVec3,
+}
+
+impl BBox3 {
+    /// The box with corners `min` and `max`.
+    pub fn new(min: DVec3, max: DVec3) -> BBox3 {
+        BBox3 { min, max }
+    }
+
+    /// The empty box (the identity of [`BBox3::union`]).
+    pub fn empty() -> BBox3 {
+        BBox3::new(DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY))
+    }
+
+    /// The smallest box holding `points` (empty for no points).
+    pub fn from_points(points: impl IntoIterator<Item = DVec3>) -> BBox3 {
+        points.into_iter().fold(BBox3::empty(), |b, p| b.grown(p))
+    }
+
+    /// The box grown to hold `p`.
+    pub fn grown(self, p: DVec3) -> BBox3 {
+        BBox3::new(self.min.min(p), self.max.max(p))
+    }
+
+    /// The smallest box holding both.
+    pub fn union(self, o: BBox3) -> BBox3 {
+        BBox3::new(self.min.min(o.min), self.max.max(o.max))
+    }
+
+    /// True when the box holds no point.
+    pub fn is_empty(&self) -> bool {
+        !(self.min.x <= self.max.x && self.min.y <= self.max.y && self.min.z <= self.max.z)
+    }
+
+    /// Centre.
+    pub fn center(&self) -> DVec3 {
+        0.5 * (self.min + self.max)
+    }
+
+    /// Extent `max − min`.
+    pub fn size(&self) -> DVec3 {
+        self.max - self.min
+    }
+
+    /// Length of the diagonal (0 for an empty box).
+    pub fn diagonal(&self) -> f64 {
+        if self.is_empty() {
+            0.0
+        } else {
+            self.size().length()
+        }
+    }
+
+    /// True when `p` is in the closed box.
+    pub fn contains(&self, p: DVec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+}
+
+#[inline]
+fn c3(p: DVec3) -> robust::Coord3D<f64> {
+    robust::Coord3D {
+        x: p.x,
+        y: p.y,
+        z: p.z,
+    }
+}
+
+/// `det[a − d, b − d, c − d]` with its sign exact (Shewchuk's adaptive predicate): positive
+/// when `d` is behind the triangle `a, b, c`, i.e. on the side opposite to its normal
+/// `(b − a) × (c − a)`; zero when the four points are coplanar.
+#[inline]
+pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
+    robust::orient3d(c3(a), c3(b), c3(c), c3(d))
+}
+
+/// Twice the signed area of the planar triangle `(a, b, c)` with exact sign (positive when
+/// counter-clockwise).
+#[inline]
+pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    robust::orient2d(
+        robust::Coord { x: a[0], y: a[1] },
+        robust::Coord { x: b[0], y: b[1] },
+        robust::Coord { x: c[0], y: c[1] },
+    )
+}
+
+/// The two coordinates other than `axis` (0 = x, 1 = y, 2 = z), in cyclic order, so that
+/// the projection of a triangle along `axis` keeps the orientation of its normal's `axis`
+/// component.
+#[inline]
+pub(crate) fn drop_axis(p: DVec3, axis: usize) -> [f64; 2] {
+    match axis {
+        0 => [p.y, p.z],
+        1 => [p.z, p.x],
+        _ => [p.x, p.y],
+    }
+}
+
+/// True when `p` lies on the closed triangle `(a, b, c)`, decided exactly. Triangles of
+/// zero area contain no point.
+pub fn on_triangle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> bool {
+    if orient3d(a, b, c, p) != 0.0 {
+        return false;
+    }
+    // Project along the axis where the triangle's projection has the largest (nonzero) area.
+    let n = (b - a).cross(c - a);
+    let axis = n.abs().max_position();
+    let (pa, pb, pc, pp) = (
+        drop_axis(a, axis),
+        drop_axis(b, axis),
+        drop_axis(c, axis),
+        drop_axis(p, axis),
+    );
+    let area = orient2d(pa, pb, pc);
+    if area == 0.0 {
+        return false;
+    }
+    let s = area.signum();
+    orient2d(pa, pb, pp) * s >= 0.0
+        && orient2d(pb, pc, pp) * s >= 0.0
+        && orient2d(pc, pa, pp) * s >= 0.0
+}
+
+/// The signed solid angle subtended at `p` by the triangle `(a, b, c)`, in `(−2π, 2π]`
+/// (Van Oosterom & Strackee 1983): positive when `p` is behind the triangle (opposite to its
+/// normal `(b − a) × (c − a)`), so a closed outward surface subtends 4π at inside points.
+///
+/// # Robustness
+/// The numerator's sign comes from the exact [`orient3d`] whenever rounding could flip it,
+/// so the branch (±2π just behind or in front of the triangle) agrees with exact crossing
+/// tests. Returns 0 when `p` is coplanar with the triangle: 0 is the value off the triangle
+/// in its plane and the mean of the two one-sided limits (±2π) on it. Never NaN for finite
+/// input.
+pub fn solid_angle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> f64 {
+    let (va, vb, vc) = (a - p, b - p, c - p);
+    let (la, lb, lc) = (va.length(), vb.length(), vc.length());
+    solid_angle_with_lengths(va, vb, vc, la, lb, lc, || orient3d(a, b, c, p))
+}
+
+/// [`solid_angle`] from the vectors to the vertices and their lengths; `exact` gives the
+/// exact-sign determinant when needed.
+#[inline]
+pub(crate) fn solid_angle_with_lengths(
+    va: DVec3,
+    vb: DVec3,
+    vc: DVec3,
+    la: f64,
+    lb: f64,
+    lc: f64,
+    exact: impl FnOnce() -> f64,
+) -> f64 {
+    let mut num = va.dot(vb.cross(vc));
+    let scale = la * lb * lc;
+    // The float determinant's error is below ~1e-15 of `scale`; a wider margin costs little.
+    if num.abs() <= 1e-12 * scale || !num.is_finite() {
+        let e = exact();
+        if e == 0.0 {
+            return 0.0;
+        }
+        num = if num.signum() == e.signum() && num != 0.0 {
+            num
+        } else {
+            e.signum() * num.abs().max(f64::MIN_POSITIVE)
+        };
+    }
+    let den = scale + va.dot(vb) * lc + va.dot(vc) * lb + vb.dot(vc) * la;
+    2.0 * num.atan2(den)
+}
+
+/// Euclidean distance from `p` to the closed triangle `(a, b, c)` (Ericson's closest point).
+pub fn point_triangle_distance(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> f64 {
+    closest_point_on_triangle(a, b, c, p).distance(p)
+}
+
+fn closest_point_on_triangle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> DVec3 {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(ap);
+    let d2 = ac.dot(ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = p - b;
+    let d3 = ab.dot(bp);
+    let d4 = ac.dot(bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return a + v * ab;
+    }
+    let cp = p - c;
+    let d5 = ab.dot(cp);
+    let d6 = ac.dot(cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return a + w * ac;
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return b + w * (c - b);
+    }
+    let denom = va + vb + vc;
+    if denom == 0.0 || !denom.is_finite() {
+        // Degenerate triangle: nearest of the three edges.
+        let seg = |u: DVec3, v: DVec3| {
+            let d = v - u;
+            let t = if d.length_squared() > 0.0 {
+                ((p - u).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            u + t * d
+        };
+        let cands = [seg(a, b), seg(b, c), seg(c, a)];
+        return cands
+            .into_iter()
+            .min_by(|x, y| x.distance_squared(p).total_cmp(&y.distance_squared(p)))
+            .expect("three candidates");
+    }
+    let v = vb / denom;
+    let w = vc / denom;
+    a + ab * v + ac * w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn orient3d_is_positive_behind_the_normal() {
+        let (a, b, c) = (DVec3::ZERO, DVec3::X, DVec3::Y);
+        assert!(orient3d(a, b, c, DVec3::new(0.2, 0.2, -1.0)) > 0.0);
+        assert!(orient3d(a, b, c, DVec3::new(0.2, 0.2, 1.0)) < 0.0);
+        assert_eq!(orient3d(a, b, c, DVec3::new(5.0, 7.0, 0.0)), 0.0);
+    }
+
+    #[test]
+    fn solid_angle_of_an_octant_face_and_branches() {
+        // The triangle (X, Y, Z) seen from the origin covers one octant: 4π/8, and the
+        // origin is behind its normal (1,1,1).
+        let w = solid_angle(DVec3::X, DVec3::Y, DVec3::Z, DVec3::ZERO);
+        assert!((w - PI / 2.0).abs() < 1e-15);
+        // Just behind / in front of a triangle's interior: ±2π.
+        let (a, b, c) = (DVec3::ZERO, DVec3::X, DVec3::Y);
+        let q = DVec3::new(0.25, 0.25, 0.0);
+        let behind = solid_angle(a, b, c, q - 1e-300 * DVec3::Z);
+        let front = solid_angle(a, b, c, q + 1e-300 * DVec3::Z);
+        assert!((behind - 2.0 * PI).abs() < 1e-12, "{behind}");
+        assert!((front + 2.0 * PI).abs() < 1e-12, "{front}");
+        assert_eq!(solid_angle(a, b, c, q), 0.0);
+        assert_eq!(solid_angle(a, b, c, DVec3::new(3.0, 3.0, 0.0)), 0.0);
+        assert_eq!(solid_angle(a, b, c, a), 0.0);
+    }
+
+    #[test]
+    fn point_on_triangle_is_exact() {
+        let (a, b, c) = (
+            DVec3::ZERO,
+            DVec3::new(1.0, 0.0, 1.0),
+            DVec3::new(0.0, 1.0, 1.0),
+        );
+        assert!(on_triangle(a, b, c, DVec3::new(0.5, 0.0, 0.5)));
+        assert!(on_triangle(a, b, c, c));
+        assert!(!on_triangle(a, b, c, DVec3::new(0.5, 0.0, 0.5 + 1e-16)));
+        assert!(!on_triangle(a, b, c, DVec3::new(1.0, 1.0, 2.0)));
+    }
+
+    #[test]
+    fn distance_to_triangle() {
+        let (a, b, c) = (DVec3::ZERO, DVec3::X, DVec3::Y);
+        assert!((point_triangle_distance(a, b, c, DVec3::new(0.2, 0.2, 3.0)) - 3.0).abs() < 1e-15);
+        assert!((point_triangle_distance(a, b, c, DVec3::new(2.0, 0.0, 0.0)) - 1.0).abs() < 1e-15);
+    }
+}
