@@ -55,6 +55,7 @@
 #![deny(missing_docs)]
 
 mod cap;
+mod cellint;
 mod error;
 mod eval;
 mod geom;
@@ -63,6 +64,7 @@ mod quad;
 mod soup;
 
 pub use cap::{CAP_TOLERANCE, multipole_bound};
+pub use cellint::{CapIntegrator, local_bound};
 pub use error::{Error, ErrorKind, Warning};
 pub use eval::Lattice;
 pub use geom::{BBox3, on_triangle, orient2d, orient3d, point_triangle_distance, solid_angle};

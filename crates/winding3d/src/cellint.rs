@@ -1,0 +1,556 @@
+//! Box integrals of the caps' solid-angle field, `∫_box Σ_caps Ω_T(p) dp`: the cap part of
+//! exact volume fractions.
+//!
+//! - Far nodes of the cap tree: the local (Taylor) expansion of their multipole field at the
+//!   box centre, averaged over the box exactly (odd powers average to zero), with the
+//!   a-priori bound [`local_bound`].
+//! - Near triangles, not too near: a tensor Gauss–Legendre rule on the box, its order chosen
+//!   from the analyticity bound of the triangle's field in complexified Bernstein ellipses
+//!   (Trefethen, *Approximation Theory and Approximation Practice*, Thm. 19.3).
+//! - Triangles touching or nearly touching the box: the exchanged integral
+//!   `∫_box Ω_T = ∫_T n · g(x) dA`, `g(x) = ∫_box (x − p)/|x − p|³ dp` (the closed-form field
+//!   of a uniform box, continuous everywhere), by adaptive subdivision of the triangle with an
+//!   estimated error.
+//!
+//! # Tolerance
+//! Far and Gauss–Legendre parts: each contribution's a-priori bound stays below its share of
+//! [`crate::CAP_TOLERANCE`] (winding units × box volume), so their sum is within it. The
+//! adaptive part is estimated (difference of a rule on a triangle and on its four children),
+//! target `1e-14` per triangle in the same units; it converges slowly only at the isolated
+//! points where box edges pierce the triangle, and stops at depth 14.
+
+use std::f64::consts::PI;
+
+use glam::DVec3;
+
+use crate::cap::{
+    CAP_TOLERANCE, CapField, PMAX, count, for_degree, idx, multipole_bound, taylor_inverse_distance,
+};
+use crate::geom::{point_triangle_distance, solid_angle};
+use crate::quad::{gauss_legendre01, triangle_rule};
+use crate::{BBox3, Soup};
+
+/// Largest even local-expansion degree used for box averages.
+const PL_MAX: usize = 12;
+/// Largest Gauss–Legendre order per axis for near triangles.
+const Q_MAX: usize = 10;
+/// Rule applications allowed per triangle in the adaptive exchanged integral (16 box-field
+/// evaluations each).
+const ADAPTIVE_BUDGET: usize = 4000;
+
+/// The bound of a local expansion of degree `pl` built from moments of degree `pm`, for a
+/// cluster (area `area`, radius `rho_s`) at distance `d` from the centre of targets within
+/// `rho_t`, in radians: `M_ρ x^{pl+1}((2pl + 3) − (2pl + 1)x)/(1 − x)² + E_M (1 + x)/(1 − x)²`
+/// with `x = rho_t/ρ`, `M_ρ = area/(d − rho_s − ρ)²` and `E_M` the multipole bound at
+/// distance `d − ρ`, minimised over a few radii `ρ` between `rho_t` and `d − rho_s`. (The
+/// degree-`n` part of a function harmonic in a ball of radius `ρ` is at most `(2n + 1)
+/// (|h|/ρ)^n` times its maximum on the sphere, by the Poisson integral.)
+pub fn local_bound(area: f64, rho_s: f64, rho_t: f64, d: f64, pm: usize, pl: usize) -> f64 {
+    if d <= rho_s + rho_t {
+        return f64::INFINITY;
+    }
+    let mut best = f64::INFINITY;
+    for lam in [0.2, 0.35, 0.5, 0.65, 0.8] {
+        let rho = rho_t + lam * (d - rho_s - rho_t);
+        let x = rho_t / rho;
+        let gap = d - rho_s - rho;
+        let m = area / (gap * gap);
+        let plf = pl as f64;
+        let tail = x.powi(pl as i32 + 1) * ((2.0 * plf + 3.0) - (2.0 * plf + 1.0) * x);
+        let e1 = m * tail / ((1.0 - x) * (1.0 - x));
+        let e2 = multipole_bound(area, rho_s, d - rho, pm) * (1.0 + x) / ((1.0 - x) * (1.0 - x));
+        best = best.min(e1 + e2);
+    }
+    best
+}
+
+/// `∫_box Ω_caps(p) dp` for boxes of a soup's local frame (see [`Soup::cap_integrator`]).
+pub struct CapIntegrator<'s> {
+    field: &'s CapField,
+    binom: Vec<f64>,
+    gl: Vec<(Vec<f64>, Vec<f64>)>,
+    tri_rule: Vec<(f64, f64, f64)>,
+}
+
+impl Soup {
+    /// The integrator of the cap term over boxes (the cap part of exact volume fractions).
+    pub fn cap_integrator(&self) -> CapIntegrator<'_> {
+        CapIntegrator::for_field(self.cap_field())
+    }
+}
+
+impl<'s> CapIntegrator<'s> {
+    pub(crate) fn for_field(field: &'s CapField) -> CapIntegrator<'s> {
+        let s = PMAX + PL_MAX + 3;
+        let mut binom = vec![0.0; s * s];
+        for n in 0..s {
+            binom[n * s] = 1.0;
+            for k in 1..=n {
+                binom[n * s + k] =
+                    binom[(n - 1) * s + k - 1] + if k < n { binom[(n - 1) * s + k] } else { 0.0 };
+            }
+        }
+        CapIntegrator {
+            field,
+            binom,
+            gl: (0..=Q_MAX)
+                .map(|q| {
+                    if q == 0 {
+                        (vec![], vec![])
+                    } else {
+                        gauss_legendre01(q)
+                    }
+                })
+                .collect(),
+            tri_rule: triangle_rule(4),
+        }
+    }
+}
+
+impl CapIntegrator<'_> {
+    /// True when the soup is closed (the cap term is zero).
+    pub fn is_empty(&self) -> bool {
+        self.field.is_empty()
+    }
+
+    /// `∫_box Σ_caps Ω_T(p) dp` in radians × volume, `b` in the soup's local frame, within
+    /// `4π · CAP_TOLERANCE · volume` for the a-priori parts (see the module documentation).
+    pub fn box_integral(&self, b: &BBox3) -> f64 {
+        if self.field.is_empty() {
+            return 0.0;
+        }
+        let vol = b.size().x * b.size().y * b.size().z;
+        let budget = 4.0 * PI * CAP_TOLERANCE / self.field.total_area.max(f64::MIN_POSITIVE);
+        let center = b.center();
+        let half = 0.5 * b.size();
+        let rho_t = half.length();
+        let mut scratch = Vec::new();
+        let mut total = 0.0; // box average, radians
+        if self.field.nodes.is_empty() {
+            for t in &self.field.tris {
+                total += self.triangle_average(t, b, budget * tri_area(t), &mut scratch);
+            }
+            return total * vol;
+        }
+        let mut stack = vec![0usize];
+        while let Some(k) = stack.pop() {
+            let node = &self.field.nodes[k];
+            let d = center.distance(node.center);
+            let target = budget * node.area;
+            if let Some((pm, pl)) = self.orders(node.area, node.radius, rho_t, d, target) {
+                total += self.far_average(k, center - node.center, half, pm, pl, &mut scratch);
+                continue;
+            }
+            match node.children {
+                Some((l, r)) => {
+                    stack.push(r);
+                    stack.push(l);
+                }
+                None => {
+                    let (s, e) = node.range;
+                    for t in &self.field.tris[s..e] {
+                        total += self.triangle_average(t, b, budget * tri_area(t), &mut scratch);
+                    }
+                }
+            }
+        }
+        total * vol
+    }
+
+    /// The cheapest `(pm, pl)` meeting `target`, if any.
+    fn orders(
+        &self,
+        area: f64,
+        rho_s: f64,
+        rho_t: f64,
+        d: f64,
+        target: f64,
+    ) -> Option<(usize, usize)> {
+        if d <= rho_s + rho_t {
+            return None;
+        }
+        let mut best: Option<(usize, usize, usize)> = None;
+        for pl in (0..=PL_MAX).step_by(2) {
+            // Odd degrees average to zero over the box: the tail starts at pl + 2.
+            if let Some(pm) =
+                (0..=PMAX).find(|&pm| local_bound(area, rho_s, rho_t, d, pm, pl + 1) <= target)
+            {
+                let cost = count(pm + 1) * (pl / 2 + 1) * (pl / 2 + 2) * (pl / 2 + 3) / 6
+                    + 4 * count(pm + 1 + pl);
+                if best.is_none_or(|b| cost < b.2) {
+                    best = Some((pm, pl, cost));
+                }
+            }
+        }
+        best.map(|b| (b.0, b.1))
+    }
+
+    /// Box average of node `k`'s multipole field: `Σ_β M_β Σ_{γ even} C(β+γ, γ)
+    /// a_{β+γ}(r) μ_γ`, `μ_γ = Π h_i^{γ_i}/(γ_i + 1)`.
+    fn far_average(
+        &self,
+        k: usize,
+        r: DVec3,
+        half: DVec3,
+        pm: usize,
+        pl: usize,
+        scratch: &mut Vec<f64>,
+    ) -> f64 {
+        let node = &self.field.nodes[k];
+        taylor_inverse_distance(r, pm + 1 + pl, scratch);
+        let s = PMAX + PL_MAX + 3;
+        let c = |n: usize, k: usize| self.binom[n * s + k];
+        let mu = |h: f64, g: usize| h.powi(g as i32) / (g as f64 + 1.0);
+        let mut total = 0.0;
+        for mb in 1..=pm + 1 {
+            for_degree(mb, |a, b, cc| {
+                let m = node.moments[idx(a, b, cc)];
+                if m == 0.0 {
+                    return;
+                }
+                let mut inner = 0.0;
+                for gx in (0..=pl).step_by(2) {
+                    for gy in (0..=pl - gx).step_by(2) {
+                        for gz in (0..=pl - gx - gy).step_by(2) {
+                            inner += c(a + gx, gx)
+                                * c(b + gy, gy)
+                                * c(cc + gz, gz)
+                                * scratch[idx(a + gx, b + gy, cc + gz)]
+                                * mu(half.x, gx)
+                                * mu(half.y, gy)
+                                * mu(half.z, gz);
+                        }
+                    }
+                }
+                total += m * inner;
+            });
+        }
+        total
+    }
+
+    /// Box average of one triangle's solid angle: Gauss–Legendre when a bounded order
+    /// suffices, else the exchanged integral over the triangle.
+    fn triangle_average(
+        &self,
+        t: &[DVec3; 3],
+        b: &BBox3,
+        target: f64,
+        scratch: &mut Vec<f64>,
+    ) -> f64 {
+        let _ = scratch;
+        let center = b.center();
+        let half = 0.5 * b.size();
+        let dist_c = point_triangle_distance(t[0], t[1], t[2], center);
+        let area = tri_area(t);
+        if let Some((q, _)) = (1..=Q_MAX)
+            .map(|q| (q, gl_bound(area, dist_c, half, q)))
+            .find(|&(_, e)| e <= target)
+        {
+            let (x, w) = &self.gl[q];
+            let mut sum = 0.0;
+            for (xi, wi) in x.iter().zip(w) {
+                for (yj, wj) in x.iter().zip(w) {
+                    for (zk, wk) in x.iter().zip(w) {
+                        let p = b.min + DVec3::new(*xi, *yj, *zk) * b.size();
+                        sum += wi * wj * wk * solid_angle(t[0], t[1], t[2], p);
+                    }
+                }
+            }
+            return sum;
+        }
+        let vol = b.size().x * b.size().y * b.size().z;
+        let n = (t[1] - t[0]).cross(t[2] - t[0]); // twice the vector area
+        let f = |x: DVec3| n.dot(box_field(b, x));
+        let tol = 4.0 * PI * 1e-14 * vol;
+        // Split the triangle by the box's six face planes: on each piece the box field is
+        // analytic inside, singular only at piece corners where box edges pierce it.
+        let mut pieces = vec![vec![t[0], t[1], t[2]]];
+        for axis in 0..3 {
+            for plane in [b.min[axis], b.max[axis]] {
+                pieces = pieces
+                    .into_iter()
+                    .flat_map(|poly| split(&poly, axis, plane))
+                    .collect();
+            }
+        }
+        let scale = n.length();
+        let mut tris = Vec::new();
+        for poly in &pieces {
+            for k in 1..poly.len() - 1 {
+                let (a, bb, c) = (poly[0], poly[k], poly[k + 1]);
+                if (bb - a).cross(c - a).length() > 0.0 {
+                    tris.push([a, bb, c]);
+                }
+            }
+        }
+        self.adaptive(&tris, &f, scale, tol) / vol
+    }
+
+    /// `∫` of `f` over sub-triangles of a triangle whose doubled area is `scale`, in the
+    /// triangle's unit parameters (`f` carries the doubled vector area): globally adaptive,
+    /// always splitting the piece with the largest estimated error (a rule on the piece
+    /// against the rule on its four midpoint children) until the estimates add up to `tol`
+    /// or the evaluation budget is spent.
+    fn adaptive(
+        &self,
+        pieces: &[[DVec3; 3]],
+        f: &impl Fn(DVec3) -> f64,
+        scale: f64,
+        tol: f64,
+    ) -> f64 {
+        let rule = |t: &[DVec3; 3]| -> f64 {
+            let [a, b, c] = *t;
+            let jac = (b - a).cross(c - a).length() / scale;
+            self.tri_rule
+                .iter()
+                .map(|&(u, v, w)| w * f(a + u * (b - a) + v * (c - a)))
+                .sum::<f64>()
+                * jac
+        };
+        let children = |t: &[DVec3; 3]| {
+            let [a, b, c] = *t;
+            let (ab, bc, ca) = (0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a));
+            [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]
+        };
+        // (error estimate, refined value, piece, children values)
+        let mut work: Vec<(f64, f64, [DVec3; 3], [f64; 4])> = Vec::new();
+        let mut evals = 0usize;
+        let assess = |t: [DVec3; 3], whole: f64, evals: &mut usize| {
+            let kids = children(&t);
+            let v = [
+                rule(&kids[0]),
+                rule(&kids[1]),
+                rule(&kids[2]),
+                rule(&kids[3]),
+            ];
+            *evals += 4;
+            let sum: f64 = v.iter().sum();
+            ((sum - whole).abs(), sum, t, v)
+        };
+        for t in pieces {
+            let whole = rule(t);
+            work.push(assess(*t, whole, &mut evals));
+        }
+        while evals < ADAPTIVE_BUDGET {
+            let err: f64 = work.iter().map(|w| w.0).sum();
+            if err <= tol {
+                break;
+            }
+            let (k, _) = work
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.0.total_cmp(&b.1.0))
+                .expect("non-empty");
+            let (_, _, t, v) = work.swap_remove(k);
+            for (kid, value) in children(&t).into_iter().zip(v) {
+                work.push(assess(kid, value, &mut evals));
+            }
+        }
+        work.iter().map(|w| w.1).sum()
+    }
+}
+
+/// The parts of a convex polygon below and above the plane `x[axis] = plane` (empty parts
+/// and parts of fewer than three vertices left out).
+fn split(poly: &[DVec3], axis: usize, plane: f64) -> Vec<Vec<DVec3>> {
+    let mut below = Vec::new();
+    let mut above = Vec::new();
+    for k in 0..poly.len() {
+        let (p, q) = (poly[k], poly[(k + 1) % poly.len()]);
+        let (dp, dq) = (p[axis] - plane, q[axis] - plane);
+        if dp <= 0.0 {
+            below.push(p);
+        }
+        if dp >= 0.0 {
+            above.push(p);
+        }
+        if (dp < 0.0 && dq > 0.0) || (dp > 0.0 && dq < 0.0) {
+            let mut x = p + (q - p) * (dp / (dp - dq));
+            x[axis] = plane;
+            below.push(x);
+            above.push(x);
+        }
+    }
+    [below, above]
+        .into_iter()
+        .filter(|v| v.len() >= 3)
+        .collect()
+}
+
+fn tri_area(t: &[DVec3; 3]) -> f64 {
+    0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length()
+}
+
+/// Error bound (radians) of the `q³`-point Gauss–Legendre box average of a triangle's solid
+/// angle, for a triangle of area `area` at distance `dist_c` from the centre of a box of
+/// half-widths `half`: the sum over axes of `(32/15) M ρ^{−2q}/(ρ² − 1)` with `M` the bound
+/// `area (d + t)/(d² − t²)^{3/2}` of the field for points whose coordinate along that axis is
+/// complex in the Bernstein ellipse `E_ρ` (imaginary part `t`, the real box extended to
+/// distance `d` from the triangle), `ρ` chosen per axis.
+fn gl_bound(area: f64, dist_c: f64, half: DVec3, q: usize) -> f64 {
+    let mut total = 0.0;
+    for axis in 0..3 {
+        let h = half[axis];
+        let mut best = f64::INFINITY;
+        for rho in [1.5f64, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0] {
+            let ext = h * (0.5 * (rho + 1.0 / rho) - 1.0);
+            let t = h * 0.5 * (rho - 1.0 / rho);
+            let mut reach = half;
+            reach[axis] += ext;
+            let d = dist_c - reach.length();
+            if d <= t {
+                continue;
+            }
+            let m = area * (d + t) / (d * d - t * t).powf(1.5);
+            best = best.min(32.0 / 15.0 * m * rho.powi(-2 * q as i32) / (rho * rho - 1.0));
+        }
+        total += best;
+    }
+    total
+}
+
+/// `g(x) = ∫_box (x − p)/|x − p|³ dp`, the field of a uniform box (the classical closed form
+/// for a rectangular prism: for each corner, `Y ln(Z + r) + Z ln(Y + r) − X atan(YZ/(Xr))`
+/// and its cyclic versions, with alternating signs).
+pub(crate) fn box_field(b: &BBox3, x: DVec3) -> DVec3 {
+    let mut g = DVec3::ZERO;
+    for (i, cx) in [b.min.x, b.max.x].into_iter().enumerate() {
+        for (j, cy) in [b.min.y, b.max.y].into_iter().enumerate() {
+            for (k, cz) in [b.min.z, b.max.z].into_iter().enumerate() {
+                // Inclusion–exclusion over the corners, with the sign that makes g point away
+                // from the box far from it (checked against brute force in the tests).
+                let s = if (i + j + k) % 2 == 1 { 1.0 } else { -1.0 };
+                let (px, py, pz) = (cx - x.x, cy - x.y, cz - x.z);
+                let r = (px * px + py * py + pz * pz).sqrt();
+                let lx = log_plus(px, r, py * py + pz * pz);
+                let ly = log_plus(py, r, px * px + pz * pz);
+                let lz = log_plus(pz, r, px * px + py * py);
+                let at = |u: f64, v: f64, w: f64| {
+                    if u == 0.0 || r == 0.0 {
+                        0.0
+                    } else {
+                        u * (v * w / (u * r)).atan()
+                    }
+                };
+                let term = |c1: f64, l1: f64, c2: f64, l2: f64| {
+                    (if c1 == 0.0 { 0.0 } else { c1 * l1 })
+                        + (if c2 == 0.0 { 0.0 } else { c2 * l2 })
+                };
+                g.x += s * (term(py, lz, pz, ly) - at(px, py, pz));
+                g.y += s * (term(pz, lx, px, lz) - at(py, pz, px));
+                g.z += s * (term(px, ly, py, lx) - at(pz, px, py));
+            }
+        }
+    }
+    g
+}
+
+/// `ln(u + r)` with `r = |(u, v, w)|`, `rest = v² + w²`, without cancellation for `u < 0`.
+#[inline]
+fn log_plus(u: f64, r: f64, rest: f64) -> f64 {
+    if u >= 0.0 {
+        (u + r).ln()
+    } else if rest > 0.0 {
+        (rest / (r - u)).ln()
+    } else {
+        0.0 // only ever multiplied by a zero coefficient
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `∫_box Ω_T` by a brute-force 24³ Gauss rule, for a triangle well away from the box.
+    fn brute(t: &[DVec3; 3], b: &BBox3) -> f64 {
+        let (x, w) = gauss_legendre01(24);
+        let mut s = 0.0;
+        for (xi, wi) in x.iter().zip(&w) {
+            for (yj, wj) in x.iter().zip(&w) {
+                for (zk, wk) in x.iter().zip(&w) {
+                    let p = b.min + DVec3::new(*xi, *yj, *zk) * b.size();
+                    s += wi * wj * wk * solid_angle(t[0], t[1], t[2], p);
+                }
+            }
+        }
+        s * b.size().x * b.size().y * b.size().z
+    }
+
+    #[test]
+    fn exchanged_integral_matches_brute_force_away_from_the_box() {
+        let b = BBox3::new(DVec3::new(0.1, -0.2, 0.3), DVec3::new(0.5, 0.1, 0.9));
+        let t = [
+            DVec3::new(1.2, 0.0, 0.0),
+            DVec3::new(1.5, 0.8, 0.4),
+            DVec3::new(1.0, 0.3, 1.2),
+        ];
+        let n = (t[1] - t[0]).cross(t[2] - t[0]);
+        let rule = triangle_rule(12);
+        let ex: f64 = rule
+            .iter()
+            .map(|&(u, v, w)| {
+                w * n.dot(box_field(&b, t[0] + u * (t[1] - t[0]) + v * (t[2] - t[0])))
+            })
+            .sum();
+        let bf = brute(&t, &b);
+        assert!((ex - bf).abs() < 1e-11 * bf.abs(), "{ex} vs {bf}");
+    }
+
+    #[test]
+    fn box_integrals_match_brute_force_near_and_far() {
+        // A small cap-like fan and boxes at several distances, including cut by it.
+        let fan: Vec<[DVec3; 3]> = (0..40)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 40.0;
+                let b = (k + 1) as f64 * std::f64::consts::TAU / 40.0;
+                let ring = |t: f64| DVec3::new(t.cos(), t.sin(), 0.3 * (3.0 * t).sin()) * 0.4;
+                [DVec3::new(0.0, 0.0, 0.05), ring(b), ring(a)]
+            })
+            .collect();
+        let field = CapField::new(&fan);
+        assert!(!field.nodes.is_empty());
+        let integ = CapIntegrator::for_field(&field);
+        for (c, h) in [
+            (DVec3::new(3.0, 0.5, -1.0), 0.2),
+            (DVec3::new(1.0, 0.2, 0.1), 0.15),
+            (DVec3::new(0.6, 0.0, 0.0), 0.1),
+            (DVec3::new(0.1, 0.1, 0.0), 0.1),
+        ] {
+            let b = BBox3::new(
+                c - DVec3::splat(h),
+                c + DVec3::splat(h) * DVec3::new(1.0, 1.3, 0.8),
+            );
+            let got = integ.box_integral(&b);
+            let want: f64 = fan.iter().map(|t| brute(t, &b)).sum();
+            let vol = b.size().x * b.size().y * b.size().z;
+            if c.length() > 0.9 {
+                assert!((got - want).abs() <= 1e-12 * vol, "{c}: {got} vs {want}");
+            } else {
+                // Brute force is poor across the fan; check additivity over the eight
+                // half-size boxes instead (different near/far decisions) and brute force
+                // loosely.
+                let (lo, mid, hi) = (b.min, b.center(), b.max);
+                let mut parts = 0.0;
+                for i in 0..8 {
+                    let pick = |bit: usize, k: usize| {
+                        if i >> bit & 1 == 0 {
+                            (lo[k], mid[k])
+                        } else {
+                            (mid[k], hi[k])
+                        }
+                    };
+                    let (x, y, z) = (pick(0, 0), pick(1, 1), pick(2, 2));
+                    parts += integ.box_integral(&BBox3::new(
+                        DVec3::new(x.0, y.0, z.0),
+                        DVec3::new(x.1, y.1, z.1),
+                    ));
+                }
+                assert!(
+                    (got - parts).abs() <= 1e-10 * vol,
+                    "{c}: {got} vs {parts} (parts)"
+                );
+                assert!((got - want).abs() <= 1e-3 * vol, "{c}: {got} vs {want}");
+            }
+        }
+    }
+}
