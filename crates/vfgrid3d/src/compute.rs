@@ -1,0 +1,305 @@
+//! Computing 3D volume fractions of a soup on a grid.
+
+use glam::DVec3;
+use rayon::prelude::*;
+use winding3d::{BBox3, Lattice, Soup};
+
+use crate::{Error, ErrorKind, Grid3, Method, VolumeFractions3};
+
+const FOUR_PI: f64 = 4.0 * std::f64::consts::PI;
+
+impl VolumeFractions3 {
+    /// The volume fraction of every cell of `grid` for `soup`, by `method`.
+    ///
+    /// - [`Method::Exact`]: `(1/|cell|) ∫_cell w(p) dp` with `w = X − Ω_caps/4π`, where `X`
+    ///   counts the triangles of soup + caps above `p` (signed by the sign of their normal's
+    ///   z). The crossing part is integrated exactly: per triangle and cell column, the
+    ///   signed volume between the triangle and `z = −∞`, clipped to each cell (the
+    ///   triangle is clipped by the column's four planes, then by each cell's z-planes; the
+    ///   volume under a planar polygon is its projected area times its mean height), cells
+    ///   entirely below a triangle through a difference array. For closed soups this is the
+    ///   volume of surface ∩ cell with multiplicity. The cap part is
+    ///   [`winding3d::CapIntegrator::box_integral`] per cell (a-priori bounds, see there).
+    /// - [`Method::Sampled`]: the mean winding number at the centres of a `k × k × k` split
+    ///   of each cell (fast exact point evaluation).
+    ///
+    /// Parallel; the values do not depend on the number of threads.
+    pub fn compute(soup: &Soup, grid: &Grid3, method: Method) -> Result<VolumeFractions3, Error> {
+        let values = match method {
+            Method::Exact => exact(soup, grid),
+            Method::Sampled { k } if k >= 1 => sampled(soup, grid, k),
+            Method::Sampled { .. } => return Err(Error::new(ErrorKind::NoSamples)),
+            Method::Given => {
+                return Err(Error::new(ErrorKind::Format(
+                    "Method::Given names values from elsewhere; it cannot be computed".into(),
+                )));
+            }
+        };
+        VolumeFractions3::from_values(*grid, method, values)
+    }
+}
+
+/// Grid planes in the soup's local frame, computed once from the grid's own positions so
+/// that a plane shared by two cells is the same number in both.
+struct LocalPlanes {
+    p: [Vec<f64>; 3],
+}
+
+impl LocalPlanes {
+    fn new(soup: &Soup, grid: &Grid3) -> LocalPlanes {
+        let o = soup.origin();
+        let axis = |a: usize| {
+            (0..=grid.counts()[a])
+                .map(|i| grid.line(a, i) - o[a])
+                .collect()
+        };
+        LocalPlanes {
+            p: [axis(0), axis(1), axis(2)],
+        }
+    }
+
+    fn cell(&self, i: usize, j: usize, k: usize) -> BBox3 {
+        BBox3::new(
+            DVec3::new(self.p[0][i], self.p[1][j], self.p[2][k]),
+            DVec3::new(self.p[0][i + 1], self.p[1][j + 1], self.p[2][k + 1]),
+        )
+    }
+}
+
+fn exact(soup: &Soup, grid: &Grid3) -> Vec<f64> {
+    let planes = LocalPlanes::new(soup, grid);
+    let tris: Vec<[DVec3; 3]> = soup
+        .local_triangles()
+        .chain(soup.local_caps().iter().copied())
+        .collect();
+    let mut values = column_volumes(&tris, &planes);
+    let caps = soup.cap_integrator();
+    let [nx, ny, _] = grid.counts();
+    values.par_chunks_mut(nx).enumerate().for_each(|(r, row)| {
+        let (j, k) = (r % ny, r / ny);
+        for (i, v) in row.iter_mut().enumerate() {
+            let cell = planes.cell(i, j, k);
+            let s = cell.size();
+            let cap = if caps.is_empty() {
+                0.0
+            } else {
+                caps.box_integral(&cell)
+            };
+            *v = (*v - cap / FOUR_PI) / (s.x * s.y * s.z);
+        }
+    });
+    values
+}
+
+/// Monotone index of the slab of `planes` holding `v` (clamped to `0..planes.len() − 1`).
+fn slab(planes: &[f64], v: f64) -> usize {
+    planes[1..]
+        .partition_point(|&p| p <= v)
+        .min(planes.len() - 2)
+}
+
+/// `Σ_T sign(n_z) · vol(cell ∩ below T)` for every cell (index `(k·ny + j)·nx + i`),
+/// parallel over rows of columns `j`.
+fn column_volumes(tris: &[[DVec3; 3]], planes: &LocalPlanes) -> Vec<f64> {
+    let (xs, ys, zs) = (&planes.p[0], &planes.p[1], &planes.p[2]);
+    let (nx, ny, nz) = (xs.len() - 1, ys.len() - 1, zs.len() - 1);
+    // Triangles by the rows of columns their y-extent meets.
+    let mut by_row: Vec<Vec<u32>> = vec![Vec::new(); ny];
+    for (t, tri) in tris.iter().enumerate() {
+        let n = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
+        if n.z == 0.0 {
+            continue;
+        }
+        let (lo, hi) = (
+            tri[0].y.min(tri[1].y).min(tri[2].y),
+            tri[0].y.max(tri[1].y).max(tri[2].y),
+        );
+        let xlo = tri[0].x.min(tri[1].x).min(tri[2].x);
+        if hi <= ys[0] || lo >= ys[ny] || xlo >= xs[nx] {
+            continue;
+        }
+        for row in &mut by_row[slab(ys, lo)..=slab(ys, hi)] {
+            row.push(t as u32);
+        }
+    }
+    let slabs: Vec<Vec<f64>> = (0..ny)
+        .into_par_iter()
+        .map(|j| {
+            // vol[k * nx + i], and full[i * (nz + 1) + k]: cells below k in column i get it.
+            let mut vol = vec![0.0; nz * nx];
+            let mut full = vec![0.0; nx * (nz + 1)];
+            let (y0, y1) = (ys[j], ys[j + 1]);
+            for &t in &by_row[j] {
+                let tri = tris[t as usize];
+                let strip = clip(&clip(&tri, 1, y0, true), 1, y1, false);
+                if strip.len() < 3 {
+                    continue;
+                }
+                let (lo, hi) = strip
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                        (a.min(p.x), b.max(p.x))
+                    });
+                if hi <= xs[0] {
+                    // Wholly left of the grid: but columns to the right see nothing of it.
+                    continue;
+                }
+                for i in slab(xs, lo)..=slab(xs, hi) {
+                    let poly = clip(&clip(&strip, 0, xs[i], true), 0, xs[i + 1], false);
+                    if poly.len() < 3 {
+                        continue;
+                    }
+                    add_column(
+                        &poly,
+                        zs,
+                        &mut vol[i..],
+                        nx,
+                        &mut full[i * (nz + 1)..(i + 1) * (nz + 1)],
+                    );
+                }
+            }
+            for i in 0..nx {
+                let f = &full[i * (nz + 1)..(i + 1) * (nz + 1)];
+                let mut area = 0.0;
+                for k in (0..nz).rev() {
+                    area += f[k + 1];
+                    vol[k * nx + i] += area * (zs[k + 1] - zs[k]);
+                }
+            }
+            vol
+        })
+        .collect();
+    let mut values = vec![0.0; nx * ny * nz];
+    for (j, s) in slabs.into_iter().enumerate() {
+        for k in 0..nz {
+            let dst = (k * ny + j) * nx;
+            values[dst..dst + nx].copy_from_slice(&s[k * nx..(k + 1) * nx]);
+        }
+    }
+    values
+}
+
+/// The part of a convex polygon on one side of the plane `x[axis] = plane`: `above` keeps
+/// `x[axis] >= plane`, else `x[axis] <= plane`. Cut points are placed exactly on the plane.
+fn clip(poly: &[DVec3], axis: usize, plane: f64, above: bool) -> Vec<DVec3> {
+    let mut out = Vec::with_capacity(poly.len() + 1);
+    let side = |p: &DVec3| {
+        if above {
+            p[axis] - plane
+        } else {
+            plane - p[axis]
+        }
+    };
+    for k in 0..poly.len() {
+        let (p, q) = (poly[k], poly[(k + 1) % poly.len()]);
+        let (dp, dq) = (side(&p), side(&q));
+        if dp >= 0.0 {
+            out.push(p);
+        }
+        if (dp > 0.0 && dq < 0.0) || (dp < 0.0 && dq > 0.0) {
+            let mut x = p + (q - p) * (dp / (dp - dq));
+            x[axis] = plane;
+            out.push(x);
+        }
+    }
+    out
+}
+
+/// `∫ max(z − z0, 0)` over the xy-projection of a planar polygon, signed by its projected
+/// orientation: the fan's projected areas times mean heights.
+fn volume_above(poly: &[DVec3], z0: f64) -> f64 {
+    let part = clip(poly, 2, z0, true);
+    if part.len() < 3 {
+        return 0.0;
+    }
+    let a = part[0];
+    let mut v = 0.0;
+    for k in 1..part.len() - 1 {
+        let (b, c) = (part[k], part[k + 1]);
+        let area = 0.5 * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
+        v += area * ((a.z + b.z + c.z) / 3.0 - z0);
+    }
+    v
+}
+
+/// Adds one clipped piece (within a column) to the column's cells: `vol[k * nx]` for cells
+/// the piece passes through, `full[k']` for the cells wholly below it.
+fn add_column(poly: &[DVec3], zs: &[f64], vol: &mut [f64], nx: usize, full: &mut [f64]) {
+    let nz = zs.len() - 1;
+    let (zmin, zmax) = poly
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.z), b.max(p.z))
+        });
+    if zmax <= zs[0] {
+        return;
+    }
+    let a = poly[0];
+    let mut area = 0.0;
+    for k in 1..poly.len() - 1 {
+        let (b, c) = (poly[k], poly[k + 1]);
+        area += 0.5 * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
+    }
+    // Cells k with zs[k + 1] <= zmin are wholly below the piece.
+    let first = zs[1..].partition_point(|&z| z <= zmin).min(nz);
+    full[first] += area;
+    if first >= nz {
+        return;
+    }
+    let last = slab(zs, zmax);
+    let mut above = volume_above(poly, zs[first]);
+    for k in first..=last {
+        let next = volume_above(poly, zs[k + 1]);
+        vol[k * nx] += above - next;
+        above = next;
+    }
+}
+
+fn sampled(soup: &Soup, grid: &Grid3, k: usize) -> Vec<f64> {
+    let [nx, ny, nz] = grid.counts();
+    let h = grid.cell_size();
+    let mut values = vec![0.0; grid.len()];
+    let weight = 1.0 / (k * k * k) as f64;
+    // One layer of cells at a time: k planes of k²·nx·ny samples.
+    for kz in 0..nz {
+        let lattice = Lattice {
+            origin: grid.node(0, 0, kz) + 0.5 * h / k as f64,
+            step: h / k as f64,
+            n: [nx * k, ny * k, k],
+        };
+        let w = soup.winding_numbers_on_lattice(&lattice);
+        let layer = &mut values[kz * nx * ny..(kz + 1) * nx * ny];
+        for (s, value) in w.iter().enumerate() {
+            let i = s % (nx * k);
+            let j = (s / (nx * k)) % (ny * k);
+            layer[(j / k) * nx + i / k] += value;
+        }
+        for v in layer.iter_mut() {
+            *v *= weight;
+        }
+    }
+    values
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sloped_triangle_column_volume_is_exact() {
+        // The plane z = x over the unit square, as two triangles with upward normals, on a
+        // 1 × 1 × 2 grid of [0,1] × [0,1] × [0,1]: cell 0 (z in [0, ½]) holds the part of the
+        // wedge below the plane z = x: ∫∫ clamp(x, 0, ½) = ½ − ⅛ = 3/8.
+        let planes = LocalPlanes {
+            p: [vec![0.0, 1.0], vec![0.0, 1.0], vec![0.0, 0.5, 1.0]],
+        };
+        let v = |x: f64, y: f64| DVec3::new(x, y, x);
+        let tris = [
+            [v(0.0, 0.0), v(1.0, 0.0), v(1.0, 1.0)],
+            [v(0.0, 0.0), v(1.0, 1.0), v(0.0, 1.0)],
+        ];
+        let vol = column_volumes(&tris, &planes);
+        assert!((vol[0] - 0.375).abs() < 1e-15, "{vol:?}");
+        assert!((vol[1] - 0.125).abs() < 1e-15, "{vol:?}");
+    }
+}
