@@ -14,6 +14,9 @@
 //!    smoothed to a guaranteed quality), topology kept.
 //! 7. [`vfreport`]: one self-contained HTML file in which to see the filtration and choose
 //!    the topology.
+//! 8. [`winding3d`] and [`vfgrid3d`]: the same for volumetric data: triangle soups (STL,
+//!    OBJ), 3D grids and their fractions; [`volume`] wires them to the 3D diagram and to hex
+//!    meshes ([`volume::Pipeline3`], [`volume::Run3::mesh`]).
 //!
 //! The workflows a user runs are here too, each one call: [`Pipeline::run`] (soup → grid →
 //! fractions; the diagram when first asked for), [`Run::mesh`] (threshold or Betti target,
@@ -67,14 +70,17 @@ pub mod output;
 pub mod plot;
 pub mod report;
 pub mod sweep;
+pub mod volume;
 
 pub use dualcomplex;
 pub use meshfit;
 pub use phom;
 pub use quadout;
 pub use vfgrid;
+pub use vfgrid3d;
 pub use vfreport;
 pub use winding;
+pub use winding3d;
 
 pub use frame::Frame;
 pub use mesh::{MeshOutcome, MeshRequest, ThresholdChoice};
@@ -156,6 +162,28 @@ pub enum Error {
         /// The pairs some threshold gives.
         achievable: String,
     },
+    /// Occurs when a 3D grid would exceed the cell limit.
+    #[error(
+        "a grid of {} x {} x {} cells exceeds the limit of {limit} cells (see --max-cells)",
+        n[0], n[1], n[2]
+    )]
+    TooManyCells3 {
+        /// Cells along x, y, z.
+        n: [usize; 3],
+        /// The limit.
+        limit: usize,
+    },
+    /// Occurs when no threshold gives the requested 3D Betti numbers.
+    #[error(
+        "no threshold in (0, 1] gives b0 = {}, b1 = {}, b2 = {}; achievable (b0, b1, b2): {achievable}",
+        betti[0], betti[1], betti[2]
+    )]
+    Unachievable3 {
+        /// Requested `[b0, b1, b2]`.
+        betti: [usize; 3],
+        /// The triples some threshold gives.
+        achievable: String,
+    },
     /// Occurs when a threshold is not a number in `(0, 1]`.
     #[error(
         "threshold {0} is not in (0, 1]: a cell is retained when its volume fraction is >= the threshold"
@@ -199,6 +227,12 @@ pub enum Error {
     /// From `meshfit`.
     #[error(transparent)]
     Fit(#[from] meshfit::Error),
+    /// From `winding3d`.
+    #[error(transparent)]
+    Winding3(#[from] winding3d::Error),
+    /// From `vfgrid3d`.
+    #[error(transparent)]
+    Grid3(#[from] vfgrid3d::Error),
 }
 
 /// Parses the plain-text segment-soup format: one polyline per line, `x0 y0 x1 y1 …`

@@ -17,3 +17,5 @@ mod hostile;
 mod properties;
 // `vfmesh report` embeds what `persistence` computes.
 mod report;
+// Volumetric input: STL/OBJ and 3D .npy through every command, meshes against diagrams.
+mod volume;

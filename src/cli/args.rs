@@ -88,23 +88,26 @@ pub enum Command {
         /// Retain cells with fraction >= this (in (0, 1]).
         #[arg(long, allow_hyphen_values = true, required_unless_present = "betti")]
         threshold: Option<f64>,
-        /// Choose the threshold in the widest range with these Betti numbers "B0,B1".
-        #[arg(long, conflicts_with = "threshold", value_parser = parse_pair)]
-        betti: Option<(usize, usize)>,
+        /// Choose the threshold in the widest range with these Betti numbers: "B0,B1" in 2D,
+        /// "B0,B1,B2" (components, tunnels, cavities) in 3D.
+        #[arg(long, conflicts_with = "threshold", value_parser = parse_betti, value_name = "B0,B1[,B2]")]
+        betti: Option<Betti>,
         /// With --threshold: keep only the B0 most persistent components and B1 most
-        /// persistent holes ("B0,B1"), removing the others.
-        #[arg(long, requires = "threshold", value_parser = parse_pair)]
-        keep: Option<(usize, usize)>,
-        /// Output mesh: .vtu, .vtk, .msh, .inp, .obj or .exo.
+        /// persistent holes ("B0,B1"), removing the others; in 3D "B0,B1,B2" keeps
+        /// components and cavities (tunnels left must be at most B1).
+        #[arg(long, requires = "threshold", value_parser = parse_betti, value_name = "B0,B1[,B2]")]
+        keep: Option<Betti>,
+        /// Output mesh: .vtu, .vtk, .msh, .inp, .obj or .exo (hex meshes: all but .obj).
         #[arg(short, long, value_name = "PATH")]
         output: PathBuf,
         /// Also write a picture of the meshed cells (SVG).
         #[arg(long, value_name = "PATH")]
         svg: Option<PathBuf>,
-        /// Pinch points (cells touching only at a corner).
+        /// Pinch points (cells touching only at a corner); in 3D, non-manifold edges and
+        /// vertices (voxels touching only along an edge or at a corner).
         #[arg(long, value_enum, default_value_t = Pinches::Keep)]
         pinches: Pinches,
-        /// Drop components of fewer cells than this (Sculpt's --min_vol_cells).
+        /// Drop components of fewer cells (voxels) than this (Sculpt's --min_vol_cells).
         #[arg(long, default_value_t = 0, value_name = "N")]
         min_cells: usize,
         #[command(flatten)]
@@ -191,14 +194,19 @@ pub enum Format {
     Geojson,
     /// SVG.
     Svg,
-    /// Volume fractions (.npy).
+    /// Volume fractions (.npy), 2D or 3D.
     Npy,
+    /// STL surface (binary or ASCII).
+    Stl,
+    /// Wavefront OBJ surface.
+    Obj,
 }
 
 /// The input file and how to read it.
 #[derive(Args, Clone, Debug)]
 pub struct SourceArgs {
-    /// Input: .txt segment soup, .geojson/.json, .svg, or .npy fractions.
+    /// Input: .txt segment soup, .geojson/.json, .svg, .npy fractions (2D or 3D), or an
+    /// .stl/.obj surface (3D).
     pub input: PathBuf,
     /// Input format, if the extension does not tell.
     #[arg(long, value_enum)]
@@ -209,9 +217,17 @@ pub struct SourceArgs {
     /// Refuse SVG input whose flattening needs more segments than this [default: 2^24].
     #[arg(long, value_name = "N")]
     pub max_segments: Option<u64>,
-    /// Reverse every segment (for inputs whose domain winds −1).
+    /// Reverse every segment or triangle (for inputs whose domain winds −1).
     #[arg(long)]
     pub flip: bool,
+    /// A 3D .npy of integer labels (a segmentation): these labels get fraction 1, others 0.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "L1,L2,...",
+        allow_hyphen_values = true
+    )]
+    pub labels: Option<Vec<i64>>,
 }
 
 /// The input and the grid laid over it.
@@ -219,25 +235,32 @@ pub struct SourceArgs {
 pub struct InputArgs {
     #[command(flatten)]
     pub source: SourceArgs,
-    /// Grid cells as NXxNY (or N for N x N) [default: 256].
-    #[arg(long, conflicts_with = "cell_size", value_parser = parse_cells, value_name = "NXxNY")]
-    pub cells: Option<(usize, usize)>,
-    /// Cell size "H" or "HX,HY" in input units.
-    #[arg(long, value_name = "H[,HY]", allow_hyphen_values = true)]
+    /// Grid cells as NXxNY, NXxNYxNZ for 3D input, or N for N per axis [default: 256 in 2D,
+    /// 64 in 3D].
+    #[arg(long, conflicts_with = "cell_size", value_parser = parse_cells, value_name = "NXxNY[xNZ]")]
+    pub cells: Option<Cells>,
+    /// Cell size "H", "HX,HY" or (3D) "HX,HY,HZ" in input units.
+    #[arg(long, value_name = "H[,HY[,HZ]]", allow_hyphen_values = true)]
     pub cell_size: Option<String>,
-    /// Grid box "XMIN,YMIN,XMAX,YMAX" instead of the geometry's bounding box.
-    #[arg(long, value_name = "XMIN,YMIN,XMAX,YMAX", allow_hyphen_values = true)]
+    /// Grid box "XMIN,YMIN,XMAX,YMAX" (3D: "XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX") instead of the
+    /// geometry's bounding box.
+    #[arg(
+        long,
+        value_name = "XMIN,YMIN,[ZMIN,]XMAX,YMAX[,ZMAX]",
+        allow_hyphen_values = true
+    )]
     pub bbox: Option<String>,
     /// Grow the box by this fraction of its extent on every side (Sculpt's bbox_expand).
     #[arg(long, value_name = "F", allow_hyphen_values = true)]
     pub bbox_expand: Option<f64>,
-    /// Grid shift "DX,DY" in input units.
-    #[arg(long, value_name = "DX,DY", allow_hyphen_values = true)]
+    /// Grid shift "DX,DY" (3D: "DX,DY,DZ") in input units.
+    #[arg(long, value_name = "DX,DY[,DZ]", allow_hyphen_values = true)]
     pub offset: Option<String>,
     /// Exact fractions (the default).
     #[arg(long, conflicts_with = "samples")]
     pub exact: bool,
-    /// Mean of K x K samples per cell instead of exact fractions (the note's method).
+    /// Mean of K x K (3D: K x K x K) samples per cell instead of exact fractions (the
+    /// note's method).
     #[arg(long, value_name = "K")]
     pub samples: Option<usize>,
     /// Refuse grids of more cells than this [default: 2^30].
@@ -258,27 +281,73 @@ fn parse_count(s: &str, what: &str) -> Result<usize, String> {
         .map_err(|_| format!("{s:?} is not a count of {what}"))
 }
 
-/// `"B0,B1"`.
-fn parse_pair(text: &str) -> Result<(usize, usize), String> {
-    let (a, b) = text
-        .split_once(',')
-        .ok_or_else(|| format!("{text:?}: expected B0,B1"))?;
-    Ok((parse_count(a, "components")?, parse_count(b, "holes")?))
+/// Betti numbers as typed: `"B0,B1"` (2D) or `"B0,B1,B2"` (3D).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Betti(pub Vec<usize>);
+
+fn parse_betti(text: &str) -> Result<Betti, String> {
+    let names = ["components", "holes or tunnels", "cavities"];
+    let parts: Vec<&str> = text.split(',').collect();
+    if !(2..=3).contains(&parts.len()) {
+        return Err(format!("{text:?}: expected B0,B1 (2D) or B0,B1,B2 (3D)"));
+    }
+    parts
+        .iter()
+        .zip(names)
+        .map(|(p, what)| parse_count(p, what))
+        .collect::<Result<_, _>>()
+        .map(Betti)
 }
 
-/// `"NXxNY"` or `"N"`.
-fn parse_cells(text: &str) -> Result<(usize, usize), String> {
-    let (nx, ny) = match text.split_once(['x', 'X']) {
-        Some((a, b)) => (parse_count(a, "cells")?, parse_count(b, "cells")?),
-        None => {
-            let n = parse_count(text, "cells")?;
-            (n, n)
+/// Cells per axis as typed: `"N"` (every axis), `"NXxNY"` or `"NXxNYxNZ"`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Cells(pub Vec<usize>);
+
+impl Cells {
+    /// The 2D counts, or an error for a 3D triple.
+    pub fn planar(&self) -> Result<(usize, usize), String> {
+        match self.0[..] {
+            [n] => Ok((n, n)),
+            [nx, ny] => Ok((nx, ny)),
+            _ => Err(format!(
+                "--cells {}: three counts are for 3D input (.stl, .obj, a 3D .npy)",
+                self
+            )),
         }
-    };
-    if nx == 0 || ny == 0 {
+    }
+
+    /// The 3D counts, or an error for a 2D pair.
+    pub fn volumetric(&self) -> Result<[usize; 3], String> {
+        match self.0[..] {
+            [n] => Ok([n; 3]),
+            [nx, ny, nz] => Ok([nx, ny, nz]),
+            _ => Err(format!(
+                "--cells {}: a 3D input needs NXxNYxNZ (or N for N x N x N)",
+                self
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for Cells {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let parts: Vec<String> = self.0.iter().map(|n| n.to_string()).collect();
+        f.write_str(&parts.join("x"))
+    }
+}
+
+fn parse_cells(text: &str) -> Result<Cells, String> {
+    let counts: Vec<usize> = text
+        .split(['x', 'X'])
+        .map(|p| parse_count(p, "cells"))
+        .collect::<Result<_, _>>()?;
+    if counts.len() > 3 {
+        return Err(format!("{text:?}: expected N, NXxNY or NXxNYxNZ"));
+    }
+    if counts.contains(&0) {
         return Err("a grid needs at least one cell per axis".into());
     }
-    Ok((nx, ny))
+    Ok(Cells(counts))
 }
 
 impl InputArgs {
@@ -305,7 +374,7 @@ impl InputArgs {
             "--svg-tolerance",
             self.source.svg_tolerance.map(|t| t.to_string()),
         );
-        push("--cells", self.cells.map(|(nx, ny)| format!("{nx}x{ny}")));
+        push("--cells", self.cells.as_ref().map(|c| c.to_string()));
         push("--cell-size", self.cell_size.clone());
         push("--bbox", self.bbox.clone());
         push("--bbox-expand", self.bbox_expand.map(|f| f.to_string()));

@@ -15,6 +15,7 @@ use vfmesh::{GridSpec, MeshRequest, Pipeline, Run, plot, quadout, sweep};
 use super::args::{Cli, Command, InputArgs, SourceArgs};
 use super::print::{self, Printer};
 use super::request::{self, DiagramFormat, Source};
+use super::volume;
 
 /// The bundled default input: the messy Chesapeake Bay (GSHHG, LGPL-3.0; see fixtures/).
 const DEMO_INPUT: &str = include_str!("../../fixtures/real/chesapeake_lite_messy.txt");
@@ -35,13 +36,13 @@ impl Progress {
         Progress(Some(bar))
     }
 
-    fn stage(&self, msg: &str) {
+    pub(super) fn stage(&self, msg: &str) {
         if let Some(bar) = &self.0 {
             bar.set_message(msg.to_string());
         }
     }
 
-    fn clear(&self) {
+    pub(super) fn clear(&self) {
         if let Some(bar) = &self.0 {
             bar.finish_and_clear();
         }
@@ -80,10 +81,29 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     let mut printer = Printer::new(cli.json, stdout_taken);
     let result = match cli.command {
         Command::Demo { out, cells } => demo(&out, cells, &progress, &mut printer),
+        Command::Inspect { input } if volume::is_volumetric(&input.source)? => {
+            volume::inspect(&input, &progress, &mut printer)
+        }
         Command::Inspect { input } => inspect(&input, &progress, &mut printer),
+        Command::Fractions { input, output, svg } if volume::is_volumetric(&input.source)? => {
+            volume::fractions(&input, &output, svg.as_deref(), &progress, &mut printer)
+        }
         Command::Fractions { input, output, svg } => {
             fractions(&input, &output, svg.as_deref(), &progress, &mut printer)
         }
+        Command::Persistence {
+            input,
+            output,
+            svg,
+            at,
+        } if volume::is_volumetric(&input.source)? => volume::persistence(
+            &input,
+            output.as_deref(),
+            svg.as_deref(),
+            &at,
+            &progress,
+            &mut printer,
+        ),
         Command::Persistence {
             input,
             output,
@@ -107,8 +127,43 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             pinches,
             min_cells,
             fit,
+        } if volume::is_volumetric(&input.source)? => {
+            let request = volume::hex_request(
+                threshold,
+                betti.as_ref(),
+                keep.as_ref(),
+                pinches,
+                min_cells,
+                &fit,
+            )?;
+            volume::mesh(
+                &input,
+                &request,
+                &output,
+                svg.as_deref(),
+                &progress,
+                &mut printer,
+            )
+        }
+        Command::Mesh {
+            input,
+            threshold,
+            betti,
+            keep,
+            output,
+            svg,
+            pinches,
+            min_cells,
+            fit,
         } => {
-            let request = request::mesh_request(threshold, betti, keep, pinches, min_cells, &fit)?;
+            let request = request::mesh_request(
+                threshold,
+                betti.as_ref(),
+                keep.as_ref(),
+                pinches,
+                min_cells,
+                &fit,
+            )?;
             mesh(
                 &input,
                 &request,
@@ -117,6 +172,12 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 &progress,
                 &mut printer,
             )
+        }
+        Command::Report { input, .. } if volume::is_volumetric(&input.source)? => {
+            Err(anyhow::anyhow!(
+                "{}: the HTML report is planar so far; for 3D input use `persistence` (diagram, ranges) and `mesh`",
+                input.source.input.display()
+            ))
         }
         Command::Report { input, output } => report(&input, &output, &progress, &mut printer),
         Command::Sweep {

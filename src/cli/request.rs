@@ -9,7 +9,7 @@ use glam::DVec2;
 use vfmesh::input::{InputFormat, ReadOptions};
 use vfmesh::{GridSpec, Limits, MeshRequest, Pipeline, ThresholdChoice, check_threshold, vfgrid};
 
-use super::args::{FitArgs, Format, InputArgs, Pinches, SourceArgs};
+use super::args::{Betti, FitArgs, Format, InputArgs, Pinches, SourceArgs};
 
 /// A validated input: where, which format, how to read it.
 pub struct Source {
@@ -34,12 +34,15 @@ pub struct GridPlan {
 }
 
 fn format_of(path: &Path, format: Option<Format>) -> anyhow::Result<InputFormat> {
-    let chosen = format.map(|f| match f {
-        Format::Txt => InputFormat::Text,
-        Format::Geojson => InputFormat::GeoJson,
-        Format::Svg => InputFormat::Svg,
-        Format::Npy => InputFormat::Npy,
-    });
+    let chosen = match format {
+        Some(Format::Txt) => Some(InputFormat::Text),
+        Some(Format::Geojson) => Some(InputFormat::GeoJson),
+        Some(Format::Svg) => Some(InputFormat::Svg),
+        Some(Format::Npy) => Some(InputFormat::Npy),
+        // The command dispatches surfaces to the 3D path before any 2D reading.
+        Some(Format::Stl | Format::Obj) => bail!("{}: a surface is 3D input", path.display()),
+        None => None,
+    };
     chosen
         .or_else(|| InputFormat::from_path(path))
         .with_context(|| {
@@ -74,6 +77,9 @@ pub fn source(args: &SourceArgs, max_cells: Option<usize>) -> anyhow::Result<Sou
         read.max_segments = n;
     }
     read.max_cells = max_cells.unwrap_or(read.max_cells);
+    if args.labels.is_some() {
+        bail!("--labels applies to a 3D .npy segmentation only");
+    }
     if format == InputFormat::Npy && args.flip {
         bail!("--flip does not apply to a .npy input: it holds volume fractions, not curves");
     }
@@ -153,7 +159,8 @@ pub fn grid(args: &InputArgs, format: InputFormat) -> anyhow::Result<GridPlan> {
             }
             GridSpec::CellSize(h)
         }
-        (Some((nx, ny)), None) => {
+        (Some(cells), None) => {
+            let (nx, ny) = &cells.planar().map_err(anyhow::Error::msg)?;
             if nx.saturating_mul(*ny) > limits.max_cells {
                 bail!(
                     "--cells {nx}x{ny}: {} cells exceed the limit of {} (see --max-cells)",
@@ -237,15 +244,18 @@ impl GridPlan {
 /// The threshold choice of `mesh`, checked.
 pub fn mesh_request(
     threshold: Option<f64>,
-    betti: Option<(usize, usize)>,
-    keep: Option<(usize, usize)>,
+    betti: Option<&Betti>,
+    keep: Option<&Betti>,
     pinches: Pinches,
     min_cells: usize,
     fit: &FitArgs,
 ) -> anyhow::Result<MeshRequest> {
     let choice = match (threshold, betti) {
         (Some(t), _) => ThresholdChoice::Threshold(check_threshold(t)?),
-        (None, Some((b0, b1))) => ThresholdChoice::Betti { b0, b1 },
+        (None, Some(b)) => {
+            let [b0, b1] = planar_betti(b, "--betti")?;
+            ThresholdChoice::Betti { b0, b1 }
+        }
         (None, None) => bail!("mesh needs --threshold T or --betti B0,B1"),
     };
     let defects = vfmesh::quadout::DefectOptions {
@@ -277,10 +287,23 @@ pub fn mesh_request(
     };
     Ok(MeshRequest {
         choice,
-        keep: keep.map(|(b0, b1)| [b0, b1]),
+        keep: keep.map(|k| planar_betti(k, "--keep")).transpose()?,
         defects,
         fit,
     })
+}
+
+fn planar_betti(b: &Betti, option: &str) -> anyhow::Result<[usize; 2]> {
+    match b.0[..] {
+        [b0, b1] => Ok([b0, b1]),
+        _ => bail!(
+            "{option} {}: three numbers are for 3D input; a planar mesh has B0,B1",
+            b.0.iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
+        ),
+    }
 }
 
 /// Thresholds for `--at`, each in (0, 1].

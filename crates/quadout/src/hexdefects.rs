@@ -488,6 +488,90 @@ pub fn find_small_hex_components(
     Ok(out)
 }
 
+/// What [`keep_features3`] did.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct KeepReport3 {
+    /// Components (26-connected) present / kept.
+    pub components: [usize; 2],
+    /// Cavities (enclosed void regions, 6-connected) present after removing components /
+    /// kept.
+    pub cavities: [usize; 2],
+    /// Voxels removed with the dropped components.
+    pub voxels_removed: usize,
+    /// Voxels added to fill the dropped cavities.
+    pub voxels_filled: usize,
+}
+
+/// Keeps only chosen features of `mask` (the 3D [`keep_features`](crate::keep_features)):
+/// the components holding the first `b0` voxels of `component_seeds`, and, of what is left,
+/// the cavities holding the first `b2` distinct cavities among `cavity_seeds`; the other
+/// components are removed and the other cavities filled.
+///
+/// Seeds come ranked by the caller (most persistent first): a component's seed is one of its
+/// retained voxels, a cavity's seed one of its void voxels. Seeds that are not retained, or
+/// void voxels outside every cavity after the removal, are skipped. Tunnels are not chosen
+/// here: removing a component removes its tunnels, filling a cavity creates or removes
+/// none, so the caller counts them afterwards ([`cell_betti3`]). `O(voxels)`.
+pub fn keep_features3(
+    grid: &VoxelGrid,
+    mask: &mut BitSlice,
+    component_seeds: &[usize],
+    cavity_seeds: &[usize],
+    b0: usize,
+    b2: usize,
+) -> Result<KeepReport3, Error> {
+    let (labels, count) = hex_component_labels(grid, mask)?;
+    let mut kept = vec![false; count];
+    let mut kept_count = 0;
+    for &seed in component_seeds {
+        if kept_count == b0 {
+            break;
+        }
+        if let Some(&label) = labels.get(seed).filter(|&&l| l != NONE)
+            && !std::mem::replace(&mut kept[label as usize], true)
+        {
+            kept_count += 1;
+        }
+    }
+    let mut voxels_removed = 0;
+    for (v, &label) in labels.iter().enumerate() {
+        if label != NONE && !kept[label as usize] {
+            mask.set(v, false);
+            voxels_removed += 1;
+        }
+    }
+    drop(labels);
+    let regions = complement_regions(grid, mask, &[]);
+    let present = regions.reaches_border.iter().filter(|&&b| !b).count();
+    let mut chosen = vec![false; regions.reaches_border.len()];
+    let mut kept_cavities = 0;
+    for &seed in cavity_seeds {
+        if kept_cavities == b2 {
+            break;
+        }
+        if let Some(&r) = regions.labels.get(seed).filter(|&&r| r != NONE)
+            && !regions.reaches_border[r as usize]
+            && !std::mem::replace(&mut chosen[r as usize], true)
+        {
+            kept_cavities += 1;
+        }
+    }
+    let mut voxels_filled = 0;
+    for (v, &r) in regions.labels.iter().enumerate() {
+        if r != NONE && !regions.reaches_border[r as usize] && !chosen[r as usize] {
+            mask.set(v, true);
+            voxels_filled += 1;
+        }
+    }
+    Ok(KeepReport3 {
+        components: [count, kept_count],
+        cavities: [present, kept_cavities],
+        voxels_removed,
+        voxels_filled,
+    })
+}
+
 /// `[b0, b1, b2]` of the retained voxels of `mask` as the union of their closed cubes, by
 /// labelling: `b0` the 26-connected components, `b2` the enclosed void regions (6-connected,
 /// not reaching the grid border), and `b1 = b0 + b2 − χ` with the Euler characteristic

@@ -147,8 +147,8 @@ pub use defects::{
 pub use error::{Error, ErrorKind};
 pub use hex::{HEX_CORNERS, HEX_FACES, HexMesh, NonManifoldMode, VoxelGrid};
 pub use hexdefects::{
-    HexDefectOptions, HexDefectReport, HexResolved, NonManifoldResolution, build_hex_mesh,
-    cell_betti3, resolve_hex_defects,
+    HexDefectOptions, HexDefectReport, HexResolved, KeepReport3, NonManifoldResolution,
+    build_hex_mesh, cell_betti3, keep_features3, resolve_hex_defects,
 };
 pub use mesh::{
     BoundaryLoop, Field, FieldData, LoopKind, MeshParts, NodeSet, PinchMode, QuadMesh, Side,

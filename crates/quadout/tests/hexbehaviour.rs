@@ -331,3 +331,56 @@ fn hex_reports_serialize() {
         ".min_edge_length" => insta::rounded_redaction(6),
     });
 }
+
+// keep_features3: a hollow 5³ box (a cavity) with a tunnel-free tube beside it and a lone
+// voxel; keeping one component and no cavity leaves the box, filled.
+#[test]
+fn keep_features3_drops_components_and_fills_cavities() {
+    let g = grid(9, 5, 5);
+    let mut mask = bitvec![0; g.len()];
+    for k in 0..5 {
+        for j in 0..5 {
+            for i in 0..5 {
+                let shell = [i, j, k].iter().any(|&x| x == 0 || x == 4);
+                if shell || (i, j, k) == (2, 2, 2) {
+                    // The centre voxel makes the cavity a hollow shell around a core.
+                    mask.set(g.voxel_index(i, j, k), true);
+                }
+            }
+        }
+    }
+    mask.set(g.voxel_index(8, 4, 4), true);
+    assert_eq!(quadout::cell_betti3(&g, &mask).unwrap(), [3, 0, 1]);
+    let centre = g.voxel_index(2, 2, 2);
+    let cavity_voxel = g.voxel_index(1, 1, 1);
+    let mut kept = mask.clone();
+    // Seeds ranked: the box first, then the lone voxel; the box's cavity.
+    let report = quadout::keep_features3(
+        &g,
+        &mut kept,
+        &[g.voxel_index(0, 0, 0), centre],
+        &[cavity_voxel],
+        1,
+        0,
+    )
+    .unwrap();
+    assert_eq!(report.components, [3, 1]);
+    assert_eq!(report.cavities, [1, 0]);
+    assert_eq!(report.voxels_removed, 2);
+    // The core went with the dropped components, so the cavity is the whole 3³ interior.
+    assert_eq!(report.voxels_filled, 27);
+    assert_eq!(quadout::cell_betti3(&g, &kept).unwrap(), [1, 0, 0]);
+    // Keeping the cavity leaves it; a seed outside every cavity is skipped.
+    let mut kept = mask.clone();
+    let report = quadout::keep_features3(
+        &g,
+        &mut kept,
+        &[0],
+        &[g.voxel_index(7, 0, 0), cavity_voxel],
+        1,
+        1,
+    )
+    .unwrap();
+    assert_eq!(report.cavities, [1, 1]);
+    assert_eq!(quadout::cell_betti3(&g, &kept).unwrap(), [1, 0, 1]);
+}

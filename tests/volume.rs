@@ -1,0 +1,410 @@
+//! Volumetric input end to end: STL/OBJ and 3D `.npy` through `fractions`, `inspect`,
+//! `persistence` and `mesh`; predicted Betti numbers against the written hex meshes;
+//! meshio and GUDHI on what the commands write; bad 3D input.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use serde_json::Value;
+use vfmesh::volume::{self, Grid3Spec, HexRequest, Pipeline3};
+
+use crate::util::{json_of, peer_available, run, scratch, stderr};
+
+fn solid(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/solid")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn betti(v: &Value) -> Vec<u64> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("{v} is not an array"))
+        .iter()
+        .map(|x| x.as_u64().unwrap())
+        .collect()
+}
+
+/// The issue's "done when": a torus meshed with exactly the topology asked for, in every
+/// hex format, each read back by meshio with the element count the command reported.
+#[test]
+fn torus_meshes_with_the_requested_topology_in_every_hex_format() {
+    let dir = scratch("volume-torus");
+    let mut counts = Vec::new();
+    for ext in ["exo", "vtu", "vtk", "msh", "inp"] {
+        let out = dir.join(format!("torus.{ext}"));
+        let o = out.display().to_string();
+        let v = json_of(&[
+            "mesh",
+            &solid("torus.stl"),
+            "--cells",
+            "40x40x12",
+            "--betti",
+            "1,1,0",
+            "-o",
+            &o,
+        ]);
+        assert_eq!(betti(&v["mesh_betti"]), [1, 1, 0], "{ext}: {v}");
+        assert_eq!(betti(&v["predicted_betti"]), [1, 1, 0], "{ext}");
+        let t = v["threshold"].as_f64().unwrap();
+        assert!(t > 0.0 && t <= 1.0, "{t}");
+        counts.push((out, v["quality"]["elements"].as_u64().unwrap()));
+    }
+    // One grid, one threshold: the same mesh in every format.
+    assert!(counts.windows(2).all(|w| w[0].1 == w[1].1), "{counts:?}");
+    if !peer_available(
+        "python3 with meshio and netCDF4",
+        Command::new("python3").args(["-c", "import meshio, netCDF4"]),
+    ) {
+        return;
+    }
+    for (path, elements) in counts {
+        let script = "import sys, meshio; m = meshio.read(sys.argv[1]); \
+                      print(sum(len(c.data) for c in m.cells if c.type == 'hexahedron'))";
+        let r = Command::new("python3")
+            .args(["-c", script])
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(
+            r.status.success(),
+            "meshio on {}: {}",
+            path.display(),
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let read: u64 = String::from_utf8_lossy(&r.stdout).trim().parse().unwrap();
+        assert_eq!(read, elements, "{}", path.display());
+    }
+}
+
+/// Every solid fixture, at several thresholds: the diagram's Betti numbers, those of the
+/// retained voxels by labelling, and those of the hex mesh built from them agree.
+#[test]
+fn predicted_betti_numbers_are_the_meshes_on_every_fixture() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/solid");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".stl") || n.ends_with(".obj"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 9, "{names:?}");
+    for name in names {
+        let surface = volume::read_surface(&dir.join(&name), 1 << 24).unwrap();
+        // Messy surfaces (open, with caps) by sampling, to keep the test short; the exact
+        // path is checked on the closed ones and in the crates.
+        let method = if surface.soup.report().is_closed() {
+            vfmesh::vfgrid3d::Method::Exact
+        } else {
+            vfmesh::vfgrid3d::Method::Sampled { k: 2 }
+        };
+        let run = Pipeline3::new(surface.soup, Grid3Spec::Cells([28, 28, 20]))
+            .bbox_expand(0.05)
+            .method(method)
+            .run()
+            .unwrap();
+        let d = run.diagram().unwrap();
+        for t in [0.1, 0.3, 0.5, 0.7, 0.95] {
+            let predicted = d.betti(t);
+            assert_eq!(
+                run.betti_of_cells(t).unwrap(),
+                predicted,
+                "{name} at {t}: labelling"
+            );
+            match run.mesh(&HexRequest::at(t)) {
+                Ok(o) => {
+                    assert_eq!(o.predicted, predicted, "{name} at {t}");
+                    assert_eq!(o.mesh_betti, predicted, "{name} at {t}: mesh");
+                }
+                Err(vfmesh::Error::EmptyMesh(_)) => assert_eq!(predicted, [0, 0, 0]),
+                Err(e) => panic!("{name} at {t}: {e}"),
+            }
+        }
+    }
+}
+
+/// Nested spheres: a shell around a cavity (b2 = 1) chosen by --betti, and --keep filling
+/// the cavity.
+#[test]
+fn cavities_are_chosen_and_filled() {
+    let dir = scratch("volume-cavity");
+    let input = solid("nested_spheres.stl");
+    let out = dir.join("shell.vtu").display().to_string();
+    let v = json_of(&[
+        "mesh", &input, "--cells", "32", "--betti", "1,0,1", "-o", &out,
+    ]);
+    assert_eq!(betti(&v["mesh_betti"]), [1, 0, 1], "{v}");
+    let t = v["threshold"].as_f64().unwrap().to_string();
+    let filled = dir.join("filled.vtu").display().to_string();
+    let v = json_of(&[
+        "mesh",
+        &input,
+        "--cells",
+        "32",
+        "--threshold",
+        &t,
+        "--keep",
+        "1,0,0",
+        "-o",
+        &filled,
+    ]);
+    assert_eq!(betti(&v["mesh_betti"]), [1, 0, 0], "{v}");
+    assert_eq!(v["keep"]["cavities"], serde_json::json!([1, 0]));
+    assert!(v["keep"]["voxels_filled"].as_u64().unwrap() > 0);
+}
+
+/// `fractions` writes a 3D .npy whose diagram, read back, is the one computed from the
+/// surface; GUDHI's cubical complex of the same array gives the same pairs.
+#[test]
+fn fraction_grids_round_trip_and_match_gudhi() {
+    let dir = scratch("volume-npy");
+    let npy = dir.join("vf.npy");
+    let npy_s = npy.display().to_string();
+    let input = solid("torus_messy.stl");
+    let grid = ["--cells", "20x20x8", "--samples", "2"];
+    let mut args = vec!["fractions", input.as_str()];
+    args.extend(grid);
+    args.extend(["-o", &npy_s]);
+    let v = json_of(&args);
+    assert_eq!(v["sidecar"], true);
+    let sidecar: Value =
+        serde_json::from_str(&std::fs::read_to_string(format!("{npy_s}.json")).unwrap()).unwrap();
+    assert_eq!(sidecar["cells"], serde_json::json!([20, 20, 8]));
+    let mut args = vec!["persistence", input.as_str()];
+    args.extend(grid);
+    let from_surface = json_of(&args);
+    let from_npy = json_of(&["persistence", &npy_s]);
+    for key in ["features", "zero_persistence", "betti_at", "widest_ranges"] {
+        assert_eq!(from_surface[key], from_npy[key], "{key}");
+    }
+    let diagram = dir.join("d.npy").display().to_string();
+    json_of(&["persistence", &npy_s, "-o", &diagram]);
+    if !peer_available(
+        "python3 with numpy and gudhi",
+        Command::new("python3").args(["-c", "import numpy, gudhi"]),
+    ) {
+        return;
+    }
+    // GUDHI: sublevel filtration of −(clamped fraction) on the voxels (the T-construction).
+    let script = r#"
+import sys, numpy as np, gudhi
+f = np.clip(np.load(sys.argv[1]), 0, 1)
+cc = gudhi.CubicalComplex(top_dimensional_cells=-f)
+theirs = sorted((d, -b, None if np.isinf(e) else -e) for d, (b, e) in cc.persistence() if e > b)
+d = np.load(sys.argv[2])
+ours = sorted((int(r[0]), r[1], None if np.isinf(r[2]) else r[2]) for r in d if r[1] > r[2])
+assert len(ours) == len(theirs), (len(ours), len(theirs))
+for a, b in zip(ours, theirs):
+    assert a[0] == b[0] and abs(a[1] - b[1]) < 1e-12, (a, b)
+    assert (a[2] is None) == (b[2] is None) and (a[2] is None or abs(a[2] - b[2]) < 1e-12), (a, b)
+print(len(ours))
+"#;
+    let r = Command::new("python3")
+        .args(["-c", script, &npy_s, &diagram])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let pairs: usize = String::from_utf8_lossy(&r.stdout).trim().parse().unwrap();
+    assert!(pairs > 10, "{pairs}");
+}
+
+/// Writes a `|u1` label array of shape (nz, ny, nx).
+fn write_labels(path: &std::path::Path, n: [usize; 3], label: impl Fn(usize, usize, usize) -> u8) {
+    let [nx, ny, nz] = n;
+    let mut header =
+        format!("{{'descr': '|u1', 'fortran_order': False, 'shape': ({nz}, {ny}, {nx}), }}");
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend((header.len() as u16).to_le_bytes());
+    bytes.extend(header.as_bytes());
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                bytes.push(label(i, j, k));
+            }
+        }
+    }
+    std::fs::write(path, bytes).unwrap();
+}
+
+#[test]
+fn segmentations_mesh_the_chosen_labels() {
+    let dir = scratch("volume-labels");
+    let seg = dir.join("seg.npy");
+    // Label 3: a hollow 6³ box; label 7: a lone voxel in its cavity; 0 elsewhere.
+    write_labels(&seg, [8, 8, 8], |i, j, k| {
+        let inside = |x: usize| (1..=6).contains(&x);
+        let shell = [i, j, k].iter().any(|&x| x == 1 || x == 6);
+        if (i, j, k) == (3, 3, 3) {
+            7
+        } else if inside(i) && inside(j) && inside(k) && shell {
+            3
+        } else {
+            0
+        }
+    });
+    let s = seg.display().to_string();
+    let v = json_of(&["persistence", &s, "--labels", "3", "--at", "1"]);
+    assert_eq!(v["betti_at"][0][1], serde_json::json!([1, 0, 1]), "{v}");
+    let v = json_of(&["persistence", &s, "--labels", "3,7", "--at", "1"]);
+    assert_eq!(v["betti_at"][0][1], serde_json::json!([2, 0, 1]), "{v}");
+    let out = dir.join("box.inp").display().to_string();
+    let v = json_of(&["mesh", &s, "--labels", "3", "--threshold", "1", "-o", &out]);
+    assert_eq!(betti(&v["mesh_betti"]), [1, 0, 1]);
+    assert_eq!(v["quality"]["elements"], 6 * 6 * 6 - 4 * 4 * 4);
+}
+
+#[test]
+fn inspect_reports_loops_flips_duplicates_and_orientation() {
+    let v = json_of(&[
+        "inspect",
+        &solid("torus_messy.stl"),
+        "--cells",
+        "8",
+        "--samples",
+        "1",
+    ]);
+    let errors: Value =
+        serde_json::from_str(&std::fs::read_to_string(solid("torus_messy_errors.json")).unwrap())
+            .unwrap();
+    // What was injected (the errors file) is what inspect finds: the flipped patch, the
+    // duplicated triangles as (original, copy) pairs, open boundary from the punched holes.
+    let s = &v["surface"];
+    assert_eq!(v["closed"], false);
+    assert_eq!(s["triangles_in"], errors["triangles"]);
+    assert_eq!(s["flipped"], errors["flipped"]);
+    let pairs: Vec<Value> = errors["duplicated"]["originals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(errors["duplicated"]["copies"].as_array().unwrap())
+        .map(|(a, b)| serde_json::json!([a, b]))
+        .collect();
+    assert_eq!(s["duplicated"], Value::Array(pairs));
+    assert!(!s["loops"].as_array().unwrap().is_empty());
+    assert_eq!(v["orientation"], "positive");
+    // The text form names the same things.
+    let out = run(&[
+        "inspect",
+        &solid("torus_messy.stl"),
+        "--cells",
+        "8",
+        "--samples",
+        "1",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    for needle in [
+        "boundary edges",
+        "loop 0:",
+        "flipped",
+        "duplicated",
+        "orientation: positive",
+    ] {
+        assert!(text.contains(needle), "{needle}: {text}");
+    }
+    // A flipped closed surface is called inside out.
+    let dir = scratch("volume-flip");
+    let flipped = dir.join("inside_out.obj");
+    let obj = std::fs::read_to_string(solid("torus.obj")).unwrap();
+    let reversed: String = obj
+        .lines()
+        .map(|l| match l.strip_prefix("f ") {
+            Some(rest) => {
+                let mut v: Vec<&str> = rest.split_whitespace().collect();
+                v.reverse();
+                format!("f {}\n", v.join(" "))
+            }
+            None => format!("{l}\n"),
+        })
+        .collect();
+    std::fs::write(&flipped, reversed).unwrap();
+    let f = flipped.display().to_string();
+    let v = json_of(&["inspect", &f, "--cells", "8"]);
+    assert_eq!(v["orientation"], "negative");
+    let v = json_of(&["inspect", &f, "--cells", "8", "--flip"]);
+    assert_eq!(v["out_of_range"]["below_zero"], 0, "{v}");
+}
+
+/// Bad 3D input and options that do not apply: one line naming the file (and the facet or
+/// line), exit code 2, nothing written.
+#[test]
+fn bad_volumetric_input_is_one_line_and_exit_2() {
+    let dir = scratch("volume-bad");
+    let truncated = dir.join("truncated.stl");
+    let mut stl = vec![0u8; 80];
+    stl.extend(10u32.to_le_bytes());
+    stl.extend([0u8; 120]);
+    std::fs::write(&truncated, stl).unwrap();
+    let bad_obj = dir.join("bad.obj");
+    std::fs::write(&bad_obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n").unwrap();
+    let nan_obj = dir.join("nan.obj");
+    std::fs::write(&nan_obj, "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let out = dir.join("out.vtu").display().to_string();
+    let t = truncated.display().to_string();
+    let b = bad_obj.display().to_string();
+    let n = nan_obj.display().to_string();
+    let torus = solid("torus.stl");
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec!["inspect", &t],
+            vec!["truncated.stl", "declares 10 facets"],
+        ),
+        (
+            vec!["inspect", &b],
+            vec!["bad.obj", "line 5", "vertex index 9"],
+        ),
+        (vec!["inspect", &n], vec!["nan.obj", "line 2", "not finite"]),
+        (
+            vec!["fractions", &torus, "--cells", "4x4", "-o", &out],
+            vec!["NXxNYxNZ"],
+        ),
+        (
+            vec!["mesh", &torus, "--betti", "1,1", "-o", &out],
+            vec!["B0,B1,B2"],
+        ),
+        (
+            vec!["mesh", &torus, "--threshold", "0.5", "-o", "x.obj"],
+            vec!["OBJ holds surfaces"],
+        ),
+        (
+            vec!["mesh", &torus, "--threshold", "1.5", "-o", &out],
+            vec!["not in (0, 1]"],
+        ),
+        (
+            vec!["mesh", &torus, "--threshold", "0.5", "--pillow", "-o", &out],
+            vec!["hex mesh"],
+        ),
+        (vec!["inspect", &torus, "--labels", "1"], vec!["--labels"]),
+        (
+            vec!["inspect", &torus, "--bbox", "0,0,1,1"],
+            vec!["6 numbers"],
+        ),
+        (vec!["report", &torus, "-o", &out], vec!["planar"]),
+        (
+            vec![
+                "mesh", &torus, "--cells", "16", "--betti", "5,5,5", "-o", &out,
+            ],
+            vec!["no threshold", "achievable"],
+        ),
+    ];
+    for (args, needles) in cases {
+        let r = run(&args);
+        let err = stderr(&r);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        for needle in needles {
+            assert!(err.contains(needle), "{args:?}: {needle:?} not in {err}");
+        }
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    assert!(!std::path::Path::new(&out).exists());
+    // A planar Betti triple on planar input is refused too.
+    let square = crate::util::square(&dir);
+    let r = run(&["mesh", &square, "--betti", "1,1,0", "-o", &out]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(stderr(&r).contains("3D"), "{}", stderr(&r));
+}
