@@ -3,6 +3,7 @@
 usage:
   python3 cli_peers.py field KIND N OUT.npy          # write a benchmark field (+ sidecar)
   python3 cli_peers.py cripser FIELD.npy [OURS.npy]  # CubicalRipser computePH_T on 1 - f
+  python3 cli_peers.py cripser3 FIELD.npy [OURS.npy] # the same on a 3D field, maxdim=2
   python3 cli_peers.py gudhi FIELD.npy [OURS.npy]    # GUDHI CubicalComplex on 1 - f
   python3 cli_peers.py meshio MESH.vtu EXT           # meshio reading our mesh, then writing EXT
 
@@ -14,7 +15,8 @@ absent from both; vfmesh's diagram is in fraction units, the peers' in 1 - fract
 Fields (deterministic, seed 7): `noisy` is 24 Gaussian bumps of variance 0.0025 at random
 centres in the unit square, normalised to a maximum of 1, plus N(0, 0.05) per cell, clipped
 to [0, 1] (the hard case: millions of pairs); `smooth` the same bumps without noise;
-`uniform` uniform noise in [0, 1).
+`uniform` uniform noise in [0, 1). `noisy3d` is the 3D noisy field: 24 bumps of variance
+0.0025 in the unit cube plus N(0, 0.05) per voxel, clipped, shape (n, n, n).
 """
 import json
 import resource
@@ -28,7 +30,28 @@ def peak_mb():
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+def field3(n, out):
+    rng = np.random.default_rng(7)
+    centres = rng.random((24, 3))
+    xs = (np.arange(n) + 0.5) / n
+    g = [[np.exp(-((xs - c[a]) ** 2) / (2 * 0.0025)) for a in range(3)] for c in centres]
+    f = np.zeros((n, n, n))
+    for k in range(n):  # slab by slab, so that 512^3 fits
+        for b in range(24):
+            gx, gy, gz = g[b]
+            f[k] += gz[k] * np.outer(gy, gx)
+    f /= f.max()
+    for k in range(n):
+        f[k] += rng.normal(0, 0.05, (n, n))
+    np.clip(f, 0, 1, out=f)
+    np.save(out, f.astype(np.float64))
+    with open(out + ".json", "w") as s:
+        json.dump({"bbox": [0, 0, 0, 1, 1, 1], "cells": [n, n, n], "method": "given"}, s)
+
+
 def field(kind, n, out):
+    if kind == "noisy3d":
+        return field3(n, out)
     rng = np.random.default_rng(7)
     centres = rng.random((24, 2))
     if kind == "uniform":
@@ -54,6 +77,7 @@ def field(kind, n, out):
 def ours(path):
     """vfmesh's diagram.npy: rows (dim, birth, death, bi, bj, di, dj) in fraction units."""
     d = np.load(path)
+    d = d[d[:, 1] != d[:, 2]]  # zero-length pairs, if any, are absent from the peers' too
     finite = d[np.isfinite(d[:, 2])]
     essential = d[~np.isfinite(d[:, 2])]
     return (
@@ -79,13 +103,14 @@ def compare(theirs_finite, theirs_essential, ours_path):
     }
 
 
-def cripser_peer(path, ours_path):
+def cripser_peer(path, ours_path, maxdim=1):
     import cripser
 
     f = 1.0 - np.load(path)
     t = time.perf_counter()
-    ph = cripser.computePH_T(f, maxdim=1)
+    ph = cripser.computePH_T(f, maxdim=maxdim)
     secs = time.perf_counter() - t
+    ph = ph[ph[:, 1] != ph[:, 2]]
     out = {"peer": "CubicalRipser computePH_T", "seconds": secs, "peak_mb": peak_mb()}
     if ours_path:
         essential = ph[:, 2] >= np.finfo(np.float64).max / 2
@@ -135,6 +160,8 @@ def main():
         field(sys.argv[2], int(sys.argv[3]), sys.argv[4])
     elif cmd == "cripser":
         cripser_peer(sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else None)
+    elif cmd == "cripser3":
+        cripser_peer(sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else None, maxdim=2)
     elif cmd == "gudhi":
         gudhi_peer(sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else None)
     elif cmd == "meshio":

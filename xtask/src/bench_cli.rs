@@ -11,6 +11,12 @@
 //!   text; at 4096² `mesh` to every format against meshio writing the same mesh;
 //! - `vfmesh sweep` of the messy Chesapeake lite.
 //!
+//! With `--volumes 64,128,256` (sides of cubes; `--volumes-only` skips the planar runs):
+//! - `vfmesh persistence F.npy -q` (and `-o diagram.npy`) on a noisy 3D field against
+//!   CubicalRipser's `computePH_T(1 - f, maxdim=2)` (pairs compared) and GUDHI up to 256³;
+//! - `vfmesh fractions torus.stl --cells N` and `vfmesh mesh torus.stl --cells N --betti
+//!   1,1,0 -o m.exo` on the torus fixture.
+//!
 //! vfmesh is timed whole (process start to exit, reading included) by GNU time, with its
 //! peak RSS; peers are timed around the call alone, with their process's peak RSS. Runs
 //! alternate vfmesh and peer; the median of `--repeat` runs (default 3; 1 at 16384²) is
@@ -33,6 +39,8 @@ struct Row {
     who: String,
     /// Cells per axis.
     side: usize,
+    /// Axes: 2 for planar grids, 3 for volumes.
+    dims: u32,
     /// Median wall seconds.
     seconds: f64,
     /// All runs' seconds.
@@ -55,14 +63,18 @@ struct Bench {
     vfmesh: PathBuf,
     repeat: usize,
     rows: Vec<Row>,
+    /// Axes of the inputs being measured (2, then 3 for `--volumes`).
+    dims: u32,
 }
 
-const USAGE: &str = "cargo xtask bench cli [--sizes 1024,4096[,16384]] [--repeat N] [--no-gudhi]";
+const USAGE: &str = "cargo xtask bench cli [--sizes 1024,4096[,16384]] [--repeat N] [--no-gudhi] [--volumes 64,128,256[,512]] [--volumes-only]";
 
 pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
     let mut sizes = vec![1024usize, 4096];
     let mut repeat = 3;
     let mut gudhi = true;
+    let mut volumes: Vec<usize> = Vec::new();
+    let mut planar = true;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -76,6 +88,15 @@ pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
             }
             "--repeat" => repeat = it.next().context(USAGE)?.parse().context(USAGE)?,
             "--no-gudhi" => gudhi = false,
+            "--volumes" => {
+                volumes = it
+                    .next()
+                    .context(USAGE)?
+                    .split(',')
+                    .map(|s| s.trim().parse().context("--volumes takes counts"))
+                    .collect::<anyhow::Result<_>>()?;
+            }
+            "--volumes-only" => planar = false,
             other => bail!("unknown option {other:?}; usage: {USAGE}"),
         }
     }
@@ -96,7 +117,12 @@ pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
         dir,
         repeat,
         rows: Vec::new(),
+        dims: 2,
     };
+    if !planar {
+        b.volumes(&volumes, gudhi)?;
+        return b.report(&sizes);
+    }
     for &n in &sizes {
         let repeat = if n > 4096 { 1 } else { b.repeat };
         for kind in ["noisy", "smooth", "uniform"] {
@@ -181,6 +207,7 @@ pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
         0,
         b.repeat,
     )?;
+    b.volumes(&volumes, gudhi)?;
     b.report(&sizes)
 }
 
@@ -190,6 +217,59 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 impl Bench {
+    /// The 3D measurements (see the module docs).
+    fn volumes(&mut self, sides: &[usize], gudhi: bool) -> anyhow::Result<()> {
+        self.dims = 3;
+        let torus = self
+            .root
+            .join("fixtures/solid/torus.stl")
+            .display()
+            .to_string();
+        for &n in sides {
+            let repeat = if n > 256 { 1 } else { self.repeat };
+            let field = self.field("noisy3d", n)?;
+            let f = field.display().to_string();
+            let ours = self.dir.join(format!("noisy3d{n}.diagram.npy"));
+            let summary = self.time_vfmesh(
+                &format!("persistence noisy3d{n}.npy -q"),
+                &["persistence", &f, "-q"],
+                n,
+                repeat,
+            )?;
+            self.time_vfmesh(
+                &format!("persistence noisy3d{n}.npy -q -o diagram.npy"),
+                &["persistence", &f, "-q", "-o", &ours.display().to_string()],
+                n,
+                repeat,
+            )?;
+            if n <= 256 {
+                self.peer("cripser3", &field, Some(&ours), n, summary, repeat)?;
+            }
+            if gudhi && n <= 256 {
+                self.peer("gudhi", &field, Some(&ours), n, summary, 1)?;
+            }
+            let cells = n.to_string();
+            let npy = self.dir.join("torus3d.npy").display().to_string();
+            self.time_vfmesh(
+                &format!("fractions torus.stl --cells {n} -o f.npy"),
+                &["fractions", &torus, "--cells", &cells, "-o", &npy, "-q"],
+                n,
+                repeat,
+            )?;
+            let exo = self.dir.join(format!("torus{n}.exo")).display().to_string();
+            self.time_vfmesh(
+                &format!("mesh torus.stl --cells {n} --betti 1,1,0 -o m.exo"),
+                &[
+                    "mesh", &torus, "--cells", &cells, "--betti", "1,1,0", "-o", &exo, "-q",
+                ],
+                n,
+                repeat,
+            )?;
+        }
+        self.dims = 2;
+        Ok(())
+    }
+
     fn field(&self, kind: &str, n: usize) -> anyhow::Result<PathBuf> {
         let path = self.dir.join(format!("{kind}{n}.npy"));
         if !path.exists() {
@@ -240,10 +320,11 @@ impl Bench {
             what: what.into(),
             who: "vfmesh".into(),
             side,
+            dims: self.dims,
             seconds,
             runs,
             peak_mb,
-            bytes_per_cell: per_cell(peak_mb, side),
+            bytes_per_cell: per_cell(peak_mb, side, self.dims),
             speedup: None,
             identical: None,
         });
@@ -306,10 +387,11 @@ impl Bench {
             ),
             who: name,
             side,
+            dims: self.dims,
             seconds,
             runs,
             peak_mb,
-            bytes_per_cell: per_cell(peak_mb, side),
+            bytes_per_cell: per_cell(peak_mb, side, self.dims),
             speedup: Some(seconds / ours_seconds),
             identical,
         });
@@ -325,10 +407,11 @@ impl Bench {
             what: format!("meshio write .{ext} of the same mesh"),
             who: "meshio".into(),
             side,
+            dims: self.dims,
             seconds,
             runs: vec![seconds],
             peak_mb,
-            bytes_per_cell: per_cell(peak_mb, side),
+            bytes_per_cell: per_cell(peak_mb, side, self.dims),
             speedup: Some(seconds / ours),
             identical: None,
         });
@@ -346,7 +429,11 @@ impl Bench {
                     Some(true) => " (pairs identical)",
                     _ => "",
                 },
-                r.side,
+                if r.dims == 3 {
+                    format!("{}³", r.side)
+                } else {
+                    format!("{}²", r.side)
+                },
                 r.seconds,
                 r.peak_mb,
                 r.bytes_per_cell,
@@ -378,7 +465,7 @@ impl Bench {
             let fit = |f: &dyn Fn(&Row) -> f64| {
                 slope(
                     &pts.iter()
-                        .map(|r| (((r.side * r.side) as f64).ln(), f(r).ln()))
+                        .map(|r| (((r.side as f64).powi(r.dims as i32)).ln(), f(r).ln()))
                         .collect::<Vec<_>>(),
                 )
             };
@@ -386,7 +473,7 @@ impl Bench {
             println!(
                 "| {w} | {} | {} | {} | {te:.2} | {me:.2} |",
                 pts.iter()
-                    .map(|r| format!("{}²", r.side))
+                    .map(|r| format!("{}{}", r.side, if r.dims == 3 { "³" } else { "²" }))
                     .collect::<Vec<_>>()
                     .join(", "),
                 pts.iter()
@@ -425,11 +512,11 @@ fn generic(what: &str, side: usize) -> String {
     what.replace(&side.to_string(), "N")
 }
 
-fn per_cell(mb: f64, side: usize) -> f64 {
+fn per_cell(mb: f64, side: usize, dims: u32) -> f64 {
     if side == 0 {
         0.0
     } else {
-        mb * 1024.0 * 1024.0 / (side * side) as f64
+        mb * 1024.0 * 1024.0 / (side as f64).powi(dims as i32)
     }
 }
 
