@@ -836,3 +836,102 @@ pub fn write_diagram_npy(w: &mut dyn std::io::Write, run: &Run3) -> Result<(), E
     vfgrid::npy::write_f64_array(w, &[d.len(), 9], values)?;
     Ok(())
 }
+
+/// One cell size of a 3D sweep: `[b0, b1, b2]` at the threshold for every grid shift.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SweepRow3 {
+    /// Cell size (cubic cells).
+    pub cell_size: f64,
+    /// `[b0, b1, b2]` per shift, shift `k/N` of a cell along x, y and z for `k = 0..N`.
+    pub betti_by_offset: Vec<[usize; 3]>,
+    /// True when the shifts disagree.
+    pub offset_dependent: bool,
+}
+
+/// The note's section 4.2 in 3D: the Betti numbers of the voxels retained at the request's
+/// threshold over cubic cell sizes and grid shifts (each grid starts at `min − 2h + shift`
+/// on every axis and reaches `max + h`, so every shift leaves a cell of margin), to see
+/// whether topology converges under refinement. `progress` hears about each grid first.
+pub fn sweep3(
+    soup: &Soup,
+    request: &crate::sweep::SweepRequest,
+    name: &str,
+    mut progress: impl FnMut(&str),
+) -> Result<Vec<SweepRow3>, Error> {
+    let threshold = check_threshold(request.threshold)?;
+    if request.offsets == 0 || request.offsets > crate::sweep::SweepRequest::MAX_OFFSETS {
+        return Err(Error::Request(format!(
+            "offsets per cell size must be 1 to {}, not {}",
+            crate::sweep::SweepRequest::MAX_OFFSETS,
+            request.offsets
+        )));
+    }
+    if let Some(h) = request
+        .cell_sizes
+        .iter()
+        .find(|h| !(h.is_finite() && **h > 0.0))
+    {
+        return Err(Error::Request(format!(
+            "cell size {h} is not a positive number"
+        )));
+    }
+    let method = match request.method {
+        vfgrid::Method::Sampled { k } => Method::Sampled { k },
+        _ => Method::Exact,
+    };
+    let bbox = soup.bbox();
+    let mut total_cells = 0u128;
+    for &h in &request.cell_sizes {
+        let size = bbox.size() / h + DVec3::splat(3.0);
+        total_cells +=
+            (size.x.ceil() * size.y.ceil() * size.z.ceil()) as u128 * request.offsets as u128;
+    }
+    let budget = request.limits.max_cells as u128 * 64;
+    if total_cells > budget {
+        return Err(Error::OverLimit {
+            what: format!(
+                "a sweep of {} cell sizes × {} offsets",
+                request.cell_sizes.len(),
+                request.offsets
+            ),
+            needed: format!("{total_cells} cells in all"),
+            limit: format!("{budget} (64 × --max-cells)"),
+            option: "--max-cells",
+        });
+    }
+    let soup = if request.flip {
+        soup.flipped()
+    } else {
+        soup.clone()
+    };
+    let mut rows = Vec::with_capacity(request.cell_sizes.len());
+    for &h in &request.cell_sizes {
+        let mut per_offset = Vec::with_capacity(request.offsets);
+        for k in 0..request.offsets {
+            progress(&format!("cell size {h}, offset {k}/{}", request.offsets));
+            let shift = h * k as f64 / request.offsets as f64;
+            let origin = bbox.min - DVec3::splat(2.0 * h - shift);
+            let count = |lo: f64, hi: f64| (((hi + h - lo) / h).ceil() as usize).max(1);
+            let n = [
+                count(origin.x, bbox.max.x),
+                count(origin.y, bbox.max.y),
+                count(origin.z, bbox.max.z),
+            ];
+            let grid = Grid3::from_origin(origin, DVec3::splat(h), n)
+                .map_err(|e| Error::Request(format!("{name}: {e}")))?;
+            let run = Pipeline3::new(soup.clone(), Grid3Spec::Given(grid))
+                .name(name)
+                .method(method)
+                .limits(request.limits)
+                .run()?;
+            per_offset.push(run.betti_of_cells(threshold)?);
+        }
+        let offset_dependent = per_offset.windows(2).any(|w| w[0] != w[1]);
+        rows.push(SweepRow3 {
+            cell_size: h,
+            betti_by_offset: per_offset,
+            offset_dependent,
+        });
+    }
+    Ok(rows)
+}

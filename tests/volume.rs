@@ -408,3 +408,33 @@ fn bad_volumetric_input_is_one_line_and_exit_2() {
     assert_eq!(r.status.code(), Some(2));
     assert!(stderr(&r).contains("3D"), "{}", stderr(&r));
 }
+
+/// `sweep` on a surface: the torus at fine cells is (1, 1, 0) for every shift; coarse cells
+/// may break it, and the row says when shifts disagree.
+#[test]
+fn sweeps_of_a_surface_converge_to_the_torus() {
+    let v = json_of(&[
+        "sweep",
+        &solid("torus.stl"),
+        "--cell-sizes",
+        "1,0.25",
+        "--offsets",
+        "3",
+    ]);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    let fine = &rows[1];
+    assert_eq!(fine["cell_size"], 0.25);
+    for b in fine["betti_by_offset"].as_array().unwrap() {
+        assert_eq!(betti(b), [1, 1, 0]);
+    }
+    assert_eq!(fine["offset_dependent"], false);
+    let coarse = &rows[0];
+    let distinct: std::collections::BTreeSet<Vec<u64>> = coarse["betti_by_offset"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(betti)
+        .collect();
+    assert_eq!(coarse["offset_dependent"], distinct.len() > 1);
+}

@@ -121,7 +121,8 @@ pub enum Command {
         #[arg(short, long, value_name = "PATH")]
         output: PathBuf,
     },
-    /// Betti numbers at a threshold over grid sizes and shifts (the note's section 4.2).
+    /// Betti numbers at a threshold over grid sizes and shifts (the note's section 4.2); for
+    /// a surface, cubic cells shifted along the diagonal.
     Sweep {
         #[command(flatten)]
         source: SourceArgs,

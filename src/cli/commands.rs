@@ -210,7 +210,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 flip: source.flip,
                 limits,
             };
-            sweep_command(&source, &request, svg.as_deref(), &progress, &mut printer)
+            if volume::is_volumetric(&source)? {
+                volume::sweep(&source, &request, svg.as_deref(), &progress, &mut printer)
+            } else {
+                sweep_command(&source, &request, svg.as_deref(), &progress, &mut printer)
+            }
         }
     };
     progress.clear();

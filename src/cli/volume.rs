@@ -535,3 +535,56 @@ pub fn mesh(
     ))?;
     Ok(())
 }
+
+/// `sweep` on a surface: `[b0, b1, b2]` at the threshold over cubic cell sizes and shifts.
+pub fn sweep(
+    source: &SourceArgs,
+    request: &vfmesh::sweep::SweepRequest,
+    svg: Option<&Path>,
+    progress: &Progress,
+    p: &mut Printer,
+) -> anyhow::Result<()> {
+    if svg.is_some() {
+        bail!("--svg plots planar sweeps; for 3D use --json");
+    }
+    if !is_surface(source) {
+        bail!(
+            "{}: sweep needs geometry to lay grids over",
+            source.input.display()
+        );
+    }
+    if source.labels.is_some() {
+        bail!("--labels applies to a 3D .npy segmentation, not to a surface");
+    }
+    let max_triangles = (Limits::for_this_machine().max_memory / 256).max(1);
+    let surface = volume::read_surface(&source.input, max_triangles)?;
+    let name = source.input.display().to_string();
+    let rows = volume::sweep3(&surface.soup, request, &name, |m| progress.stage(m))?;
+    progress.clear();
+    if p.json {
+        p.json(&json!({"threshold": request.threshold, "rows": rows}))?;
+        return Ok(());
+    }
+    p.line(format!(
+        "Betti numbers (b0, b1, b2) of the voxels with fraction >= {} by cubic cell size, {} grid shifts each:",
+        request.threshold, request.offsets
+    ))?;
+    for r in &rows {
+        let cells: Vec<String> = r
+            .betti_by_offset
+            .iter()
+            .map(|b| format!("({}, {}, {})", b[0], b[1], b[2]))
+            .collect();
+        p.line(format!(
+            "  h = {}: {}{}",
+            r.cell_size,
+            cells.join(" "),
+            if r.offset_dependent {
+                "  <- depends on the shift"
+            } else {
+                ""
+            }
+        ))?;
+    }
+    Ok(())
+}
