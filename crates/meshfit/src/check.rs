@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use crate::index::SegmentIndex;
 use crate::interface::soup::orient;
 use crate::smooth::sj;
-use crate::topology::Work;
+use crate::topology::{Incidences, Work};
 
 /// What is wrong with a mesh: each entry names where.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -64,37 +64,223 @@ pub(crate) fn segments_meet(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
         || (o4 == 0.0 && on_closed_segment(c, d, b))
 }
 
-/// Checks `work` at positions `pos`: the elements `elements` (all when `None`) and the whole
-/// boundary. `cell` sizes the bucket grid of the edge test.
-pub(crate) fn check(work: &Work, pos: &[DVec2], cell: f64, elements: Option<&[u32]>) -> Problems {
-    let corners = |e: usize| work.quads[e].map(|v| pos[v as usize]);
-    let bad_elements: Vec<u32> = match elements {
-        Some(list) => list
-            .par_iter()
-            .copied()
-            .filter(|&e| !element_ok(corners(e as usize)))
-            .collect(),
-        None => (0..work.quads.len())
-            .into_par_iter()
-            .filter(|&e| !element_ok(corners(e)))
-            .map(|e| e as u32)
-            .collect(),
-    };
-    let edges = work.boundary_edges();
-    let crossing_edges = edge_crossings(&edges, pos, cell);
-    let bad_pinches = pinch_overlaps(work, pos);
-    let nested = nested_components(work, pos);
-    Problems {
-        bad_elements,
-        crossing_edges,
-        bad_pinches,
-        nested,
+/// The guarantees of a mesh whose connectivity is fixed and whose nodes move: checked
+/// once in full, then incrementally (only what the nodes that moved since the last check can
+/// have changed), with the same answers as a full check each time.
+///
+/// Elements are those of a fixed list (the ones that can change); boundary edges meet only
+/// if one of them moved or they met before; the component structure (which loops belong
+/// together) is computed once.
+pub(crate) struct Checker<'a> {
+    work: &'a Work,
+    incid: &'a Incidences,
+    cell: f64,
+    /// The quality floor of [`Checker::check`]'s second list.
+    floor: f64,
+    /// The elements checked, ascending.
+    elements: &'a [u32],
+    /// Every node of those elements, ascending, with its position at the last check.
+    watch: Vec<u32>,
+    last: Vec<DVec2>,
+    edges: Vec<[u32; 2]>,
+    /// `(node, edge)` for both ends of every boundary edge, sorted.
+    node_edges: Vec<(u32, u32)>,
+    comps: &'a Components,
+    bad: Vec<u32>,
+    poor: Vec<u32>,
+    crossing: Vec<(u32, u32)>,
+    checked: bool,
+}
+
+impl<'a> Checker<'a> {
+    pub(crate) fn new(
+        work: &'a Work,
+        incid: &'a Incidences,
+        cell: f64,
+        floor: f64,
+        elements: &'a [u32],
+        comps: &'a Components,
+    ) -> Checker<'a> {
+        let mut watch: Vec<u32> = elements
+            .iter()
+            .flat_map(|&e| work.quads[e as usize])
+            .collect();
+        watch.par_sort_unstable();
+        watch.dedup();
+        let edges = work.boundary_edges();
+        let mut node_edges: Vec<(u32, u32)> = edges
+            .iter()
+            .enumerate()
+            .flat_map(|(k, e)| [(e[0], k as u32), (e[1], k as u32)])
+            .collect();
+        node_edges.sort_unstable();
+        Checker {
+            work,
+            incid,
+            cell,
+            floor,
+            elements,
+            last: vec![DVec2::NAN; watch.len()],
+            watch,
+            comps,
+            edges,
+            node_edges,
+            bad: Vec::new(),
+            poor: Vec::new(),
+            crossing: Vec::new(),
+            checked: false,
+        }
+    }
+
+    /// The problems at `pos` among the checked elements and the whole boundary, and the
+    /// checked elements whose scaled Jacobian is below the floor (ascending).
+    pub(crate) fn check(&mut self, pos: &[DVec2]) -> (Problems, Vec<u32>) {
+        let corners = |e: u32| self.work.quads[e as usize].map(|v| pos[v as usize]);
+        let floor = self.floor;
+        let dirty: Vec<u32> = self
+            .watch
+            .iter()
+            .zip(&mut self.last)
+            .filter_map(|(&v, last)| {
+                let p = pos[v as usize];
+                // Bitwise, so that a first check sees every node (NaN never equals).
+                (p.x.to_bits() != last.x.to_bits() || p.y.to_bits() != last.y.to_bits()).then(
+                    || {
+                        *last = p;
+                        v
+                    },
+                )
+            })
+            .collect();
+        let test = |list: &[u32]| -> (Vec<u32>, Vec<u32>) {
+            let verdicts: Vec<(u32, bool, bool)> = list
+                .par_iter()
+                .with_min_len(1024)
+                .filter_map(|&e| {
+                    let c = corners(e);
+                    let (ok, q) = (element_ok(c), sj(c));
+                    (!ok || q < floor).then_some((e, !ok, q < floor))
+                })
+                .collect();
+            (
+                verdicts.iter().filter(|x| x.1).map(|x| x.0).collect(),
+                verdicts.iter().filter(|x| x.2).map(|x| x.0).collect(),
+            )
+        };
+        let dirty_edges: Vec<u32>;
+        if self.checked {
+            // Elements around the nodes that moved, among those checked.
+            let mut around: Vec<u32> = dirty
+                .iter()
+                .flat_map(|&v| self.incid.get(v).map(|(e, _)| e))
+                .filter(|e| self.elements.binary_search(e).is_ok())
+                .collect();
+            around.sort_unstable();
+            around.dedup();
+            let (bad, poor) = test(&around);
+            let keep = |old: &[u32], new: Vec<u32>| -> Vec<u32> {
+                let mut out: Vec<u32> = old
+                    .iter()
+                    .copied()
+                    .filter(|e| around.binary_search(e).is_err())
+                    .chain(new)
+                    .collect();
+                out.sort_unstable();
+                out
+            };
+            self.bad = keep(&self.bad, bad);
+            self.poor = keep(&self.poor, poor);
+            let mut de: Vec<u32> = dirty
+                .iter()
+                .flat_map(|&v| {
+                    let lo = self.node_edges.partition_point(|x| x.0 < v);
+                    self.node_edges[lo..]
+                        .iter()
+                        .take_while(move |x| x.0 == v)
+                        .map(|x| x.1)
+                })
+                .collect();
+            de.sort_unstable();
+            de.dedup();
+            dirty_edges = de;
+        } else {
+            (self.bad, self.poor) = test(self.elements);
+            dirty_edges = (0..self.edges.len() as u32).collect();
+        }
+        let index = edge_index(&self.edges, pos, self.cell);
+        let found = edge_crossings(&self.edges, pos, index.as_ref(), &dirty_edges);
+        if self.checked {
+            let is_dirty = |k: u32| dirty_edges.binary_search(&k).is_ok();
+            self.crossing.retain(|&(i, j)| !is_dirty(i) && !is_dirty(j));
+            self.crossing.extend(found);
+            self.crossing.sort_unstable();
+            self.crossing.dedup();
+        } else {
+            self.crossing = found;
+        }
+        self.checked = true;
+        let problems = Problems {
+            bad_elements: self.bad.clone(),
+            crossing_edges: self
+                .crossing
+                .iter()
+                .map(|&(i, j)| (self.edges[i as usize], self.edges[j as usize]))
+                .collect(),
+            bad_pinches: pinch_overlaps(self.work, pos),
+            nested: self.comps.nested(&self.edges, pos, index.as_ref()),
+        };
+        (problems, self.poor.clone())
     }
 }
 
-fn edge_crossings(edges: &[[u32; 2]], pos: &[DVec2], cell: f64) -> Vec<([u32; 2], [u32; 2])> {
+/// Checks `work` at positions `pos` in full: every element and the whole boundary. Returns
+/// the problems and every element's scaled Jacobian and signed area.
+pub(crate) fn check_all(
+    work: &Work,
+    pos: &[DVec2],
+    cell: f64,
+    comps: &Components,
+) -> (Problems, Vec<f64>, Vec<f64>) {
+    let per_element: Vec<(bool, f64, f64)> = work
+        .quads
+        .par_iter()
+        .with_min_len(4096)
+        .map(|q| {
+            let c = q.map(|v| pos[v as usize]);
+            let area = 0.5 * (0..4).map(|k| c[k].perp_dot(c[(k + 1) % 4])).sum::<f64>();
+            (element_ok(c), sj(c), area)
+        })
+        .collect();
+    let bad_elements = per_element
+        .iter()
+        .enumerate()
+        .filter(|(_, x)| !x.0)
+        .map(|(e, _)| e as u32)
+        .collect();
+    let sjs = per_element.iter().map(|x| x.1).collect();
+    let areas = per_element.iter().map(|x| x.2).collect();
+    drop(per_element);
+    let edges = work.boundary_edges();
+    let index = edge_index(&edges, pos, cell);
+    let all: Vec<u32> = (0..edges.len() as u32).collect();
+    let crossing_edges = edge_crossings(&edges, pos, index.as_ref(), &all)
+        .into_iter()
+        .map(|(i, j)| (edges[i as usize], edges[j as usize]))
+        .collect();
+    let problems = Problems {
+        bad_elements,
+        crossing_edges,
+        bad_pinches: pinch_overlaps(work, pos),
+        nested: comps.nested(&edges, pos, index.as_ref()),
+    };
+    (problems, sjs, areas)
+}
+
+/// The bucket index of the boundary edges at `pos` (`None` without edges), over their box
+/// grown by a cell, with buckets of about `cell` (at most 4096 per axis).
+fn edge_index(edges: &[[u32; 2]], pos: &[DVec2], cell: f64) -> Option<SegmentIndex> {
     if edges.is_empty() {
-        return Vec::new();
+        return None;
     }
     let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
     for e in edges {
@@ -109,7 +295,7 @@ fn edge_crossings(edges: &[[u32; 2]], pos: &[DVec2], cell: f64) -> Vec<([u32; 2]
     let nx = (((hi.x - lo.x) / cell).ceil() as usize).clamp(1, 4096);
     let ny = (((hi.y - lo.y) / cell).ceil() as usize).clamp(1, 4096);
     let bucket = DVec2::new((hi.x - lo.x) / nx as f64, (hi.y - lo.y) / ny as f64);
-    let index = SegmentIndex::new(
+    Some(SegmentIndex::new(
         edges
             .iter()
             .map(|e| (pos[e[0] as usize], pos[e[1] as usize])),
@@ -117,48 +303,72 @@ fn edge_crossings(edges: &[[u32; 2]], pos: &[DVec2], cell: f64) -> Vec<([u32; 2]
         bucket,
         nx,
         ny,
-    );
-    (0..edges.len())
-        .into_par_iter()
-        .map(|i| {
-            let [a, b] = edges[i];
+    ))
+}
+
+/// True when boundary edges `e` and `f` (node pairs) meet where they must not: anywhere when
+/// they share no node; along a line when they share one (meeting at it is fine); always when
+/// they share both.
+fn edges_meet(e: [u32; 2], f: [u32; 2], pos: &[DVec2]) -> bool {
+    let [a, b] = e;
+    let [c, d] = f;
+    let (pa, pb) = (pos[a as usize], pos[b as usize]);
+    let (pc, pd) = (pos[c as usize], pos[d as usize]);
+    let shared = [a, b].iter().filter(|v| **v == c || **v == d).count();
+    match shared {
+        0 => segments_meet(pa, pb, pc, pd),
+        1 => {
+            let (s, x, y) = if a == c {
+                (pa, pb, pd)
+            } else if a == d {
+                (pa, pb, pc)
+            } else if b == c {
+                (pb, pa, pd)
+            } else {
+                (pb, pa, pc)
+            };
+            orient(s, x, y) == 0.0 && (x - s).dot(y - s) > 0.0
+        }
+        _ => true,
+    }
+}
+
+/// The pairs `(i, j)`, `i < j`, of boundary edges that meet where they must not, among the
+/// pairs with an edge in `of` (ascending), sorted.
+fn edge_crossings(
+    edges: &[[u32; 2]],
+    pos: &[DVec2],
+    index: Option<&SegmentIndex>,
+    of: &[u32],
+) -> Vec<(u32, u32)> {
+    let Some(index) = index else {
+        return Vec::new();
+    };
+    let in_of = |k: u32| of.binary_search(&k).is_ok();
+    let mut found: Vec<(u32, u32)> = of
+        .par_iter()
+        .with_min_len(256)
+        .map_init(Vec::new, |near, &i| {
+            let [a, b] = edges[i as usize];
             let (pa, pb) = (pos[a as usize], pos[b as usize]);
-            let mut near = Vec::new();
-            index.query(pa.min(pb), pa.max(pb), &mut near);
-            let mut found = Vec::new();
-            for &j in &near {
-                let j = j as usize;
-                if j <= i {
+            index.query(pa.min(pb), pa.max(pb), near);
+            let mut out = Vec::new();
+            for &j in near.iter() {
+                // Each pair once: from its smaller edge when both are listed.
+                if j == i || (j < i && in_of(j)) {
                     continue;
                 }
-                let [c, d] = edges[j];
-                let (pc, pd) = (pos[c as usize], pos[d as usize]);
-                let shared = [a, b].iter().filter(|v| **v == c || **v == d).count();
-                let bad = match shared {
-                    0 => segments_meet(pa, pb, pc, pd),
-                    1 => {
-                        // Meeting at the shared node is fine; overlapping along a line is not.
-                        let (s, x, y) = if a == c {
-                            (pa, pb, pd)
-                        } else if a == d {
-                            (pa, pb, pc)
-                        } else if b == c {
-                            (pb, pa, pd)
-                        } else {
-                            (pb, pa, pc)
-                        };
-                        orient(s, x, y) == 0.0 && (x - s).dot(y - s) > 0.0
-                    }
-                    _ => true,
-                };
-                if bad {
-                    found.push((edges[i], edges[j]));
+                let (lo, hi) = (i.min(j), i.max(j));
+                if edges_meet(edges[lo as usize], edges[hi as usize], pos) {
+                    out.push((lo, hi));
                 }
             }
-            found
+            out
         })
         .flatten()
-        .collect()
+        .collect();
+    found.sort_unstable();
+    found
 }
 
 /// The two wedges at each kept pinch node must not overlap: going counter-clockwise from
@@ -189,125 +399,279 @@ fn pinch_overlaps(work: &Work, pos: &[DVec2]) -> Vec<u32> {
         .collect()
 }
 
-/// Boundary edges of one component lying inside another component's material.
-fn nested_components(work: &Work, pos: &[DVec2]) -> Vec<[u32; 2]> {
-    let n = work.num_nodes();
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn find(p: &mut [u32], mut x: u32) -> u32 {
-        while p[x as usize] != x {
-            p[x as usize] = p[p[x as usize] as usize];
-            x = p[x as usize];
-        }
-        x
-    }
-    for q in &work.quads {
-        for k in 1..4 {
-            let (a, b) = (find(&mut parent, q[0]), find(&mut parent, q[k]));
-            if a != b {
-                parent[a.max(b) as usize] = a.min(b);
-            }
-        }
-    }
-    // Loops per component, with their boxes.
-    let mut comp_loops: std::collections::BTreeMap<u32, Vec<usize>> = Default::default();
-    let mut loop_edges: Vec<Vec<[u32; 2]>> = Vec::with_capacity(work.loops.len());
-    for (k, l) in work.loops.iter().enumerate() {
-        let edges: Vec<[u32; 2]> = l
-            .sides
-            .iter()
-            .map(|s| {
-                let q = work.quads[s.element as usize];
-                [q[s.side as usize], q[(s.side as usize + 1) % 4]]
-            })
-            .collect();
-        let c = find(&mut parent, edges[0][0]);
-        comp_loops.entry(c).or_default().push(k);
-        loop_edges.push(edges);
-    }
-    let bbox = |edges: &[[u32; 2]]| {
-        edges
-            .iter()
-            .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), e| {
-                (lo.min(pos[e[0] as usize]), hi.max(pos[e[0] as usize]))
-            })
-    };
-    let comps: Vec<(Vec<usize>, (DVec2, DVec2))> = comp_loops
-        .into_values()
-        .map(|ls| {
-            let b = ls
-                .iter()
-                .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), &k| {
-                    let (l2, h2) = bbox(&loop_edges[k]);
-                    (lo.min(l2), hi.max(h2))
-                });
-            (ls, b)
-        })
-        .collect();
-    if comps.len() < 2 {
-        return Vec::new();
-    }
-    (0..comps.len())
-        .into_par_iter()
-        .filter_map(|c| {
-            let edge = loop_edges[comps[c].0[0]][0];
-            let m = 0.5 * (pos[edge[0] as usize] + pos[edge[1] as usize]);
-            for (d, (loops, (lo, hi))) in comps.iter().enumerate() {
-                if d == c || m.x < lo.x || m.y < lo.y || m.x > hi.x || m.y > hi.y {
-                    continue;
-                }
-                let mut wn = 0i64;
-                for &k in loops {
-                    for e in &loop_edges[k] {
-                        let (p, q) = (pos[e[0] as usize], pos[e[1] as usize]);
-                        if p.y <= m.y {
-                            if q.y > m.y && orient(p, q, m) > 0.0 {
-                                wn += 1;
-                            }
-                        } else if q.y <= m.y && orient(p, q, m) < 0.0 {
-                            wn -= 1;
-                        }
-                    }
-                }
-                if wn != 0 {
-                    return Some(edge);
-                }
-            }
-            None
-        })
-        .collect()
+/// The loops of each connected component of the mesh (components of its node graph, found
+/// once: the connectivity does not change).
+pub(crate) struct Components {
+    /// Per component, in order of its smallest node: the edge ranges (into the boundary
+    /// edges, loop by loop) of its loops.
+    loops: Vec<Vec<std::ops::Range<usize>>>,
+    /// Per boundary edge: its component.
+    of_edge: Vec<u32>,
 }
 
-/// `[b0, b1]` of the cell complex of `quads` on `n` nodes, as `QuadMesh::betti` defines them
-/// (components of the node graph; `b1 = b0 − (V − E + F)` over used nodes, distinct edges
-/// and quads), with sorted edge keys instead of a hash set.
-pub(crate) fn betti(quads: &[[u32; 4]], n: usize) -> [usize; 2] {
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            parent[x as usize] = parent[parent[x as usize] as usize];
-            x = parent[x as usize];
+impl Components {
+    pub(crate) fn new(work: &Work) -> Components {
+        let edges = work.boundary_edges();
+        let n = work.num_nodes();
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        fn find(p: &mut [u32], mut x: u32) -> u32 {
+            while p[x as usize] != x {
+                p[x as usize] = p[p[x as usize] as usize];
+                x = p[x as usize];
+            }
+            x
         }
-        x
-    }
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    let mut used = vec![false; n];
-    let mut edges: Vec<u64> = Vec::with_capacity(4 * quads.len());
-    for q in quads {
-        for k in 0..4 {
-            let (a, b) = (q[k], q[(k + 1) % 4]);
-            used[a as usize] = true;
-            edges.push((a.min(b) as u64) << 32 | a.max(b) as u64);
-            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-            if ra != rb {
-                parent[ra.max(rb) as usize] = ra.min(rb);
+        for q in &work.quads {
+            for k in 1..4 {
+                let (a, b) = (find(&mut parent, q[0]), find(&mut parent, q[k]));
+                if a != b {
+                    parent[a.max(b) as usize] = a.min(b);
+                }
             }
         }
+        let mut by_root: std::collections::BTreeMap<u32, Vec<std::ops::Range<usize>>> =
+            Default::default();
+        let mut first = 0;
+        for l in &work.loops {
+            let range = first..first + l.sides.len();
+            first = range.end;
+            let c = find(&mut parent, edges[range.start][0]);
+            by_root.entry(c).or_default().push(range);
+        }
+        let loops: Vec<Vec<std::ops::Range<usize>>> = by_root.into_values().collect();
+        let mut of_edge = vec![0u32; edges.len()];
+        for (c, ranges) in loops.iter().enumerate() {
+            for r in ranges {
+                of_edge[r.clone()].fill(c as u32);
+            }
+        }
+        Components { loops, of_edge }
     }
-    edges.par_sort_unstable();
-    edges.dedup();
-    let vertices = used.iter().filter(|&&u| u).count();
-    let b0 = (0..n as u32)
-        .filter(|&v| used[v as usize] && find(&mut parent, v) == v)
-        .count();
-    let euler = vertices as i64 - edges.len() as i64 + quads.len() as i64;
-    [b0, (b0 as i64 - euler).max(0) as usize]
+
+    /// Boundary edges of one component lying inside another component's material: for each
+    /// component, the midpoint of its first edge against the winding number of every other
+    /// component whose box holds it. The winding numbers count the edges that cross the
+    /// horizontal ray to the right of the point (Sunday's rule), found through `index`.
+    fn nested(
+        &self,
+        edges: &[[u32; 2]],
+        pos: &[DVec2],
+        index: Option<&SegmentIndex>,
+    ) -> Vec<[u32; 2]> {
+        let (Some(index), true) = (index, self.loops.len() >= 2) else {
+            return Vec::new();
+        };
+        let boxes: Vec<(DVec2, DVec2)> = self
+            .loops
+            .iter()
+            .map(|ranges| {
+                ranges
+                    .iter()
+                    .flat_map(|r| &edges[r.clone()])
+                    .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), e| {
+                        (lo.min(pos[e[0] as usize]), hi.max(pos[e[0] as usize]))
+                    })
+            })
+            .collect();
+        let far = index.upper_corner().x;
+        (0..self.loops.len())
+            .into_par_iter()
+            .filter_map(|c| {
+                let edge = edges[self.loops[c][0].start];
+                let m = 0.5 * (pos[edge[0] as usize] + pos[edge[1] as usize]);
+                let holds = |d: usize| {
+                    let (lo, hi) = boxes[d];
+                    d != c && m.x >= lo.x && m.y >= lo.y && m.x <= hi.x && m.y <= hi.y
+                };
+                if !(0..self.loops.len()).any(holds) {
+                    return None;
+                }
+                let mut near = Vec::new();
+                index.query(m, DVec2::new(far, m.y), &mut near);
+                let mut wn = vec![0i64; self.loops.len()];
+                for &k in &near {
+                    let d = self.of_edge[k as usize] as usize;
+                    if !holds(d) {
+                        continue;
+                    }
+                    let e = edges[k as usize];
+                    let (p, q) = (pos[e[0] as usize], pos[e[1] as usize]);
+                    if p.y <= m.y {
+                        if q.y > m.y && orient(p, q, m) > 0.0 {
+                            wn[d] += 1;
+                        }
+                    } else if q.y <= m.y && orient(p, q, m) < 0.0 {
+                        wn[d] -= 1;
+                    }
+                }
+                wn.iter().any(|&w| w != 0).then_some(edge)
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::topology::tests::picture_mesh;
+    use crate::topology::{BoundaryInfo, Work};
+    use quadout::PinchMode;
+
+    /// A ring with walls three cells thick and an island in its hole, a bar with a kept
+    /// pinch, and a lone cell that the test moves into the ring's wall and back.
+    const PICTURE: &[&str] = &[
+        "....................",
+        ".##########.........",
+        ".##########...##....",
+        ".###....###...##....",
+        ".###.##.###.....#...",
+        ".###.##.###.....#...",
+        ".###....###...###...",
+        ".##########.........",
+        ".##########.........",
+        "....................",
+        "..#.................",
+        "....................",
+    ];
+
+    /// The guarantees checked the slow way: every element, every pair of boundary edges,
+    /// the winding number of every edge of the other components.
+    fn brute_force(work: &Work, pos: &[DVec2], floor: f64) -> (Problems, Vec<u32>) {
+        let corners = |e: usize| work.quads[e].map(|v| pos[v as usize]);
+        let bad_elements = (0..work.quads.len())
+            .filter(|&e| !element_ok(corners(e)))
+            .map(|e| e as u32)
+            .collect();
+        let poor = (0..work.quads.len())
+            .filter(|&e| sj(corners(e)) < floor)
+            .map(|e| e as u32)
+            .collect();
+        let edges = work.boundary_edges();
+        let mut crossing_edges = Vec::new();
+        for i in 0..edges.len() {
+            for j in i + 1..edges.len() {
+                if edges_meet(edges[i], edges[j], pos) {
+                    crossing_edges.push((edges[i], edges[j]));
+                }
+            }
+        }
+        let comps = Components::new(work);
+        let mut nested = Vec::new();
+        for c in 0..comps.loops.len() {
+            let edge = edges[comps.loops[c][0].start];
+            let m = 0.5 * (pos[edge[0] as usize] + pos[edge[1] as usize]);
+            let mut inside = false;
+            for d in (0..comps.loops.len()).filter(|&d| d != c) {
+                let of_d: Vec<[u32; 2]> = comps.loops[d]
+                    .iter()
+                    .flat_map(|r| edges[r.clone()].iter().copied())
+                    .collect();
+                let (lo, hi) = of_d
+                    .iter()
+                    .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), e| {
+                        (lo.min(pos[e[0] as usize]), hi.max(pos[e[0] as usize]))
+                    });
+                if m.x < lo.x || m.y < lo.y || m.x > hi.x || m.y > hi.y {
+                    continue;
+                }
+                let mut wn = 0;
+                for e in &of_d {
+                    let (p, q) = (pos[e[0] as usize], pos[e[1] as usize]);
+                    if p.y <= m.y {
+                        if q.y > m.y && orient(p, q, m) > 0.0 {
+                            wn += 1;
+                        }
+                    } else if q.y <= m.y && orient(p, q, m) < 0.0 {
+                        wn -= 1;
+                    }
+                }
+                inside |= wn != 0;
+            }
+            if inside {
+                nested.push(edge);
+            }
+        }
+        let problems = Problems {
+            bad_elements,
+            crossing_edges,
+            bad_pinches: pinch_overlaps(work, pos),
+            nested,
+        };
+        (problems, poor)
+    }
+
+    // Incremental checks of a mesh whose nodes move at random (tangles, crossing edges,
+    // overlapping pinch wedges, a component moved into another's material and back) give
+    // what checking everything from scratch gives, every time.
+    #[test]
+    fn incremental_checks_agree_with_brute_force() {
+        let mesh = picture_mesh(PICTURE, PinchMode::Keep);
+        let info = BoundaryInfo::new(&mesh);
+        let work = Work::new(&mesh, &info, true);
+        assert_eq!(work.pinch_wedges.len(), 1, "the picture has one kept pinch");
+        let incid = work.incidences();
+        let comps = Components::new(&work);
+        assert_eq!(comps.loops.len(), 4);
+        let elements: Vec<u32> = (0..work.quads.len() as u32).collect();
+        let floor = 0.3;
+        let mut checker = Checker::new(&work, &incid, 1.0, floor, &elements, &comps);
+        // The lone cell: the nodes in the bottom grid rows.
+        let row = |v: usize| work.node_grid[v] as usize / (mesh.grid().nx() + 1);
+        let lone: Vec<usize> = (0..work.num_nodes()).filter(|&v| row(v) <= 2).collect();
+        assert!(!lone.is_empty());
+        let mut pos = work.safe.clone();
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let boundary = work.boundary_edges();
+        let near_pinch: Vec<u32> = work.pinch_wedges[0]
+            .1
+            .iter()
+            .flat_map(|&(a, b)| [a, b])
+            .collect();
+        let mut seen = [false; 4];
+        for round in 0..400 {
+            if round == 100 || round == 200 {
+                let lift = DVec2::new(0.0, if round == 100 { 4.0 } else { -4.0 });
+                for &v in &lone {
+                    pos[v] += lift;
+                }
+            } else {
+                for _ in 0..1 + round % 4 {
+                    // Mostly boundary nodes (the pinch's neighbours among them), moved far.
+                    let v = if next() < 0.7 {
+                        let e = boundary[(next() * boundary.len() as f64) as usize];
+                        e[(next() * 2.0) as usize] as usize
+                    } else if next() < 0.3 {
+                        near_pinch[(next() * near_pinch.len() as f64) as usize] as usize
+                    } else {
+                        (next() * work.num_nodes() as f64) as usize
+                    };
+                    if next() < 0.3 {
+                        pos[v] = work.safe[v];
+                    } else {
+                        pos[v] += 1.5 * DVec2::new(next() - 0.5, next() - 0.5);
+                    }
+                }
+            }
+            let (got, poor) = checker.check(&pos);
+            let (want, want_poor) = brute_force(&work, &pos, floor);
+            assert_eq!(got, want, "round {round}");
+            assert_eq!(poor, want_poor, "round {round}");
+            let (all, sjs, _) = check_all(&work, &pos, 1.0, &comps);
+            assert_eq!(all, want, "round {round}");
+            for (e, q) in sjs.iter().enumerate() {
+                assert_eq!(*q, sj(work.quads[e].map(|v| pos[v as usize])));
+            }
+            seen[0] |= !want.bad_elements.is_empty();
+            seen[1] |= !want.crossing_edges.is_empty();
+            seen[2] |= !want.bad_pinches.is_empty();
+            seen[3] |= !want.nested.is_empty();
+        }
+        assert_eq!(seen, [true; 4], "every kind of problem occurred");
+    }
 }

@@ -4,7 +4,9 @@ use glam::DVec2;
 use quadout::{FieldData, MeshParts, QuadMesh};
 use rayon::prelude::*;
 
-use crate::check::{Problems, check};
+use std::collections::BTreeMap;
+
+use crate::check::{Checker, Components, Problems};
 use crate::error::{Error, ErrorKind};
 use crate::interface::Interface;
 use crate::project::{self, Target, outward_normal};
@@ -112,7 +114,7 @@ pub struct Fitted {
 const CORNER_MATERIAL_DEGREES: (f64, f64) = (35.0, 325.0);
 
 /// Graph rings around the boundary whose nodes the smoothing moves.
-const BAND: u32 = 3;
+const BAND: u8 = 3;
 /// Plain Laplacian passes of the interior with the boundary held, then smart passes with
 /// boundary nodes sliding.
 const LAPLACE_PASSES: usize = 6;
@@ -170,12 +172,24 @@ pub fn fit<I: Interface>(
     options: &FitOptions,
 ) -> Result<Fitted, Error> {
     options.validate()?;
+    // On a worker of the current pool: a parallel loop entered from outside the pool waits
+    // for a wake-up each time, and the smoothing runs hundreds of small ones.
+    rayon::scope(|_| fit_in_pool(staircase, interface, options))
+}
+
+fn fit_in_pool<I: Interface>(
+    staircase: &QuadMesh,
+    interface: &I,
+    options: &FitOptions,
+) -> Result<Fitted, Error> {
     let grid = *staircase.grid();
     let h = grid.cell_size();
     let radius = h.length();
     let cell = h.x.max(h.y);
-    let info = BoundaryInfo::new(staircase);
-    let mut work = Work::new(staircase, &info, options.pillow);
+    let mut work = {
+        let info = BoundaryInfo::new(staircase);
+        Work::new(staircase, &info, options.pillow)
+    };
     let n0 = work.staircase_nodes;
     let n = work.num_nodes();
 
@@ -193,7 +207,8 @@ pub fn fit<I: Interface>(
         Vec::new()
     };
     let (_, missed) = project::snap_corners(&work, &mut targets, &corners, radius, 0.5 * radius);
-    let mut pos = work.pos.clone();
+    // The working positions start at the safe ones (the staircase, copies inset).
+    let mut pos = std::mem::take(&mut work.pos);
     for v in 0..n0 {
         if let Target::Projected(p) | Target::Corner(p) = targets[v] {
             pos[v] = p;
@@ -204,27 +219,53 @@ pub fn fit<I: Interface>(
         pos[c] = pos[v] + (work.safe[c] - work.safe[v]);
     }
 
+    // The band: everything below happens within BAND + 1 rings of the loops. Nodes farther
+    // are interior grid nodes that never move, and elements without a node that moves or
+    // lies on the boundary are grid cells at their grid positions (valid by construction;
+    // the final check still looks at every element).
     let incid = work.incidences();
-    let nbrs = work.neighbours();
-    let ring = work.rings(&nbrs, BAND);
-    let motion: Vec<Motion> = (0..n)
-        .map(|v| match work.role[v] {
-            Role::Boundary => match targets[v] {
+    let (ring, near) = work.rings(&incid, BAND + 1);
+    let nbrs = work.neighbours(&incid, &near);
+    let mut motion = vec![Motion::Fixed; n];
+    for &v in &near {
+        motion[v as usize] = match work.role[v as usize] {
+            Role::Boundary => match targets[v as usize] {
                 Target::Projected(_) => Motion::Slide,
                 _ => Motion::Fixed,
             },
             Role::Pinch => Motion::Fixed,
             Role::Copy => Motion::Free,
-            Role::Interior if ring[v] <= BAND => Motion::Free,
+            Role::Interior if ring[v as usize] <= BAND => Motion::Free,
             Role::Interior => Motion::Fixed,
-        })
+        };
+    }
+    drop(ring);
+    let moving: Vec<u32> = near
+        .iter()
+        .copied()
+        .filter(|&v| motion[v as usize] != Motion::Fixed)
         .collect();
+    // Elements that can change: those with a node that is not a fixed interior node.
+    let touched: Vec<u32> = {
+        let mut t: Vec<u32> = near
+            .iter()
+            .copied()
+            .filter(|&v| {
+                motion[v as usize] != Motion::Fixed || work.role[v as usize] != Role::Interior
+            })
+            .flat_map(|v| incid.get(v).map(|(e, _)| e))
+            .collect();
+        t.par_sort_unstable();
+        t.dedup();
+        t
+    };
     let goal = options.target_quality.max(options.min_quality);
     // The floor relaxation enforces: the option, unless the fully relaxed mesh itself is
-    // below it (then that mesh's own minimum, so relaxation always terminates).
-    let safe_min = (0..work.quads.len())
-        .into_par_iter()
-        .map(|e| sj(work.quads[e].map(|v| work.safe[v as usize])))
+    // below it (then that mesh's own minimum, so relaxation always terminates). Elements
+    // that cannot change are grid cells (scaled Jacobian 1) and do not lower it.
+    let safe_min = touched
+        .par_iter()
+        .map(|&e| sj(work.quads[e as usize].map(|v| work.safe[v as usize])))
         .reduce(|| f64::INFINITY, f64::min);
     let floor = options.min_quality.min(safe_min - 1e-9);
     let reach = 0.5 * radius;
@@ -232,28 +273,14 @@ pub fn fit<I: Interface>(
         .iter()
         .map(|&m| if m == Motion::Slide { Motion::Fixed } else { m })
         .collect();
-    let moving: Vec<bool> = motion.iter().map(|&m| m != Motion::Fixed).collect();
-    let classes = crate::smooth::colour_classes(&work, &incid, &moving);
+    let (classes, colour) = crate::smooth::colour_classes(&work, &incid, &moving);
+    let colouring = (classes.as_slice(), colour.as_slice());
     let smoother = Smoother::new(
-        &work,
-        &incid,
-        &nbrs,
-        held.clone(),
-        &classes,
-        interface,
-        radius,
-        reach,
+        &work, &incid, &nbrs, &held, colouring, interface, radius, reach,
     );
     smoother.laplacian(&mut pos, LAPLACE_PASSES, false, goal);
     let smoother = Smoother::new(
-        &work,
-        &incid,
-        &nbrs,
-        motion.clone(),
-        &classes,
-        interface,
-        radius,
-        reach,
+        &work, &incid, &nbrs, &motion, colouring, interface, radius, reach,
     );
     smoother.laplacian(&mut pos, SLIDE_PASSES, true, goal);
     let passes = smoother.optimise(&mut pos, options.smooth_iters, goal);
@@ -261,43 +288,36 @@ pub fn fit<I: Interface>(
     // Check, and relax where needed: boundary nodes of (and around) offending elements and
     // edges move back toward their staircase positions a quarter at a time; the free nodes
     // are re-optimised around them with the boundary held.
-    // Elements that can have changed: those with a node that is not a fixed interior node
-    // (the others are grid cells at their grid positions, valid by construction; the final
-    // check below still looks at every element).
-    let touched: Vec<u32> = (0..work.quads.len() as u32)
-        .filter(|&e| {
-            work.quads[e as usize].iter().any(|&v| {
-                motion[v as usize] != Motion::Fixed || work.role[v as usize] != Role::Interior
-            })
-        })
-        .collect();
-    let fitted = pos.clone();
-    let mut alpha = vec![0.0f64; n];
+    // Where smoothing left the nodes of the band (the others are at their safe positions).
+    let fitted: Vec<DVec2> = near.iter().map(|&v| pos[v as usize]).collect();
+    let fitted_at = |v: u32| {
+        near.binary_search(&v)
+            .map_or(work.safe[v as usize], |k| fitted[k])
+    };
+    // Per relaxed node: how far home it is (in (0, 1]) and where smoothing left it.
+    let mut relaxed: BTreeMap<u32, (f64, DVec2)> = BTreeMap::new();
+    let alpha =
+        |relaxed: &BTreeMap<u32, (f64, DVec2)>, v: u32| relaxed.get(&v).map_or(0.0, |r| r.0);
+    let comps = Components::new(&work);
+    let mut checker = Checker::new(&work, &incid, cell, floor, &touched, &comps);
+    // The free nodes that have not gone home: held, less those relaxed fully.
+    let mut frozen = held.clone();
     let mut rounds = 0;
     let mut fell_back = false;
     let is_boundary = |v: u32| work.role[v as usize] == Role::Boundary;
     loop {
-        let problems = check(&work, &pos, cell, Some(&touched));
-        let poor: Vec<u32> = touched
-            .par_iter()
-            .copied()
-            .filter(|&e| sj(work.quads[e as usize].map(|v| pos[v as usize])) < floor)
-            .collect();
+        let (problems, poor) = checker.check(&pos);
         if problems.is_empty() && poor.is_empty() {
             break;
         }
         if rounds == 2 * RELAX_ROUNDS {
             pos.clone_from(&work.safe);
-            for v in 0..n {
-                if work.safe[v] != fitted[v] {
-                    alpha[v] = 1.0;
+            for (k, &v) in near.iter().enumerate() {
+                if work.safe[v as usize] != fitted[k] {
+                    relaxed.insert(v, (1.0, fitted[k]));
                 }
             }
             fell_back = true;
-            let p = check(&work, &pos, cell, None);
-            if !p.is_empty() {
-                return Err(Error::new(ErrorKind::GuaranteeFailed(describe(&p))));
-            }
             break;
         }
         rounds += 1;
@@ -317,7 +337,7 @@ pub fn fit<I: Interface>(
             let own: Vec<u32> = q
                 .iter()
                 .copied()
-                .filter(|&u| is_boundary(u) && alpha[u as usize] < 1.0)
+                .filter(|&u| is_boundary(u) && alpha(&relaxed, u) < 1.0)
                 .collect();
             if !own.is_empty() && !hard {
                 relax.extend(own);
@@ -325,7 +345,7 @@ pub fn fit<I: Interface>(
             }
             home.extend_from_slice(&q);
             for &v in &q {
-                for &(f, _) in incid.get(v) {
+                for (f, _) in incid.get(v) {
                     let around = work.quads[f as usize];
                     if hard {
                         home.extend_from_slice(&around);
@@ -350,37 +370,33 @@ pub fn fit<I: Interface>(
         }
         relax.sort_unstable();
         relax.dedup();
+        let mut set_alpha = |v: u32, to: &dyn Fn(f64) -> f64| {
+            let r = relaxed.entry(v).or_insert_with(|| (0.0, fitted_at(v)));
+            r.0 = to(r.0);
+            if r.0 >= 1.0 {
+                frozen[v as usize] = Motion::Fixed;
+            }
+        };
         for &v in &home {
-            alpha[v as usize] = 1.0;
+            set_alpha(v, &|_| 1.0);
         }
         for &v in &relax {
-            alpha[v as usize] = (alpha[v as usize] + RELAX_STEP).min(1.0);
+            set_alpha(v, &|a| (a + RELAX_STEP).min(1.0));
         }
-        for v in 0..n {
-            if alpha[v] > 0.0 {
-                pos[v] = fitted[v].lerp(work.safe[v], alpha[v]);
-            }
+        for (&v, &(a, f)) in &relaxed {
+            pos[v as usize] = f.lerp(work.safe[v as usize], a);
         }
         // Re-optimise the free nodes, boundary held: from a tangle the search raises the
         // worst element around each node; a valid neighbourhood never becomes invalid.
-        let frozen: Vec<Motion> = (0..n)
-            .map(|v| {
-                if held[v] == Motion::Free && (alpha[v] < 1.0 || is_boundary(v as u32)) {
-                    Motion::Free
-                } else {
-                    Motion::Fixed
-                }
-            })
-            .collect();
         let s = Smoother::new(
-            &work, &incid, &nbrs, frozen, &classes, interface, radius, reach,
+            &work, &incid, &nbrs, &frozen, colouring, interface, radius, reach,
         );
         s.laplacian_untangle(&mut pos, &offending);
         // Only around the offending elements (two rings of elements).
         let mut start: Vec<u32> = Vec::new();
         for &e in &offending {
             for &v in &work.quads[e as usize] {
-                for &(f, _) in incid.get(v) {
+                for (f, _) in incid.get(v) {
                     for &u in &work.quads[f as usize] {
                         start.extend(nbrs.get(u).iter().copied());
                     }
@@ -391,18 +407,17 @@ pub fn fit<I: Interface>(
         start.dedup();
         s.optimise_from(&mut pos, RELAX_PASSES, goal, Some(&start));
     }
-    if !fell_back {
-        let p = check(&work, &pos, cell, None);
-        if !p.is_empty() {
-            return Err(Error::new(ErrorKind::GuaranteeFailed(describe(&p))));
-        }
+    drop(checker);
+    // Every element and the whole boundary, once more.
+    let (problems, sjs, areas) = crate::check::check_all(&work, &pos, cell, &comps);
+    if !problems.is_empty() {
+        return Err(Error::new(ErrorKind::GuaranteeFailed(describe(&problems))));
     }
+    drop((
+        nbrs, incid, motion, held, frozen, classes, colour, fitted, touched, near,
+    ));
     work.pos = pos;
 
-    let sjs: Vec<f64> = (0..work.quads.len())
-        .into_par_iter()
-        .map(|e| sj(work.corners(e)))
-        .collect();
     let mut shortfalls: Vec<Shortfall> = sjs
         .iter()
         .enumerate()
@@ -425,27 +440,31 @@ pub fn fit<I: Interface>(
     });
     shortfalls.truncate(options.max_listed);
 
-    let boundary = boundary_report(&work, &targets, &alpha, interface, radius, &missed, options);
+    let boundary = boundary_report(
+        &work,
+        &targets,
+        |v| alpha(&relaxed, v),
+        interface,
+        radius,
+        &missed,
+        options,
+    );
+    drop(targets);
     let hausdorff = options.hausdorff.then(|| {
         let band = band_cells(staircase);
         hausdorff(
             interface,
             &work.pos,
             &work.boundary_edges(),
+            &grid,
             &band,
             2.0 * radius,
             cell,
         )
     });
     // Summed in element order (a parallel sum would depend on the thread count).
-    let areas: Vec<f64> = (0..work.quads.len())
-        .into_par_iter()
-        .map(|e| {
-            let c = work.corners(e);
-            0.5 * (0..4).map(|k| c[k].perp_dot(c[(k + 1) % 4])).sum::<f64>()
-        })
-        .collect();
     let area: f64 = areas.iter().sum();
+    drop(areas);
 
     let pillow_elements = work.quads.len() - work.staircase_elements;
     let mut mesh = QuadMesh::from_parts(MeshParts {
@@ -457,8 +476,8 @@ pub fn fit<I: Interface>(
         loops: work.loops,
     })?;
     carry_fields(staircase, &mut mesh)?;
-    let betti = crate::check::betti(mesh.quads(), mesh.num_nodes());
-    let expected = crate::check::betti(staircase.quads(), staircase.num_nodes());
+    let betti = mesh.betti();
+    let expected = staircase.betti();
     if betti != expected {
         return Err(Error::new(ErrorKind::GuaranteeFailed(format!(
             "Betti numbers {betti:?} differ from the cells' {expected:?}"
@@ -505,7 +524,7 @@ fn describe(p: &Problems) -> String {
 fn boundary_report<I: Interface>(
     work: &Work,
     targets: &[Target],
-    alpha: &[f64],
+    alpha: impl Fn(u32) -> f64,
     iface: &I,
     radius: f64,
     missed: &[crate::interface::Corner],
@@ -540,7 +559,7 @@ fn boundary_report<I: Interface>(
         };
         if work.role[v as usize] == Role::Pinch {
             pinches += 1;
-        } else if alpha[v as usize] > 0.0 {
+        } else if alpha(v) > 0.0 {
             relaxed_total += 1;
             if relaxed.len() < options.max_listed {
                 relaxed.push(note);
@@ -583,8 +602,8 @@ fn boundary_report<I: Interface>(
     }
 }
 
-/// Boxes of the grid cells within one cell of the staircase boundary.
-fn band_cells(staircase: &QuadMesh) -> Vec<(DVec2, DVec2)> {
+/// The grid cells within one cell of the staircase boundary, ascending.
+fn band_cells(staircase: &QuadMesh) -> Vec<usize> {
     let grid = staircase.grid();
     let (nx, ny) = (grid.nx(), grid.ny());
     let mut cells: Vec<usize> = Vec::new();
@@ -602,16 +621,9 @@ fn band_cells(staircase: &QuadMesh) -> Vec<(DVec2, DVec2)> {
             }
         }
     }
-    cells.sort_unstable();
+    cells.par_sort_unstable();
     cells.dedup();
     cells
-        .into_iter()
-        .map(|c| {
-            let (i, j) = grid.cell_coords(c);
-            let b = grid.cell_bbox(i, j);
-            (b.min, b.max)
-        })
-        .collect()
 }
 
 /// The staircase's cell and node fields on the fitted mesh, by provenance.

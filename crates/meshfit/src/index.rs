@@ -99,6 +99,11 @@ impl SegmentIndex {
         }
     }
 
+    /// The upper corner of the indexed region.
+    pub(crate) fn upper_corner(&self) -> DVec2 {
+        self.origin + self.cell * DVec2::new(self.nx as f64, self.ny as f64)
+    }
+
     /// The segments listed in the buckets that the closed box `[lo, hi]` meets, each once,
     /// ascending, appended to `out` (which is cleared first).
     pub(crate) fn query(&self, lo: DVec2, hi: DVec2, out: &mut Vec<u32>) {

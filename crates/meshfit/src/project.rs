@@ -35,26 +35,6 @@ pub(crate) fn outward_normal(pos: &[DVec2], prev: u32, v: u32, next: u32) -> DVe
     }
 }
 
-/// The interface point on the line through `p` along `n` nearest `p` in the right
-/// orientation: moving along `+n` crosses from inside to outside. Searched up to `reach` on
-/// both sides (from inside: outwards; from outside: inwards).
-pub(crate) fn project_along(
-    iface: &impl Interface,
-    p: DVec2,
-    n: DVec2,
-    reach: f64,
-) -> Option<DVec2> {
-    let g = iface.level(p);
-    if g == 0.0 {
-        return Some(p);
-    }
-    if g > 0.0 {
-        iface.crossing(p, p + reach * n).map(|c| c.point)
-    } else {
-        iface.crossing(p, p - reach * n).map(|c| c.point)
-    }
-}
-
 /// Projects every boundary node of `work` (positions = staircase) onto the interface:
 /// along its outward normal first, then along the normal turned by ±45°, each within
 /// `radius` of the node. The nearest point found wins.
@@ -72,13 +52,13 @@ pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Vec<T
             }
             let p = work.pos[v];
             let normal = outward_normal(&work.pos, prev, v as u32, next);
-            if let Some(t) = project_along(iface, p, normal, radius) {
+            if let Some(t) = iface.project_along(p, normal, radius) {
                 return Target::Projected(t);
             }
             let mut best: Option<DVec2> = None;
             for angle in [std::f64::consts::FRAC_PI_4, -std::f64::consts::FRAC_PI_4] {
                 let d = DVec2::from_angle(angle).rotate(normal);
-                if let Some(t) = project_along(iface, p, d, radius)
+                if let Some(t) = iface.project_along(p, d, radius)
                     && best.is_none_or(|b| t.distance(p) < b.distance(p))
                 {
                     best = Some(t);

@@ -287,12 +287,20 @@ pub(crate) fn distance_along(
 }
 
 /// The sampled Hausdorff distance between the boundary edges `edges` (positions `pos`) and
-/// the interface near the cells `band` (cell boxes `(lo, hi)`).
+/// the interface near the cells `band` of `grid` (cell indices, ascending).
+///
+/// The interface samples are the crossings of four horizontal and four vertical lines
+/// through every band cell; each line is walked once over every run of consecutive band
+/// cells it passes (the same points as cell by cell, with one walk per run). A sample's
+/// distance to the mesh boundary is looked for first among the edges within a cell of it:
+/// an edge outside that box is farther than the box's half width, so when the nearest
+/// edge found is closer, it is the nearest within the reach.
 pub(crate) fn hausdorff(
     iface: &(impl Interface + ?Sized),
     pos: &[DVec2],
     edges: &[[u32; 2]],
-    band: &[(DVec2, DVec2)],
+    grid: &vfgrid::Grid,
+    band: &[usize],
     reach: f64,
     cell: f64,
 ) -> Hausdorff {
@@ -309,20 +317,52 @@ pub(crate) fn hausdorff(
             })
         })
         .collect();
-    // Interface samples along four lines each way through every band cell.
+    // Interface samples along four lines each way through every band cell, walked over runs
+    // of consecutive band cells: rows of the band for the horizontal lines, columns for the
+    // vertical ones.
     const LINES: usize = 4;
-    let samples: Vec<DVec2> = band
+    let nx = grid.nx();
+    let mut runs: Vec<(bool, usize, usize, usize)> = Vec::new();
+    let mut run_of = |horizontal: bool, cells: &mut dyn Iterator<Item = (usize, usize)>| {
+        let mut current: Option<(usize, usize, usize)> = None;
+        for (line, at) in cells {
+            current = match current {
+                Some((l, from, to)) if l == line && to + 1 == at => Some((l, from, at)),
+                Some((l, from, to)) => {
+                    runs.push((horizontal, l, from, to));
+                    Some((line, at, at))
+                }
+                None => Some((line, at, at)),
+            };
+        }
+        if let Some((l, from, to)) = current {
+            runs.push((horizontal, l, from, to));
+        }
+    };
+    run_of(true, &mut band.iter().map(|&c| (c / nx, c % nx)));
+    let mut by_column: Vec<(usize, usize)> = band.iter().map(|&c| (c % nx, c / nx)).collect();
+    by_column.sort_unstable();
+    run_of(false, &mut by_column.into_iter());
+    let samples: Vec<DVec2> = runs
         .par_iter()
-        .flat_map_iter(|&(lo, hi)| {
+        .flat_map_iter(|&(horizontal, line, from, to)| {
             let mut pts = Vec::new();
             let mut out = Vec::new();
+            let (lo, hi) = if horizontal {
+                (grid.cell_bbox(from, line), grid.cell_bbox(to, line))
+            } else {
+                (grid.cell_bbox(line, from), grid.cell_bbox(line, to))
+            };
             for k in 0..LINES {
                 let f = (k as f64 + 0.5) / LINES as f64;
-                let y = lo.y + f * (hi.y - lo.y);
-                iface.crossings(DVec2::new(lo.x, y), DVec2::new(hi.x, y), false, &mut out);
-                pts.extend(out.iter().map(|c| c.point));
-                let x = lo.x + f * (hi.x - lo.x);
-                iface.crossings(DVec2::new(x, lo.y), DVec2::new(x, hi.y), false, &mut out);
+                let (a, b) = if horizontal {
+                    let y = lo.min.y + f * (lo.max.y - lo.min.y);
+                    (DVec2::new(lo.min.x, y), DVec2::new(hi.max.x, y))
+                } else {
+                    let x = lo.min.x + f * (lo.max.x - lo.min.x);
+                    (DVec2::new(x, lo.min.y), DVec2::new(x, hi.max.y))
+                };
+                iface.crossings(a, b, false, &mut out);
                 pts.extend(out.iter().map(|c| c.point));
             }
             pts
@@ -332,9 +372,11 @@ pub(crate) fn hausdorff(
         vec![f64::INFINITY; samples.len()]
     } else {
         let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
-        for &p in pos {
-            lo = lo.min(p);
-            hi = hi.max(p);
+        for e in edges {
+            for &v in e {
+                lo = lo.min(pos[v as usize]);
+                hi = hi.max(pos[v as usize]);
+            }
         }
         for &p in &samples {
             lo = lo.min(p);
@@ -355,18 +397,22 @@ pub(crate) fn hausdorff(
             nx,
             ny,
         );
+        let first = cell.min(reach);
         samples
             .par_iter()
-            .map(|&p| {
-                let mut near = Vec::new();
-                index.query(p - DVec2::splat(reach), p + DVec2::splat(reach), &mut near);
-                near.iter()
-                    .map(|&k| {
-                        let e = edges[k as usize];
-                        point_segment_distance(p, pos[e[0] as usize], pos[e[1] as usize])
-                    })
-                    .filter(|&d| d <= reach)
-                    .fold(f64::INFINITY, f64::min)
+            .map_init(Vec::new, |near, &p| {
+                let mut nearest = |r: f64| {
+                    index.query(p - DVec2::splat(r), p + DVec2::splat(r), near);
+                    near.iter()
+                        .map(|&k| {
+                            let e = edges[k as usize];
+                            point_segment_distance(p, pos[e[0] as usize], pos[e[1] as usize])
+                        })
+                        .filter(|&d| d <= reach)
+                        .fold(f64::INFINITY, f64::min)
+                };
+                let d = nearest(first);
+                if d <= first { d } else { nearest(reach) }
             })
             .collect()
     };

@@ -13,30 +13,60 @@ pub(crate) struct Csr<T> {
 }
 
 impl<T: Copy> Csr<T> {
-    pub(crate) fn from_pairs(keys: usize, pairs: &[(u32, T)]) -> Csr<T> {
-        let mut start = vec![0u32; keys + 1];
-        for &(k, _) in pairs {
-            start[k as usize + 1] += 1;
-        }
-        for k in 0..keys {
-            start[k + 1] += start[k];
-        }
-        let mut fill = start.clone();
-        let mut items: Vec<T> = Vec::with_capacity(pairs.len());
-        // Placeholders, overwritten below (T: Copy, pairs non-empty when items are needed).
-        if let Some(&(_, first)) = pairs.first() {
-            items.resize(pairs.len(), first);
-        }
-        for &(k, v) in pairs {
-            items[fill[k as usize] as usize] = v;
-            fill[k as usize] += 1;
-        }
-        Csr { start, items }
-    }
-
     pub(crate) fn get(&self, k: u32) -> &[T] {
         let (s, e) = (self.start[k as usize], self.start[k as usize + 1]);
         &self.items[s as usize..e as usize]
+    }
+}
+
+/// Node → `(element, corner)` incidences in compressed rows, each row in element order,
+/// packed as `element << 2 | corner`.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Incidences {
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Incidences {
+    /// The incidences of the nodes `keep` accepts (the other rows empty), by counting sort
+    /// over the elements: linear, no pairs materialised.
+    pub(crate) fn new(quads: &[[u32; 4]], nodes: usize, keep: impl Fn(u32) -> bool) -> Incidences {
+        assert!(
+            quads.len() < 1 << 30,
+            "more elements than incidences can index"
+        );
+        let mut start = vec![0u32; nodes + 1];
+        for q in quads {
+            for &v in q {
+                if keep(v) {
+                    start[v as usize + 1] += 1;
+                }
+            }
+        }
+        for v in 0..nodes {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start[..nodes].to_vec();
+        let mut items = vec![0u32; start[nodes] as usize];
+        for (e, q) in quads.iter().enumerate() {
+            for (k, &v) in q.iter().enumerate() {
+                if keep(v) {
+                    let slot = &mut fill[v as usize];
+                    items[*slot as usize] = (e as u32) << 2 | k as u32;
+                    *slot += 1;
+                }
+            }
+        }
+        Incidences { start, items }
+    }
+
+    /// The `(element, corner)` pairs at node `v`, in element order.
+    #[inline]
+    pub(crate) fn get(&self, v: u32) -> impl ExactSizeIterator<Item = (u32, u8)> + Clone + '_ {
+        let (s, e) = (self.start[v as usize], self.start[v as usize + 1]);
+        self.items[s as usize..e as usize]
+            .iter()
+            .map(|&x| (x >> 2, (x & 3) as u8))
     }
 }
 
@@ -133,14 +163,8 @@ impl Work {
                 grid.node(i, j)
             })
             .collect();
-        // Node -> (element, corner) incidences.
-        let mut pairs = Vec::with_capacity(4 * m0);
-        for (e, q) in quads0.iter().enumerate() {
-            for (k, &v) in q.iter().enumerate() {
-                pairs.push((v, (e as u32, k as u8)));
-            }
-        }
-        let incid = Csr::from_pairs(n0, &pairs);
+        // Node -> (element, corner) incidences of the boundary nodes (the fans need no more).
+        let incid = Incidences::new(quads0, n0, |v| info.visits[v as usize] > 0);
         // Split pinch copies: boundary nodes sharing their grid node with another node.
         let mut split = vec![false; n0];
         for v in 1..n0 {
@@ -157,7 +181,7 @@ impl Work {
             if info.visits[v] == 0 {
                 continue;
             }
-            let inc = incid.get(v as u32);
+            let inc: Vec<(u32, u8)> = incid.get(v as u32).collect();
             let mut parent: Vec<usize> = (0..inc.len()).collect();
             fn find(p: &mut [usize], mut x: usize) -> usize {
                 while p[x] != x {
@@ -206,7 +230,7 @@ impl Work {
         }
         let fan_sides = |v: usize, fan: u8| -> Option<(u32, u32)> {
             let (mut inc, mut out) = (None, None);
-            for &(e, k) in incid.get(v as u32) {
+            for (e, k) in incid.get(v as u32) {
                 if fan_of_corner[e as usize][k as usize] != fan {
                     continue;
                 }
@@ -321,38 +345,47 @@ impl Work {
     }
 
     pub(crate) fn num_nodes(&self) -> usize {
-        self.pos.len()
+        self.safe.len()
     }
 
-    /// Node -> (element, corner) incidences.
-    pub(crate) fn incidences(&self) -> Csr<(u32, u8)> {
-        let mut pairs = Vec::with_capacity(4 * self.quads.len());
-        for (e, q) in self.quads.iter().enumerate() {
-            for (k, &v) in q.iter().enumerate() {
-                pairs.push((v, (e as u32, k as u8)));
-            }
-        }
-        Csr::from_pairs(self.num_nodes(), &pairs)
+    /// Node -> (element, corner) incidences of every node.
+    pub(crate) fn incidences(&self) -> Incidences {
+        Incidences::new(&self.quads, self.num_nodes(), |_| true)
     }
 
-    /// Node -> edge neighbours, ascending, each once.
-    pub(crate) fn neighbours(&self) -> Csr<u32> {
-        let mut pairs = Vec::with_capacity(8 * self.quads.len());
-        for q in &self.quads {
-            for k in 0..4 {
-                let (a, b) = (q[k], q[(k + 1) % 4]);
-                pairs.push((a, b));
-                pairs.push((b, a));
+    /// Edge neighbours (ascending, each once) of the nodes `nodes` (ascending); the rows of
+    /// the other nodes are empty.
+    pub(crate) fn neighbours(&self, incid: &Incidences, nodes: &[u32]) -> Csr<u32> {
+        let n = self.num_nodes();
+        let mut start = vec![0u32; n + 1];
+        let mut items: Vec<u32> = Vec::with_capacity(4 * nodes.len());
+        let mut row: Vec<u32> = Vec::new();
+        let mut next = 0usize;
+        for &v in nodes {
+            row.clear();
+            for (e, k) in incid.get(v) {
+                let q = self.quads[e as usize];
+                row.push(q[(k as usize + 1) & 3]);
+                row.push(q[(k as usize + 3) & 3]);
             }
+            row.sort_unstable();
+            row.dedup();
+            items.extend_from_slice(&row);
+            let before = start[next];
+            start[next + 1..=v as usize].fill(before);
+            start[v as usize + 1] = items.len() as u32;
+            next = v as usize + 1;
         }
-        pairs.sort_unstable();
-        pairs.dedup();
-        Csr::from_pairs(self.num_nodes(), &pairs)
+        let last = start[next];
+        start[next + 1..].fill(last);
+        Csr { start, items }
     }
 
     /// Graph distance of every node from the boundary loops (0 on them), up to `limit`
-    /// (nodes farther get `limit + 1`).
-    pub(crate) fn rings(&self, nbrs: &Csr<u32>, limit: u32) -> Vec<u32> {
+    /// (nodes farther get `limit + 1`), by breadth-first search from the loops through the
+    /// incidences; and the nodes reached (ring at most `limit`), ascending.
+    pub(crate) fn rings(&self, incid: &Incidences, limit: u8) -> (Vec<u8>, Vec<u32>) {
+        assert!(limit < u8::MAX);
         let mut ring = vec![limit + 1; self.num_nodes()];
         let mut frontier: Vec<u32> = Vec::new();
         for l in &self.loops {
@@ -365,19 +398,25 @@ impl Work {
                 }
             }
         }
+        let mut reached = frontier.clone();
         for d in 1..=limit {
             let mut next = Vec::new();
             for &v in &frontier {
-                for &u in nbrs.get(v) {
-                    if ring[u as usize] > d {
-                        ring[u as usize] = d;
-                        next.push(u);
+                for (e, k) in incid.get(v) {
+                    let q = self.quads[e as usize];
+                    for u in [q[(k as usize + 1) & 3], q[(k as usize + 3) & 3]] {
+                        if ring[u as usize] > d {
+                            ring[u as usize] = d;
+                            next.push(u);
+                        }
                     }
                 }
             }
+            reached.extend_from_slice(&next);
             frontier = next;
         }
-        ring
+        reached.sort_unstable();
+        (ring, reached)
     }
 
     /// The corners of element `e` at the current positions.
@@ -395,5 +434,114 @@ impl Work {
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use bitvec::vec::BitVec;
+    use quadout::PinchMode;
+    use vfgrid::{BBox, Grid};
+
+    /// A staircase of several components from a picture (`#` retained, rows top down): a
+    /// ring with an island in its hole, a pinch, a bar.
+    pub(crate) fn picture_mesh(rows: &[&str], pinches: PinchMode) -> QuadMesh {
+        let (nx, ny) = (rows[0].len(), rows.len());
+        let grid = Grid::new(
+            BBox::new(DVec2::ZERO, DVec2::new(nx as f64, 0.8 * ny as f64)),
+            nx,
+            ny,
+        )
+        .unwrap();
+        let mut mask: BitVec = BitVec::repeat(false, nx * ny);
+        for (r, row) in rows.iter().enumerate() {
+            for (i, c) in row.chars().enumerate() {
+                mask.set((ny - 1 - r) * nx + i, c == '#');
+            }
+        }
+        QuadMesh::extract(&grid, &mask, pinches).unwrap()
+    }
+
+    pub(crate) const PICTURE: &[&str] = &[
+        "..............",
+        ".#######......",
+        ".#.....#..##..",
+        ".#.##..#..##..",
+        ".#.##..#....#.",
+        ".#.....#....#.",
+        ".#######..###.",
+        "..............",
+        "...####.......",
+        "..............",
+    ];
+
+    #[test]
+    fn incidences_neighbours_and_rings_agree_with_brute_force() {
+        for pinches in [PinchMode::Keep, PinchMode::Split] {
+            for pillow in [false, true] {
+                let mesh = picture_mesh(PICTURE, pinches);
+                let info = BoundaryInfo::new(&mesh);
+                let work = Work::new(&mesh, &info, pillow);
+                let n = work.num_nodes();
+                let incid = work.incidences();
+                for v in 0..n as u32 {
+                    let want: Vec<(u32, u8)> = work
+                        .quads
+                        .iter()
+                        .enumerate()
+                        .flat_map(|(e, q)| {
+                            (0..4)
+                                .filter(move |&k| q[k] == v)
+                                .map(move |k| (e as u32, k as u8))
+                        })
+                        .collect();
+                    assert_eq!(incid.get(v).collect::<Vec<_>>(), want, "node {v}");
+                }
+                let mut adjacent: Vec<Vec<u32>> = vec![Vec::new(); n];
+                for q in &work.quads {
+                    for k in 0..4 {
+                        adjacent[q[k] as usize].push(q[(k + 1) % 4]);
+                        adjacent[q[(k + 1) % 4] as usize].push(q[k]);
+                    }
+                }
+                for a in &mut adjacent {
+                    a.sort_unstable();
+                    a.dedup();
+                }
+                // Rings by repeated relaxation of distances.
+                let mut dist = vec![u32::MAX; n];
+                for e in work.boundary_edges() {
+                    dist[e[0] as usize] = 0;
+                }
+                for _ in 0..n {
+                    for v in 0..n {
+                        for &u in &adjacent[v] {
+                            if dist[u as usize] != u32::MAX {
+                                dist[v] = dist[v].min(dist[u as usize] + 1);
+                            }
+                        }
+                    }
+                }
+                let limit = 2u8;
+                let (ring, reached) = work.rings(&incid, limit);
+                for v in 0..n {
+                    assert_eq!(ring[v] as u32, dist[v].min(limit as u32 + 1), "node {v}");
+                }
+                let want: Vec<u32> = (0..n as u32)
+                    .filter(|&v| dist[v as usize] <= limit as u32)
+                    .collect();
+                assert_eq!(reached, want);
+                let nbrs = work.neighbours(&incid, &reached);
+                for v in 0..n as u32 {
+                    let expected: &[u32] = if reached.contains(&v) {
+                        &adjacent[v as usize]
+                    } else {
+                        &[]
+                    };
+                    assert_eq!(nbrs.get(v), expected, "node {v}");
+                }
+            }
+        }
     }
 }

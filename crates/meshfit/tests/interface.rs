@@ -56,6 +56,50 @@ fn crossings_of_messy_chesapeake_match_the_direct_sum() {
     }
 }
 
+// The soup's projection (one winding count for the side and the walk) is the provided
+// method's answer: the level's side, then the first crossing that way.
+#[test]
+fn projection_is_the_level_and_the_first_crossing() {
+    let lines = util::read_polylines(&util::fixture("chesapeake_lite_messy.txt"));
+    let (soup, _) = Soup::from_polylines(&lines).unwrap();
+    let grid = Grid::new(soup.bbox(), 128, 128).unwrap();
+    let iface = SoupInterface::new(&soup, &grid);
+    let h = grid.cell_size().length();
+    let by_level = |p: DVec2, n: DVec2, reach: f64| {
+        let g = iface.level(p);
+        if g == 0.0 {
+            return Some(p);
+        }
+        let b = if g > 0.0 {
+            p + reach * n
+        } else {
+            p - reach * n
+        };
+        iface.crossing(p, b).map(|c| c.point)
+    };
+    let bb = soup.bbox();
+    let mut found = 0;
+    // Points all over the box, and near the open ends (where the chords count).
+    let ends: Vec<DVec2> = soup
+        .local_open_ends()
+        .iter()
+        .map(|&(q, _)| q + soup.origin())
+        .collect();
+    for k in 0..4000 {
+        let f = DVec2::new((k as f64 * 0.618_034) % 1.0, (k as f64 * 0.414_214) % 1.0);
+        let p = if k % 2 == 0 {
+            bb.min + f * bb.size()
+        } else {
+            ends[k % ends.len()] + 2.0 * h * (f - DVec2::splat(0.5))
+        };
+        let n = DVec2::from_angle(k as f64 * 0.7);
+        let got = iface.project_along(p, n, h);
+        assert_eq!(got, by_level(p, n, h), "{p} along {n}");
+        found += usize::from(got.is_some());
+    }
+    assert!(found > 500, "{found} projections found");
+}
+
 #[test]
 fn level_is_the_winding_number_minus_a_half() {
     let lines = util::read_polylines(&util::fixture("chesapeake_lite_messy.txt"));

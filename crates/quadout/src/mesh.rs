@@ -308,8 +308,6 @@ impl QuadMesh {
             }
         }
         let n = nodes.len() as u32;
-        // Directed edges as sorted keys `a << 32 | b`, each with its side (element * 4 + s).
-        let mut edges: Vec<(u64, u32)> = Vec::with_capacity(4 * quads.len());
         for (e, q) in quads.iter().enumerate() {
             if element_cells[e] as usize >= grid.len() {
                 return bad(format!(
@@ -333,31 +331,54 @@ impl QuadMesh {
                     0.5 * area2
                 ));
             }
-            for s in 0..4 {
-                let key = (q[s] as u64) << 32 | q[(s + 1) % 4] as u64;
-                edges.push((key, (4 * e + s) as u32));
+        }
+        // Directed edges by their first node (compressed rows of sides `element * 4 + s`),
+        // each row sorted by the second node, then by side: the order of the keys
+        // `a << 32 | b` with their sides, without sorting them all.
+        let m4 = 4 * quads.len();
+        let side_to = |side: u32| quads[side as usize / 4][(side as usize % 4 + 1) % 4];
+        let mut start = vec![0u32; n as usize + 1];
+        for q in &quads {
+            for &v in q {
+                start[v as usize + 1] += 1;
             }
         }
-        edges.sort_unstable();
-        for w in edges.windows(2) {
-            if w[0].0 == w[1].0 {
-                return bad(format!(
-                    "edge {} -> {} is used by elements {} and {} in the same direction",
-                    w[0].0 >> 32,
-                    w[0].0 & 0xffff_ffff,
-                    w[0].1 / 4,
-                    w[1].1 / 4
-                ));
+        for v in 0..n as usize {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start[..n as usize].to_vec();
+        let mut sides = vec![0u32; m4];
+        for (e, q) in quads.iter().enumerate() {
+            for (s, &v) in q.iter().enumerate() {
+                sides[fill[v as usize] as usize] = (4 * e + s) as u32;
+                fill[v as usize] += 1;
             }
         }
-        let has = |a: u32, b: u32| {
-            let key = (a as u64) << 32 | b as u64;
-            edges.binary_search_by(|x| x.0.cmp(&key)).is_ok()
-        };
-        let boundary_count = edges
-            .iter()
-            .filter(|&&(k, _)| !has((k & 0xffff_ffff) as u32, (k >> 32) as u32))
-            .count();
+        drop(fill);
+        for a in 0..n {
+            let r = &mut sides[start[a as usize] as usize..start[a as usize + 1] as usize];
+            r.sort_unstable_by_key(|&side| (side_to(side), side));
+            for w in r.windows(2) {
+                if side_to(w[0]) == side_to(w[1]) {
+                    return bad(format!(
+                        "edge {a} -> {} is used by elements {} and {} in the same direction",
+                        side_to(w[0]),
+                        w[0] / 4,
+                        w[1] / 4
+                    ));
+                }
+            }
+        }
+        let row = |a: u32| &sides[start[a as usize] as usize..start[a as usize + 1] as usize];
+        let has = |a: u32, b: u32| row(a).iter().any(|&side| side_to(side) == b);
+        let boundary_count = (0..n)
+            .map(|a| {
+                row(a)
+                    .iter()
+                    .filter(|&&side| !has(side_to(side), a))
+                    .count()
+            })
+            .sum::<usize>();
         let mut seen = vec![false; 4 * quads.len()];
         let mut seen_count = 0;
         let m = quads.len() as u32;

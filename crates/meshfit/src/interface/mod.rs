@@ -72,9 +72,38 @@ pub trait Interface: Sync {
         out.first().copied()
     }
 
+    /// The interface point on the line through `p` along the unit vector `n` nearest `p` in
+    /// the right orientation (moving along `+n` crosses from inside to outside): from a
+    /// point inside, the first crossing along `+n`; from a point outside, the first along
+    /// `−n`; `p` itself when it is on the interface. Searched up to `reach`.
+    ///
+    /// Provided from [`Interface::level`] and [`Interface::crossing`]; an implementation
+    /// may answer the same faster (the fitting projects boundary nodes many times).
+    fn project_along(&self, p: DVec2, n: DVec2, reach: f64) -> Option<DVec2> {
+        project_along_by_level(self, p, n, reach)
+    }
+
     /// The sharp corners of the interface at the scale the interface was prepared for, each
     /// with its turning angle; corners turning by less than `min_turn_degrees` are left out.
     fn corners(&self, min_turn_degrees: f64) -> Vec<Corner>;
+}
+
+/// [`Interface::project_along`] from the level at `p` and the first crossing.
+pub(crate) fn project_along_by_level<I: Interface + ?Sized>(
+    iface: &I,
+    p: DVec2,
+    n: DVec2,
+    reach: f64,
+) -> Option<DVec2> {
+    let g = iface.level(p);
+    if g == 0.0 {
+        return Some(p);
+    }
+    if g > 0.0 {
+        iface.crossing(p, p + reach * n).map(|c| c.point)
+    } else {
+        iface.crossing(p, p - reach * n).map(|c| c.point)
+    }
 }
 
 /// Illinois (modified regula falsi) on a continuous `g` over `[t0, t1]` with `g(t0)` and

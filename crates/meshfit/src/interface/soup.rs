@@ -20,8 +20,10 @@ pub(crate) fn orient(a: DVec2, b: DVec2, p: DVec2) -> f64 {
     )
 }
 
-/// Cells of margin around the grid that the index and the reference rows cover.
-const MARGIN_CELLS: f64 = 4.0;
+/// Margin around the grid that the index and the reference rows cover, in cell diagonals
+/// (rounded up to whole cells on each axis): paths from the grid out to two diagonals (the
+/// Hausdorff reach) stay inside, on the exact path.
+const MARGIN_DIAGONALS: f64 = 4.0;
 
 /// The interface `w = ½` of a soup's generalized winding number `w`, prepared for the cells
 /// of a grid: level `w − ½`, positive inside.
@@ -57,7 +59,7 @@ const MARGIN_CELLS: f64 = 4.0;
 /// # Robustness
 /// The on-curve value is the mean of the one-sided limits (½ on an edge of a clean ring, as
 /// `winding` defines it), so a point exactly on the interface is a crossing at `t = 0`.
-/// Paths that leave the grid box grown by 4 cells, or stay degenerate under three
+/// Paths that leave the grid box grown by 4 cell diagonals, or stay degenerate under three
 /// perturbations, fall back to sampling the level at 64 points along the path with
 /// bisection: correct for sign changes the samples see, and slow (each evaluation scans
 /// the soup). An empty soup has no interface (level −½ everywhere).
@@ -67,6 +69,7 @@ pub struct SoupInterface<'s> {
     loops: Vec<Segment>,
     soup_segments: usize,
     chords: Option<ChordIntegrator<'s>>,
+    chord_bound: Option<ChordBound>,
     index: SegmentIndex,
     rows: Rows,
     cell: DVec2,
@@ -79,17 +82,19 @@ struct Degenerate;
 
 impl<'s> SoupInterface<'s> {
     /// Prepares the interface of `soup` for the cells of `grid`: a bucket index of the
-    /// soup's segments and chords over the grid box grown by four cells, the reference
-    /// crossing table, and the corners at the scale of one cell.
+    /// soup's segments and chords over the grid box grown by four cell diagonals, the
+    /// reference crossing table, a table bounding the chord term, and the corners at the
+    /// scale of one cell.
     ///
     /// Costs one pass over the segments per reference row they span plus sorting each
     /// row's crossings; memory is linear in the grid's cells and the crossings.
     pub fn new(soup: &'s Soup, grid: &Grid) -> SoupInterface<'s> {
         let origin = soup.origin();
         let cell = grid.cell_size();
-        let lo = grid.origin() - origin - MARGIN_CELLS * cell;
-        let nx = grid.nx() + 2 * MARGIN_CELLS as usize;
-        let ny = grid.ny() + 2 * MARGIN_CELLS as usize;
+        let margin = (MARGIN_DIAGONALS * cell.length() / cell).ceil();
+        let lo = grid.origin() - origin - margin * cell;
+        let nx = grid.nx() + 2 * margin.x as usize;
+        let ny = grid.ny() + 2 * margin.y as usize;
         let hi = lo + cell * DVec2::new(nx as f64, ny as f64);
         let mut loops: Vec<Segment> = soup.local_segments().to_vec();
         let soup_segments = loops.len();
@@ -104,12 +109,16 @@ impl<'s> SoupInterface<'s> {
         let index = SegmentIndex::new(loops.iter().map(|s| (s.p0, s.p1)), lo, bcell, bx, by);
         let rows = Rows::new(&loops, lo.y, cell.y, ny);
         let chords = (!soup.local_chords().is_empty()).then(|| ChordIntegrator::new(soup, cell));
+        let chord_bound = chords
+            .is_some()
+            .then(|| ChordBound::new(soup.local_chords(), lo, hi, cell));
         let mut iface = SoupInterface {
             soup,
             origin,
             loops,
             soup_segments,
             chords,
+            chord_bound,
             index,
             rows,
             cell,
@@ -137,6 +146,11 @@ impl<'s> SoupInterface<'s> {
     /// `(N, A)` at a local point: the loops' integer winding number and the chord angle, or
     /// `None` when the point or its path to the reference row meets the curve exactly.
     fn state(&self, p: DVec2) -> Option<(i64, f64)> {
+        Some((self.winding_n(p)?, self.chord_angle(p)))
+    }
+
+    /// `N` alone (see [`SoupInterface::state`]).
+    fn winding_n(&self, p: DVec2) -> Option<i64> {
         if !self.inside_region(p) {
             return None;
         }
@@ -144,7 +158,14 @@ impl<'s> SoupInterface<'s> {
         let q = DVec2::new(p.x, self.rows.y(r));
         let n_q = self.rows.count_right_of(r, q.x, &self.loops)?;
         let d = self.signed_crossings(q, p)?;
-        Some((n_q as i64 + d, self.chord_angle(p)))
+        Some(n_q as i64 + d)
+    }
+
+    /// True when the chord term cannot bring the level to zero anywhere in the local box
+    /// `[lo, hi]`: `|A| / 2π < 0.45` there ([`ChordBound`]), so the level has the sign of
+    /// `N − ½` and is at least 0.05 away from zero.
+    fn chords_far(&self, lo: DVec2, hi: DVec2) -> bool {
+        self.chord_bound.as_ref().is_none_or(|b| b.far(lo, hi))
     }
 
     /// Signed crossings of the loops by the path `q → p` (+1 entering a loop's left side),
@@ -153,18 +174,19 @@ impl<'s> SoupInterface<'s> {
         if q == p {
             return Some(0);
         }
-        let mut near = Vec::new();
-        self.index.query(q.min(p), q.max(p), &mut near);
-        let mut sum = 0i64;
-        for &k in &near {
-            let s = &self.loops[k as usize];
-            match classify(s, q, p) {
-                Hit::None => {}
-                Hit::Proper { sign, .. } => sum += sign as i64,
-                Hit::Degenerate => return None,
+        SCRATCH.with_borrow_mut(|near| {
+            self.index.query(q.min(p), q.max(p), near);
+            let mut sum = 0i64;
+            for &k in near.iter() {
+                let s = &self.loops[k as usize];
+                match classify(s, q, p) {
+                    Hit::None => {}
+                    Hit::Proper { sign, .. } => sum += sign as i64,
+                    Hit::Degenerate => return None,
+                }
             }
-        }
-        Some(sum)
+            Some(sum)
+        })
     }
 
     /// `w − ½` at a local point, with the perturbed and global fallbacks.
@@ -184,15 +206,28 @@ impl<'s> SoupInterface<'s> {
     }
 
     /// The exact walk along the local path `a → b`.
+    /// The walk, with `N` at `a` (and the chord angle there, if evaluated) when the caller
+    /// has it: the same walk without computing them again.
     fn walk(
         &self,
         a: DVec2,
         b: DVec2,
         first_only: bool,
         out: &mut Vec<Crossing>,
+        known: Option<(i64, Option<f64>)>,
     ) -> Result<(), Degenerate> {
         out.clear();
-        let Some((mut n, a_angle)) = self.state(a) else {
+        // Far from every open end the chord term cannot reach ½: the level is `N − ½` up to
+        // a term that never changes its sign, so the walk is exact with `N` alone (no roots
+        // inside a piece, no chord angles evaluated).
+        let smooth = self.chords.is_some() && !self.chords_far(a.min(b), a.max(b));
+        let state = match known {
+            Some((n, angle)) if smooth => Some((n, angle.unwrap_or_else(|| self.chord_angle(a)))),
+            Some((n, _)) => Some((n, 0.0)),
+            None if smooth => self.state(a),
+            None => self.winding_n(a).map(|n| (n, 0.0)),
+        };
+        let Some((mut n, a_angle)) = state else {
             if self.level_local(a) == 0.0 {
                 out.push(Crossing {
                     point: a + self.origin,
@@ -205,19 +240,20 @@ impl<'s> SoupInterface<'s> {
             }
             return Err(Degenerate);
         };
-        let mut near = Vec::new();
-        self.index.query(a.min(b), a.max(b), &mut near);
         let mut events: Vec<(f64, i32, u32, f64)> = Vec::new();
-        for &k in &near {
-            let s = &self.loops[k as usize];
-            match classify(s, a, b) {
-                Hit::None => {}
-                Hit::Proper { sign, t, u } => events.push((t, sign, k, u)),
-                Hit::Degenerate => return Err(Degenerate),
+        SCRATCH.with_borrow_mut(|near| {
+            self.index.query(a.min(b), a.max(b), near);
+            for &k in near.iter() {
+                let s = &self.loops[k as usize];
+                match classify(s, a, b) {
+                    Hit::None => {}
+                    Hit::Proper { sign, t, u } => events.push((t, sign, k, u)),
+                    Hit::Degenerate => return Err(Degenerate),
+                }
             }
-        }
+            Ok(())
+        })?;
         events.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
-        let smooth = self.chords.is_some();
         let at = |t: f64| a + t * (b - a);
         let g_a = n as f64 + a_angle / TAU - 0.5;
         if g_a == 0.0 {
@@ -464,6 +500,90 @@ impl<'s> SoupInterface<'s> {
     }
 }
 
+thread_local! {
+    /// The segment list of an index query, kept per thread (the queries are the hot loop of
+    /// fitting; the list is cleared by every query).
+    static SCRATCH: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// The crossings of a projection.
+    static CROSSINGS: std::cell::RefCell<Vec<Crossing>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Upper bounds of the chord term `|A| / 2π` over the tiles of a grid over the indexed
+/// region: a chord of length `L` at distance at least `d` from every point of a tile
+/// subtends at most `min(π, L / d)` there (`|dθ| <= ds / r`), the distance being taken to
+/// the chord's box (a lower bound). Where a box's bound is below [`ChordBound::FAR`], the
+/// level `N + A/2π − ½` has the sign of `N − ½` (an integer minus a half) with a margin of
+/// 0.05 that no rounding of `A` comes near.
+struct ChordBound {
+    origin: DVec2,
+    tile: DVec2,
+    nx: usize,
+    ny: usize,
+    bound: Vec<f64>,
+}
+
+impl ChordBound {
+    const FAR: f64 = 0.45;
+    /// At most this many tiles per axis, and tiles × chords at most `WORK`.
+    const MAX_TILES: usize = 256;
+    const WORK: usize = 1 << 22;
+
+    fn new(chords: &[Segment], lo: DVec2, hi: DVec2, cell: DVec2) -> ChordBound {
+        let per_axis = ((Self::WORK / chords.len().max(1)) as f64).sqrt() as usize;
+        let cells = ((hi - lo) / cell).ceil();
+        let nx = per_axis
+            .clamp(1, Self::MAX_TILES)
+            .min(cells.x.max(1.0) as usize);
+        let ny = per_axis
+            .clamp(1, Self::MAX_TILES)
+            .min(cells.y.max(1.0) as usize);
+        let tile = (hi - lo) / DVec2::new(nx as f64, ny as f64);
+        let boxes: Vec<(DVec2, DVec2, f64)> = chords
+            .iter()
+            .map(|c| (c.p0.min(c.p1), c.p0.max(c.p1), c.p0.distance(c.p1)))
+            .collect();
+        let mut bound = vec![0.0; nx * ny];
+        for j in 0..ny {
+            for i in 0..nx {
+                let t0 = lo + tile * DVec2::new(i as f64, j as f64);
+                let t1 = t0 + tile;
+                let mut sum = 0.0;
+                for &(c0, c1, len) in &boxes {
+                    let gap = (c0 - t1).max(t0 - c1).max(DVec2::ZERO);
+                    let d = gap.length();
+                    sum += if d > 0.0 {
+                        (len / d).min(std::f64::consts::PI)
+                    } else {
+                        std::f64::consts::PI
+                    };
+                }
+                bound[j * nx + i] = sum / TAU;
+            }
+        }
+        ChordBound {
+            origin: lo,
+            tile,
+            nx,
+            ny,
+            bound,
+        }
+    }
+
+    /// True when every tile the box `[lo, hi]` meets (widened by a relative 1e-9 of a tile)
+    /// bounds the chord term below [`ChordBound::FAR`]. Boxes reaching outside the tiles
+    /// are never far.
+    fn far(&self, lo: DVec2, hi: DVec2) -> bool {
+        let a = (lo - self.origin) / self.tile - DVec2::splat(1e-9);
+        let b = (hi - self.origin) / self.tile + DVec2::splat(1e-9);
+        if !(a.x >= 0.0 && a.y >= 0.0 && b.x < self.nx as f64 && b.y < self.ny as f64) {
+            return false;
+        }
+        let (i0, j0, i1, j1) = (a.x as usize, a.y as usize, b.x as usize, b.y as usize);
+        (j0..=j1).all(|j| (i0..=i1).all(|i| self.bound[j * self.nx + i] < Self::FAR))
+    }
+}
+
 /// Corners turning less than this are not kept at all (the option filters further).
 const MIN_CORNER_DEGREES: f64 = 10.0;
 
@@ -519,12 +639,17 @@ fn on_segment(s: &Segment, p: DVec2) -> bool {
         && p.y <= s.p0.y.max(s.p1.y)
 }
 
-impl Interface for SoupInterface<'_> {
-    fn level(&self, p: DVec2) -> f64 {
-        self.level_local(p - self.origin)
-    }
-
-    fn crossings(&self, a: DVec2, b: DVec2, first_only: bool, out: &mut Vec<Crossing>) {
+impl SoupInterface<'_> {
+    /// [`Interface::crossings`], with `N` at `a` (and the chord angle, if evaluated) given
+    /// for the exact walk from `a` when the caller has them.
+    fn crossings_from(
+        &self,
+        a: DVec2,
+        b: DVec2,
+        first_only: bool,
+        out: &mut Vec<Crossing>,
+        known: Option<(i64, Option<f64>)>,
+    ) {
         let (la, lb) = (a - self.origin, b - self.origin);
         let inside = self.inside_region(la) && self.inside_region(lb);
         let exact_start = |out: &mut Vec<Crossing>| {
@@ -534,7 +659,7 @@ impl Interface for SoupInterface<'_> {
             }
         };
         if inside {
-            if self.walk(la, lb, first_only, out).is_ok() {
+            if self.walk(la, lb, first_only, out, known).is_ok() {
                 exact_start(out);
                 return;
             }
@@ -547,7 +672,7 @@ impl Interface for SoupInterface<'_> {
                 let (pa, pb) = (la + eps * u, lb + eps * u);
                 if self.inside_region(pa)
                     && self.inside_region(pb)
-                    && self.walk(pa, pb, first_only, out).is_ok()
+                    && self.walk(pa, pb, first_only, out, None).is_ok()
                 {
                     return;
                 }
@@ -555,6 +680,40 @@ impl Interface for SoupInterface<'_> {
         }
         let tol = 1e-13 * (self.cell.x + self.cell.y) / (b - a).length().max(f64::MIN_POSITIVE);
         scan_crossings(|p| self.level(p), a, b, first_only, 64, tol, out);
+    }
+}
+
+impl Interface for SoupInterface<'_> {
+    fn level(&self, p: DVec2) -> f64 {
+        self.level_local(p - self.origin)
+    }
+
+    fn crossings(&self, a: DVec2, b: DVec2, first_only: bool, out: &mut Vec<Crossing>) {
+        self.crossings_from(a, b, first_only, out, None);
+    }
+
+    /// The side of `p` from `N` there (and the chord angle only near open ends, where it can
+    /// change the sign), then the walk from `p` with that `N`: the provided method's answer
+    /// with one winding count instead of two.
+    fn project_along(&self, p: DVec2, n: DVec2, reach: f64) -> Option<DVec2> {
+        let l = p - self.origin;
+        let Some(wn) = self.winding_n(l) else {
+            return super::project_along_by_level(self, p, n, reach);
+        };
+        let angle = (!self.chords_far(l, l)).then(|| self.chord_angle(l));
+        let g = wn as f64 + angle.map_or(0.0, |a| a / TAU) - 0.5;
+        if g == 0.0 {
+            return Some(p);
+        }
+        let b = if g > 0.0 {
+            p + reach * n
+        } else {
+            p - reach * n
+        };
+        CROSSINGS.with_borrow_mut(|out| {
+            self.crossings_from(p, b, true, out, Some((wn, angle)));
+            out.first().map(|c| c.point)
+        })
     }
 
     fn corners(&self, min_turn_degrees: f64) -> Vec<Corner> {
@@ -671,5 +830,68 @@ impl Rows {
             return None;
         }
         Some(count)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vfgrid::BBox;
+
+    // Where the table calls a box far from the open ends, the chord term there is below the
+    // bound (the direct sum of the chords' angles) and the level has the sign of `N − ½`;
+    // the table calls most of the box far and the points next to a chord near.
+    #[test]
+    fn the_chord_bound_holds_where_it_is_used() {
+        // Arcs of three circles with gaps (open chains), one crossing another.
+        let arc = |c: DVec2, r: f64, from: f64, to: f64| -> Vec<DVec2> {
+            (0..=64)
+                .map(|k| c + r * DVec2::from_angle(from + (to - from) * k as f64 / 64.0))
+                .collect()
+        };
+        let lines = vec![
+            arc(DVec2::new(0.0, 0.0), 1.0, 0.3, 6.0),
+            arc(DVec2::new(1.2, 0.4), 0.6, -2.0, 3.5),
+            arc(DVec2::new(-0.8, -0.9), 0.4, 1.0, 6.9),
+        ];
+        let (soup, _) = Soup::from_polylines(&lines).unwrap();
+        assert!(!soup.local_chords().is_empty());
+        let grid = Grid::new(
+            BBox::new(DVec2::new(-1.6, -1.6), DVec2::new(2.0, 1.4)),
+            48,
+            40,
+        )
+        .unwrap();
+        let iface = SoupInterface::new(&soup, &grid);
+        let chords: Vec<Segment> = soup.local_chords().to_vec();
+        let (lo, hi) = iface.region;
+        let (mut far, mut total) = (0, 0);
+        for k in 0..20_000 {
+            let f = DVec2::new((k as f64 * 0.618_034) % 1.0, (k as f64 * 0.414_214) % 1.0);
+            let p = lo + f * (hi - lo);
+            total += 1;
+            if !iface.chords_far(p, p) {
+                continue;
+            }
+            far += 1;
+            let sum: f64 = chords
+                .iter()
+                .map(|c| {
+                    let (a, b) = (c.p0 - p, c.p1 - p);
+                    a.perp_dot(b).atan2(a.dot(b)).abs()
+                })
+                .sum();
+            assert!(sum / TAU < ChordBound::FAR, "{p}: {sum}");
+            if let Some(n) = iface.winding_n(p) {
+                let g = iface.level_local(p);
+                assert_eq!(g > 0.0, n > 0, "{p}: level {g}, N {n}");
+                assert!(g.abs() >= 0.05, "{p}: level {g}");
+            }
+        }
+        assert!(far > total / 2, "{far} of {total} points far");
+        for c in &chords {
+            let m = 0.5 * (c.p0 + c.p1);
+            assert!(!iface.chords_far(m, m), "the middle of a chord is near");
+        }
     }
 }
