@@ -10,7 +10,7 @@
 use glam::DVec2;
 use rayon::prelude::*;
 
-use crate::index::SegmentIndex;
+use crate::index::{SegmentIndex, bucket_grid};
 use crate::interface::soup::orient;
 use crate::smooth::sj;
 use crate::topology::{Incidences, Work};
@@ -241,25 +241,23 @@ pub(crate) fn check_all(
     cell: f64,
     comps: &Components,
 ) -> (Problems, Vec<f64>, Vec<f64>) {
-    let per_element: Vec<(bool, f64, f64)> = work
+    let (ok, (sjs, areas)): (Vec<bool>, (Vec<f64>, Vec<f64>)) = work
         .quads
         .par_iter()
         .with_min_len(4096)
         .map(|q| {
             let c = q.map(|v| pos[v as usize]);
             let area = 0.5 * (0..4).map(|k| c[k].perp_dot(c[(k + 1) % 4])).sum::<f64>();
-            (element_ok(c), sj(c), area)
+            (element_ok(c), (sj(c), area))
         })
         .collect();
-    let bad_elements = per_element
+    let bad_elements = ok
         .iter()
         .enumerate()
-        .filter(|(_, x)| !x.0)
+        .filter(|(_, ok)| !**ok)
         .map(|(e, _)| e as u32)
         .collect();
-    let sjs = per_element.iter().map(|x| x.1).collect();
-    let areas = per_element.iter().map(|x| x.2).collect();
-    drop(per_element);
+    drop(ok);
     let edges = work.boundary_edges();
     let index = edge_index(&edges, pos, cell);
     let all: Vec<u32> = (0..edges.len() as u32).collect();
@@ -277,7 +275,7 @@ pub(crate) fn check_all(
 }
 
 /// The bucket index of the boundary edges at `pos` (`None` without edges), over their box
-/// grown by a cell, with buckets of about `cell` (at most 4096 per axis).
+/// grown by a cell, with buckets of about `cell` or coarser ([`bucket_grid`]).
 fn edge_index(edges: &[[u32; 2]], pos: &[DVec2], cell: f64) -> Option<SegmentIndex> {
     if edges.is_empty() {
         return None;
@@ -292,9 +290,7 @@ fn edge_index(edges: &[[u32; 2]], pos: &[DVec2], cell: f64) -> Option<SegmentInd
     let cell = cell.max(1e-300);
     let lo = lo - DVec2::splat(cell);
     let hi = hi + DVec2::splat(cell);
-    let nx = (((hi.x - lo.x) / cell).ceil() as usize).clamp(1, 4096);
-    let ny = (((hi.y - lo.y) / cell).ceil() as usize).clamp(1, 4096);
-    let bucket = DVec2::new((hi.x - lo.x) / nx as f64, (hi.y - lo.y) / ny as f64);
+    let (bucket, nx, ny) = bucket_grid(lo, hi, cell, edges.len());
     Some(SegmentIndex::new(
         edges
             .iter()
@@ -607,7 +603,7 @@ mod tests {
     fn incremental_checks_agree_with_brute_force() {
         let mesh = picture_mesh(PICTURE, PinchMode::Keep);
         let info = BoundaryInfo::new(&mesh);
-        let work = Work::new(&mesh, &info, true);
+        let work = Work::new(&mesh, info, true);
         assert_eq!(work.pinch_wedges.len(), 1, "the picture has one kept pinch");
         let incid = work.incidences();
         let comps = Components::new(&work);

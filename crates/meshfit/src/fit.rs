@@ -188,7 +188,7 @@ fn fit_in_pool<I: Interface>(
     let cell = h.x.max(h.y);
     let mut work = {
         let info = BoundaryInfo::new(staircase);
-        Work::new(staircase, &info, options.pillow)
+        Work::new(staircase, info, options.pillow)
     };
     let n0 = work.staircase_nodes;
     let n = work.num_nodes();
@@ -209,9 +209,9 @@ fn fit_in_pool<I: Interface>(
     let (_, missed) = project::snap_corners(&work, &mut targets, &corners, radius, 0.5 * radius);
     // The working positions start at the safe ones (the staircase, copies inset).
     let mut pos = std::mem::take(&mut work.pos);
-    for v in 0..n0 {
-        if let Target::Projected(p) | Target::Corner(p) = targets[v] {
-            pos[v] = p;
+    for (v, t) in targets.iter() {
+        if let Target::Projected(p) | Target::Corner(p) = t {
+            pos[v as usize] = p;
         }
     }
     for c in n0..n {
@@ -229,7 +229,7 @@ fn fit_in_pool<I: Interface>(
     let mut motion = vec![Motion::Fixed; n];
     for &v in &near {
         motion[v as usize] = match work.role[v as usize] {
-            Role::Boundary => match targets[v as usize] {
+            Role::Boundary => match targets.get(v) {
                 Target::Projected(_) => Motion::Slide,
                 _ => Motion::Fixed,
             },
@@ -523,7 +523,7 @@ fn describe(p: &Problems) -> String {
 
 fn boundary_report<I: Interface>(
     work: &Work,
-    targets: &[Target],
+    targets: &project::Targets,
     alpha: impl Fn(u32) -> f64,
     iface: &I,
     radius: f64,
@@ -565,7 +565,7 @@ fn boundary_report<I: Interface>(
                 relaxed.push(note);
             }
         } else {
-            match targets[v as usize] {
+            match targets.get(v) {
                 Target::Projected(_) => projected += 1,
                 Target::Corner(_) => on_corners += 1,
                 Target::Unprojected => {

@@ -21,6 +21,19 @@ pub(crate) struct SegmentIndex {
     items: Vec<u32>,
 }
 
+/// A bucket grid over the box `[lo, hi]` for `items` segments of about `cell` length:
+/// buckets of about `cell`, coarser where that would give more than `4 · items` buckets (a
+/// curve's segments fill few of them, and every bucket costs memory and a pass), at most
+/// 4096 per axis. Returns the bucket size and counts.
+pub(crate) fn bucket_grid(lo: DVec2, hi: DVec2, cell: f64, items: usize) -> (DVec2, usize, usize) {
+    let size = (hi - lo).max(DVec2::splat(f64::MIN_POSITIVE));
+    let budget = (4 * items).max(1024) as f64;
+    let cell = cell.max((size.x * size.y / budget).sqrt()).max(1e-300);
+    let nx = ((size.x / cell).ceil() as usize).clamp(1, 4096);
+    let ny = ((size.y / cell).ceil() as usize).clamp(1, 4096);
+    (DVec2::new(size.x / nx as f64, size.y / ny as f64), nx, ny)
+}
+
 impl SegmentIndex {
     /// Indexes `segments` (`(p0, p1)` pairs) over the region `origin + [0, nx·cell.x] ×
     /// [0, ny·cell.y]`.

@@ -35,17 +35,46 @@ pub(crate) fn outward_normal(pos: &[DVec2], prev: u32, v: u32, next: u32) -> DVe
     }
 }
 
+/// The targets of the boundary nodes (the others have [`Target::None`]), by node.
+pub(crate) struct Targets {
+    /// The boundary nodes, ascending.
+    nodes: Vec<u32>,
+    targets: Vec<Target>,
+}
+
+impl Targets {
+    /// The target of node `v`.
+    pub(crate) fn get(&self, v: u32) -> Target {
+        self.nodes
+            .binary_search(&v)
+            .map_or(Target::None, |k| self.targets[k])
+    }
+
+    /// Boundary nodes and their targets, by node.
+    pub(crate) fn iter(&self) -> impl Iterator<Item = (u32, Target)> + '_ {
+        self.nodes.iter().copied().zip(self.targets.iter().copied())
+    }
+
+    fn set(&mut self, v: u32, t: Target) {
+        let k = self
+            .nodes
+            .binary_search(&v)
+            .expect("only boundary nodes have targets");
+        self.targets[k] = t;
+    }
+}
+
 /// Projects every boundary node of `work` (positions = staircase) onto the interface:
 /// along its outward normal first, then along the normal turned by ±45°, each within
 /// `radius` of the node. The nearest point found wins.
-pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Vec<Target> {
-    let n = work.staircase_nodes;
-    (0..n)
-        .into_par_iter()
-        .map(|v| {
-            if work.role[v] != Role::Boundary {
-                return Target::None;
-            }
+pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Targets {
+    let nodes: Vec<u32> = (0..work.staircase_nodes as u32)
+        .filter(|&v| work.role[v as usize] == Role::Boundary)
+        .collect();
+    let targets = nodes
+        .par_iter()
+        .map(|&v| {
+            let v = v as usize;
             let (prev, next) = (work.prev[v], work.next[v]);
             if prev == NONE || next == NONE {
                 return Target::None;
@@ -66,7 +95,8 @@ pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Vec<T
             }
             best.map_or(Target::Unprojected, Target::Projected)
         })
-        .collect()
+        .collect();
+    Targets { nodes, targets }
 }
 
 /// Puts the corners of the interface on boundary nodes: each corner goes to the boundary
@@ -77,7 +107,7 @@ pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Vec<T
 /// candidate node) left without one.
 pub(crate) fn snap_corners(
     work: &Work,
-    targets: &mut [Target],
+    targets: &mut Targets,
     corners: &[Corner],
     radius: f64,
     reach: f64,
@@ -90,9 +120,9 @@ pub(crate) fn snap_corners(
     let mut buckets: std::collections::HashMap<(i64, i64), Vec<u32>> =
         std::collections::HashMap::new();
     let key = |p: DVec2| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
-    for (v, t) in targets.iter().enumerate() {
+    for (v, t) in targets.iter() {
         if let Target::Projected(p) = t {
-            buckets.entry(key(*p)).or_default().push(v as u32);
+            buckets.entry(key(p)).or_default().push(v);
         }
     }
     let mut pairs: Vec<(f64, usize, u32)> = Vec::new();
@@ -104,7 +134,7 @@ pub(crate) fn snap_corners(
                     continue;
                 };
                 for &v in list {
-                    let Target::Projected(p) = targets[v as usize] else {
+                    let Target::Projected(p) = targets.get(v) else {
                         continue;
                     };
                     let d = p.distance(corner.point);
@@ -123,11 +153,11 @@ pub(crate) fn snap_corners(
     }
     let mut kept = 0;
     for (_, c, v) in pairs {
-        if corner_used[c] || !matches!(targets[v as usize], Target::Projected(_)) {
+        if corner_used[c] || !matches!(targets.get(v), Target::Projected(_)) {
             continue;
         }
         corner_used[c] = true;
-        targets[v as usize] = Target::Corner(corners[c].point);
+        targets.set(v, Target::Corner(corners[c].point));
         kept += 1;
     }
     let missed = (0..corners.len())

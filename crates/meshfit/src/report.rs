@@ -3,7 +3,7 @@
 use glam::DVec2;
 use rayon::prelude::*;
 
-use crate::index::SegmentIndex;
+use crate::index::{SegmentIndex, bucket_grid};
 use crate::interface::Interface;
 
 /// Element quality of a fitted mesh.
@@ -384,10 +384,7 @@ pub(crate) fn hausdorff(
         }
         let lo = lo - DVec2::splat(reach);
         let hi = hi + DVec2::splat(reach);
-        let bucket = cell.max(1e-300);
-        let nx = (((hi.x - lo.x) / bucket).ceil() as usize).clamp(1, 4096);
-        let ny = (((hi.y - lo.y) / bucket).ceil() as usize).clamp(1, 4096);
-        let size = DVec2::new((hi.x - lo.x) / nx as f64, (hi.y - lo.y) / ny as f64);
+        let (size, nx, ny) = bucket_grid(lo, hi, cell, edges.len());
         let index = SegmentIndex::new(
             edges
                 .iter()

@@ -151,18 +151,16 @@ pub(crate) const SAFE_SPLIT: f64 = 0.04;
 impl Work {
     /// The working mesh of `mesh` with one layer of pillow elements along every loop when
     /// `pillow`, else the staircase itself. Positions start at the safe positions.
-    pub(crate) fn new(mesh: &QuadMesh, info: &BoundaryInfo, pillow: bool) -> Work {
+    pub(crate) fn new(mesh: &QuadMesh, info: BoundaryInfo, pillow: bool) -> Work {
         let grid = mesh.grid();
         let hmin = grid.cell_size().x.min(grid.cell_size().y);
         let n0 = mesh.num_nodes();
         let m0 = mesh.num_elements();
         let quads0 = mesh.quads();
-        let grid_pos: Vec<DVec2> = (0..n0 as u32)
-            .map(|v| {
-                let (i, j) = mesh.node_grid_coords(v);
-                grid.node(i, j)
-            })
-            .collect();
+        let grid_pos = |v: usize| {
+            let (i, j) = mesh.node_grid_coords(v as u32);
+            grid.node(i, j)
+        };
         // Node -> (element, corner) incidences of the boundary nodes (the fans need no more).
         let incid = Incidences::new(quads0, n0, |v| info.visits[v as usize] > 0);
         // Split pinch copies: boundary nodes sharing their grid node with another node.
@@ -174,8 +172,8 @@ impl Work {
             }
         }
         // Fans of each boundary node: element groups around it connected through edges at
-        // it. fan[(e, k)] is the fan index of element e's corner k at a boundary node.
-        let mut fan_of_corner: Vec<[u8; 4]> = vec![[0; 4]; m0];
+        // it. fan_label[i] is the fan of the incidence incid.items[i] (a boundary corner).
+        let mut fan_label: Vec<u8> = vec![0; incid.items.len()];
         let mut fans_at: Vec<u8> = vec![0; n0];
         for v in 0..n0 {
             if info.visits[v] == 0 {
@@ -207,6 +205,7 @@ impl Work {
             }
             let mut label = vec![u8::MAX; inc.len()];
             let mut count = 0u8;
+            let row = incid.start[v] as usize;
             for a in 0..inc.len() {
                 let r = find(&mut parent, a);
                 if label[r] == u8::MAX {
@@ -214,11 +213,19 @@ impl Work {
                     count += 1;
                 }
                 label[a] = label[r];
-                let (e, k) = inc[a];
-                fan_of_corner[e as usize][k as usize] = label[a];
+                fan_label[row + a] = label[a];
             }
             fans_at[v] = count;
         }
+        // The fan of element e's corner k at boundary node v.
+        let fan_of_corner = |v: u32, e: u32, k: u8| -> u8 {
+            let row = incid.start[v as usize] as usize;
+            let at = incid
+                .get(v)
+                .position(|x| x == (e, k))
+                .expect("a corner at a boundary node is one of its incidences");
+            fan_label[row + at]
+        };
         // Each fan's incoming and outgoing boundary sides at its node: the element edges at
         // the node (from the fan's elements) that are boundary sides.
         let mut boundary_sides = std::collections::HashSet::new();
@@ -230,8 +237,9 @@ impl Work {
         }
         let fan_sides = |v: usize, fan: u8| -> Option<(u32, u32)> {
             let (mut inc, mut out) = (None, None);
-            for (e, k) in incid.get(v as u32) {
-                if fan_of_corner[e as usize][k as usize] != fan {
+            let row = incid.start[v] as usize;
+            for (at, (e, k)) in incid.get(v as u32).enumerate() {
+                if fan_label[row + at] != fan {
                     continue;
                 }
                 let q = quads0[e as usize];
@@ -246,8 +254,8 @@ impl Work {
             Some((inc?, out?))
         };
         let bisector = |v: usize, a: u32, w: u32| -> DVec2 {
-            let d1 = (grid_pos[a as usize] - grid_pos[v]).normalize_or_zero();
-            let d2 = (grid_pos[w as usize] - grid_pos[v]).normalize_or_zero();
+            let d1 = (grid_pos(a as usize) - grid_pos(v)).normalize_or_zero();
+            let d2 = (grid_pos(w as usize) - grid_pos(v)).normalize_or_zero();
             // Material sector: from d2 counter-clockwise to d1.
             let mut ang = d2.perp_dot(d1).atan2(d2.dot(d1));
             if ang <= 0.0 {
@@ -266,7 +274,7 @@ impl Work {
                 pinch_wedges.push((v as u32, wedges));
             }
         }
-        let mut safe: Vec<DVec2> = grid_pos.clone();
+        let mut safe: Vec<DVec2> = (0..n0).map(grid_pos).collect();
         for v in 0..n0 {
             if split[v] && fans_at[v] == 1 {
                 safe[v] += SAFE_SPLIT * hmin * fan_bisector(v, 0);
@@ -292,7 +300,7 @@ impl Work {
                 if fans_at[v] > 0 {
                     first_copy[v] = next_id;
                     for f in 0..fans_at[v] {
-                        safe.push(grid_pos[v] + SAFE_INSET * hmin * fan_bisector(v, f));
+                        safe.push(grid_pos(v) + SAFE_INSET * hmin * fan_bisector(v, f));
                         node_grid.push(mesh.node_grid_indices()[v]);
                         role.push(Role::Copy);
                         copy_of.push(v as u32);
@@ -301,13 +309,16 @@ impl Work {
                 }
             }
             let copy = |v: u32, e: usize, k: usize| -> u32 {
-                first_copy[v as usize] + fan_of_corner[e][k] as u32
+                first_copy[v as usize] + fan_of_corner(v, e as u32, k as u8) as u32
             };
-            for (e, q) in quads.iter_mut().enumerate() {
-                for k in 0..4 {
-                    if fans_at[q[k] as usize] > 0 {
-                        q[k] = copy(q[k], e, k);
-                    }
+            // The elements at each boundary node take its copies, fan by fan.
+            for v in 0..n0 {
+                if fans_at[v] == 0 {
+                    continue;
+                }
+                let row = incid.start[v] as usize;
+                for (at, (e, k)) in incid.get(v as u32).enumerate() {
+                    quads[e as usize][k as usize] = first_copy[v] + fan_label[row + at] as u32;
                 }
             }
             for l in &mut loops {
@@ -336,8 +347,8 @@ impl Work {
             loops,
             role,
             copy_of,
-            prev: info.prev.clone(),
-            next: info.next.clone(),
+            prev: info.prev,
+            next: info.next,
             staircase_nodes: n0,
             staircase_elements: m0,
             pinch_wedges,
@@ -482,7 +493,7 @@ pub(crate) mod tests {
             for pillow in [false, true] {
                 let mesh = picture_mesh(PICTURE, pinches);
                 let info = BoundaryInfo::new(&mesh);
-                let work = Work::new(&mesh, &info, pillow);
+                let work = Work::new(&mesh, info, pillow);
                 let n = work.num_nodes();
                 let incid = work.incidences();
                 for v in 0..n as u32 {

@@ -718,13 +718,15 @@ impl QuadMesh {
         }
         let mut parent: Vec<u32> = (0..self.num_nodes() as u32).collect();
         let mut used = vec![false; self.num_nodes()];
+        // The corners of a quad are connected: three unions per quad, the smaller root
+        // kept (the roots of a mesh numbered row by row then stay near the front).
         for q in self.quads() {
-            for k in 0..4 {
-                let (a, b) = (q[k], q[(k + 1) % 4]);
-                used[a as usize] = true;
-                let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+            used[q[0] as usize] = true;
+            for k in 1..4 {
+                used[q[k] as usize] = true;
+                let (ra, rb) = (find(&mut parent, q[0]), find(&mut parent, q[k]));
                 if ra != rb {
-                    parent[ra as usize] = rb;
+                    parent[ra.max(rb) as usize] = ra.min(rb);
                 }
             }
         }

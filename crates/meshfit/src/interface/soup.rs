@@ -1,6 +1,5 @@
 //! The level set `w = ½` of the generalized winding number of a segment soup.
 
-use std::collections::HashMap;
 use std::f64::consts::TAU;
 
 use glam::DVec2;
@@ -205,6 +204,17 @@ impl<'s> SoupInterface<'s> {
         self.soup.winding_number(p + self.origin) - 0.5
     }
 
+    /// A number with the sign of the level at a local point (and zero exactly where it is):
+    /// `N − ½` where the chord term cannot change the sign, else the level.
+    fn level_sign_local(&self, p: DVec2) -> f64 {
+        if self.chords_far(p, p)
+            && let Some(n) = self.winding_n(p)
+        {
+            return n as f64 - 0.5;
+        }
+        self.level_local(p)
+    }
+
     /// The exact walk along the local path `a → b`.
     /// The walk, with `N` at `a` (and the chord angle there, if evaluated) when the caller
     /// has it: the same walk without computing them again.
@@ -387,25 +397,45 @@ impl<'s> SoupInterface<'s> {
         if segs.is_empty() {
             return Vec::new();
         }
+        // Chains: a segment's successor is the one segment starting where it ends, when it is
+        // the only one ending there (and likewise backwards); vertices by their exact bits.
         let key = |p: DVec2| (p.x.to_bits(), p.y.to_bits());
-        let mut outgoing: HashMap<(u64, u64), (u32, u32)> = HashMap::with_capacity(segs.len());
-        let mut incoming: HashMap<(u64, u64), (u32, u32)> = HashMap::with_capacity(segs.len());
-        for (k, s) in segs.iter().enumerate() {
-            outgoing.entry(key(s.p0)).or_insert((k as u32, 0)).1 += 1;
-            incoming.entry(key(s.p1)).or_insert((k as u32, 0)).1 += 1;
-        }
-        let unique = |m: &HashMap<(u64, u64), (u32, u32)>, p: DVec2| match m.get(&key(p)) {
-            Some(&(k, 1)) => Some(k as usize),
-            _ => None,
+        let sorted = |end: fn(&Segment) -> DVec2| {
+            let mut v: Vec<((u64, u64), u32)> = segs
+                .iter()
+                .enumerate()
+                .map(|(k, s)| (key(end(s)), k as u32))
+                .collect();
+            v.sort_unstable();
+            v
         };
-        let succ = |k: usize| {
-            let p = segs[k].p1;
-            unique(&incoming, p).and(unique(&outgoing, p))
+        let outgoing = sorted(|s| s.p0);
+        let incoming = sorted(|s| s.p1);
+        let unique = |m: &[((u64, u64), u32)], p: DVec2| {
+            let key = key(p);
+            let lo = m.partition_point(|x| x.0 < key);
+            (lo < m.len() && m[lo].0 == key && (lo + 1 == m.len() || m[lo + 1].0 != key))
+                .then(|| m[lo].1 as usize)
         };
-        let pred = |k: usize| {
-            let p = segs[k].p0;
-            unique(&outgoing, p).and(unique(&incoming, p))
-        };
+        let succ_of: Vec<u32> = (0..segs.len())
+            .map(|k| {
+                let p = segs[k].p1;
+                unique(&incoming, p)
+                    .and(unique(&outgoing, p))
+                    .map_or(u32::MAX, |x| x as u32)
+            })
+            .collect();
+        let pred_of: Vec<u32> = (0..segs.len())
+            .map(|k| {
+                let p = segs[k].p0;
+                unique(&outgoing, p)
+                    .and(unique(&incoming, p))
+                    .map_or(u32::MAX, |x| x as u32)
+            })
+            .collect();
+        drop((outgoing, incoming));
+        let succ = |k: usize| (succ_of[k] != u32::MAX).then(|| succ_of[k] as usize);
+        let pred = |k: usize| (pred_of[k] != u32::MAX).then(|| pred_of[k] as usize);
         let half = 0.5 * h;
         // The point at arc length `half` from the vertex `segs[k].p1` backwards (through
         // segment k first) or forwards (through its successor first).
@@ -448,21 +478,28 @@ impl<'s> SoupInterface<'s> {
             }
         }
         // Non-maximum suppression within half a cell, then the interface test.
-        let mut buckets: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
         let cell_of = |p: DVec2| ((p.x / half).floor() as i64, (p.y / half).floor() as i64);
-        for (c, &(p, _, _, _)) in candidates.iter().enumerate() {
-            buckets.entry(cell_of(p)).or_default().push(c);
-        }
+        let mut buckets: Vec<((i64, i64), usize)> = candidates
+            .iter()
+            .enumerate()
+            .map(|(c, &(p, _, _, _))| (cell_of(p), c))
+            .collect();
+        buckets.sort_unstable();
+        let bucket = |cell: (i64, i64)| {
+            let lo = buckets.partition_point(|x| x.0 < cell);
+            buckets[lo..]
+                .iter()
+                .take_while(move |x| x.0 == cell)
+                .map(|x| x.1)
+        };
         let mut corners = Vec::new();
         for (c, &(p, turn, k, left)) in candidates.iter().enumerate() {
             let (bi, bj) = cell_of(p);
             let beaten = (-1..=1).any(|di| {
                 (-1..=1).any(|dj| {
-                    buckets.get(&(bi + di, bj + dj)).is_some_and(|list| {
-                        list.iter().any(|&o| {
-                            let (q, t, _, _) = candidates[o];
-                            o != c && q.distance(p) <= half && (t > turn || (t == turn && o < c))
-                        })
+                    bucket((bi + di, bj + dj)).any(|o| {
+                        let (q, t, _, _) = candidates[o];
+                        o != c && q.distance(p) <= half && (t > turn || (t == turn && o < c))
                     })
                 })
             });
@@ -480,8 +517,8 @@ impl<'s> SoupInterface<'s> {
             let bis = DVec2::from_angle(0.5 * local).rotate(f.normalize_or_zero());
             let eta = 1e-6 * h;
             let (g1, g2) = (
-                self.level_local(p + eta * bis),
-                self.level_local(p - eta * bis),
+                self.level_sign_local(p + eta * bis),
+                self.level_sign_local(p - eta * bis),
             );
             if (g1 > 0.0) != (g2 > 0.0) && g1 != 0.0 && g2 != 0.0 {
                 let material = if g1 > 0.0 {
