@@ -186,10 +186,12 @@ fn fit_in_pool<I: Interface>(
     let h = grid.cell_size();
     let radius = h.length();
     let cell = h.x.max(h.y);
-    let mut work = {
-        let info = BoundaryInfo::new(staircase);
-        Work::new(staircase, info, options.pillow)
-    };
+    // The staircase's Betti numbers (the fitted mesh must have them) alongside the working
+    // mesh: both are serial passes over the whole mesh.
+    let (mut work, expected) = rayon::join(
+        || Work::new(staircase, BoundaryInfo::new(staircase), options.pillow),
+        || staircase.betti(),
+    );
     let n0 = work.staircase_nodes;
     let n = work.num_nodes();
 
@@ -450,34 +452,55 @@ fn fit_in_pool<I: Interface>(
         options,
     );
     drop(targets);
-    let hausdorff = options.hausdorff.then(|| {
-        let band = band_cells(staircase);
-        hausdorff(
-            interface,
-            &work.pos,
-            &work.boundary_edges(),
-            &grid,
-            &band,
-            2.0 * radius,
-            cell,
-        )
-    });
     // Summed in element order (a parallel sum would depend on the thread count).
     let area: f64 = areas.iter().sum();
     drop(areas);
-
     let pillow_elements = work.quads.len() - work.staircase_elements;
-    let mut mesh = QuadMesh::from_parts(MeshParts {
-        grid,
-        nodes: work.pos,
-        node_grid: work.node_grid,
-        quads: work.quads,
-        element_cells: work.elem_cell,
-        loops: work.loops,
-    })?;
-    carry_fields(staircase, &mut mesh)?;
+    // The Hausdorff distance (parallel) alongside the output mesh and its Betti numbers
+    // (serial): the distance needs only the boundary edges, with their own copy of the
+    // endpoints.
+    let hausdorff_input = options.hausdorff.then(|| {
+        let edges = work.boundary_edges();
+        let ends: Vec<DVec2> = edges
+            .iter()
+            .flat_map(|e| [work.pos[e[0] as usize], work.pos[e[1] as usize]])
+            .collect();
+        let edges: Vec<[u32; 2]> = (0..edges.len() as u32)
+            .map(|k| [2 * k, 2 * k + 1])
+            .collect();
+        (ends, edges)
+    });
+    let Work {
+        pos,
+        node_grid,
+        quads,
+        elem_cell,
+        loops,
+        ..
+    } = work;
+    let (hausdorff, mesh) = rayon::join(
+        || {
+            hausdorff_input.map(|(ends, edges)| {
+                let band = band_cells(staircase);
+                hausdorff(interface, &ends, &edges, &grid, &band, 2.0 * radius, cell)
+            })
+        },
+        || -> Result<QuadMesh, Error> {
+            let mut mesh = QuadMesh::from_parts(MeshParts {
+                grid,
+                nodes: pos,
+                node_grid,
+                quads,
+                element_cells: elem_cell,
+                loops,
+            })?;
+            carry_fields(staircase, &mut mesh)?;
+            mesh.betti();
+            Ok(mesh)
+        },
+    );
+    let mesh = mesh?;
     let betti = mesh.betti();
-    let expected = staircase.betti();
     if betti != expected {
         return Err(Error::new(ErrorKind::GuaranteeFailed(format!(
             "Betti numbers {betti:?} differ from the cells' {expected:?}"

@@ -255,7 +255,7 @@ pub(crate) fn distance_along(
     reach: f64,
 ) -> Option<f64> {
     let mut best: Option<f64> = None;
-    let mut out = Vec::with_capacity(1);
+    let mut out = [None; 6];
     let d45 = DVec2::from_angle(std::f64::consts::FRAC_PI_4);
     let tries: [&[DVec2]; 2] = [
         &[n, -n],
@@ -269,15 +269,18 @@ pub(crate) fn distance_along(
         ],
     ];
     for dirs in tries {
-        for &dir in dirs {
-            iface.crossings(p, p + reach * dir, true, &mut out);
-            if let Some(c) = out.first() {
-                let mut d = c.point.distance(p);
-                if let Some((a, b)) = c.piece {
-                    d = d.min(point_segment_distance(p, a, b));
-                }
-                best = Some(best.map_or(d, |x: f64| x.min(d)));
+        let mut ends = [DVec2::ZERO; 6];
+        for (end, &dir) in ends.iter_mut().zip(dirs) {
+            *end = p + reach * dir;
+        }
+        let out = &mut out[..dirs.len()];
+        iface.first_crossings(p, &ends[..dirs.len()], out);
+        for c in out.iter().flatten() {
+            let mut d = c.point.distance(p);
+            if let Some((a, b)) = c.piece {
+                d = d.min(point_segment_distance(p, a, b));
             }
+            best = Some(best.map_or(d, |x: f64| x.min(d)));
         }
         if best.is_some() {
             break;

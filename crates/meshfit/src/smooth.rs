@@ -301,9 +301,11 @@ impl<'a, I: Interface> Smoother<'a, I> {
                 let snapshot: &[DVec2] = pos;
                 let moves = map_nodes(class, |v| {
                     let p = self.laplace_target(snapshot, v)?;
-                    if smart {
-                        let before = self.quality_at(snapshot, v);
-                        if self.below(snapshot, v, p, before.min(goal)) {
+                    // Refused when below `t = min(before, goal)`: never when nothing is below
+                    // `goal` (t <= goal), so the quality before is needed only otherwise.
+                    if smart && self.below(snapshot, v, p, goal) {
+                        let t = self.quality_at(snapshot, v).min(goal);
+                        if t == goal || self.below(snapshot, v, p, t) {
                             return None;
                         }
                     }

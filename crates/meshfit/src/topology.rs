@@ -148,6 +148,13 @@ pub(crate) const SAFE_INSET: f64 = 0.2;
 /// Offset of the two copies of a split pinch node into their own cells in the safe mesh.
 pub(crate) const SAFE_SPLIT: f64 = 0.04;
 
+/// The items in a vector with room for `room` more.
+fn with_room<T>(room: usize, items: impl ExactSizeIterator<Item = T>) -> Vec<T> {
+    let mut v = Vec::with_capacity(items.len() + room);
+    v.extend(items);
+    v
+}
+
 impl Work {
     /// The working mesh of `mesh` with one layer of pillow elements along every loop when
     /// `pillow`, else the staircase itself. Positions start at the safe positions.
@@ -228,13 +235,15 @@ impl Work {
         };
         // Each fan's incoming and outgoing boundary sides at its node: the element edges at
         // the node (from the fan's elements) that are boundary sides.
-        let mut boundary_sides = std::collections::HashSet::new();
+        let mut boundary_sides: Vec<(u32, u32)> = Vec::new();
         for l in mesh.loops() {
             for &s in &l.sides {
                 let [a, b] = mesh.side_nodes(s);
-                boundary_sides.insert((a, b));
+                boundary_sides.push((a, b));
             }
         }
+        boundary_sides.sort_unstable();
+        let is_boundary_side = |a: u32, b: u32| boundary_sides.binary_search(&(a, b)).is_ok();
         let fan_sides = |v: usize, fan: u8| -> Option<(u32, u32)> {
             let (mut inc, mut out) = (None, None);
             let row = incid.start[v] as usize;
@@ -244,10 +253,10 @@ impl Work {
                 }
                 let q = quads0[e as usize];
                 let (a, w) = (q[(k as usize + 3) % 4], q[(k as usize + 1) % 4]);
-                if boundary_sides.contains(&(a, v as u32)) {
+                if is_boundary_side(a, v as u32) {
                     inc = Some(a);
                 }
-                if boundary_sides.contains(&(v as u32, w)) {
+                if is_boundary_side(v as u32, w) {
                     out = Some(w);
                 }
             }
@@ -274,23 +283,34 @@ impl Work {
                 pinch_wedges.push((v as u32, wedges));
             }
         }
-        let mut safe: Vec<DVec2> = (0..n0).map(grid_pos).collect();
+        // Room for the pillow copies and elements (one of each per fan and per loop side).
+        let (copies, sides) = if pillow {
+            let copies = fans_at.iter().map(|&f| f as usize).sum::<usize>();
+            (
+                copies,
+                mesh.loops().iter().map(|l| l.sides.len()).sum::<usize>(),
+            )
+        } else {
+            (0, 0)
+        };
+        let mut safe: Vec<DVec2> = with_room(copies, (0..n0).map(grid_pos));
         for v in 0..n0 {
             if split[v] && fans_at[v] == 1 {
                 safe[v] += SAFE_SPLIT * hmin * fan_bisector(v, 0);
             }
         }
-        let mut role: Vec<Role> = (0..n0)
-            .map(|v| match info.visits[v] {
+        let mut role: Vec<Role> = with_room(
+            copies,
+            info.visits.iter().map(|&visits| match visits {
                 0 => Role::Interior,
                 1 => Role::Boundary,
                 _ => Role::Pinch,
-            })
-            .collect();
-        let mut node_grid = mesh.node_grid_indices().to_vec();
-        let mut copy_of = vec![NONE; n0];
-        let mut quads: Vec<[u32; 4]> = quads0.to_vec();
-        let mut elem_cell = mesh.element_cells().to_vec();
+            }),
+        );
+        let mut node_grid = with_room(copies, mesh.node_grid_indices().iter().copied());
+        let mut copy_of = with_room(copies, std::iter::repeat_n(NONE, n0));
+        let mut quads: Vec<[u32; 4]> = with_room(sides, quads0.iter().copied());
+        let mut elem_cell = with_room(sides, mesh.element_cells().iter().copied());
         let mut loops = mesh.loops().to_vec();
         if pillow {
             // Copy ids: first_copy[v] + fan.

@@ -175,6 +175,18 @@ pub struct QuadMesh {
     loops: Vec<BoundaryLoop>,
     cell_fields: Vec<Field>,
     node_fields: Vec<Field>,
+    /// [`QuadMesh::betti`], once computed (the elements never change after construction).
+    betti: BettiCache,
+}
+
+/// A computed value that is not part of the mesh: every two caches are equal.
+#[derive(Clone, Debug, Default)]
+struct BettiCache(std::sync::OnceLock<[usize; 2]>);
+
+impl PartialEq for BettiCache {
+    fn eq(&self, _: &BettiCache) -> bool {
+        true
+    }
 }
 
 impl QuadMesh {
@@ -252,6 +264,7 @@ impl QuadMesh {
             loops: Vec::new(),
             cell_fields: Vec::new(),
             node_fields: Vec::new(),
+            betti: BettiCache::default(),
         };
         mesh.loops = mesh.trace_loops(mask);
         Ok(mesh)
@@ -447,6 +460,7 @@ impl QuadMesh {
             loops,
             cell_fields: Vec::new(),
             node_fields: Vec::new(),
+            betti: BettiCache::default(),
         })
     }
 
@@ -708,7 +722,12 @@ impl QuadMesh {
     /// its node graph, `b1 = b0 − χ` with the Euler characteristic `χ = V − E + F` of the
     /// used nodes, distinct edges and quads. A kept pinch node joins its two cells; a split
     /// one does not. Independent of any persistence computation, so it checks predictions.
+    /// Computed once per mesh (the elements never change; moving nodes does not matter).
     pub fn betti(&self) -> [usize; 2] {
+        *self.betti.0.get_or_init(|| self.compute_betti())
+    }
+
+    fn compute_betti(&self) -> [usize; 2] {
         fn find(parent: &mut [u32], mut x: u32) -> u32 {
             while parent[x as usize] != x {
                 parent[x as usize] = parent[parent[x as usize] as usize];
@@ -722,11 +741,14 @@ impl QuadMesh {
         // kept (the roots of a mesh numbered row by row then stay near the front).
         for q in self.quads() {
             used[q[0] as usize] = true;
+            let mut ra = find(&mut parent, q[0]);
             for k in 1..4 {
                 used[q[k] as usize] = true;
-                let (ra, rb) = (find(&mut parent, q[0]), find(&mut parent, q[k]));
+                let rb = find(&mut parent, q[k]);
                 if ra != rb {
-                    parent[ra.max(rb) as usize] = ra.min(rb);
+                    let root = ra.min(rb);
+                    parent[ra.max(rb) as usize] = root;
+                    ra = root;
                 }
             }
         }

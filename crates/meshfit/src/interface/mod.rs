@@ -72,6 +72,17 @@ pub trait Interface: Sync {
         out.first().copied()
     }
 
+    /// The first crossing of each path `p → ends[k]` into `out[k]` (`None` where the path
+    /// crosses nothing): [`Interface::crossing`] of each. `out` is as long as `ends`.
+    ///
+    /// Provided; an implementation may answer the same faster by sharing the work at `p`.
+    fn first_crossings(&self, p: DVec2, ends: &[DVec2], out: &mut [Option<Crossing>]) {
+        assert_eq!(ends.len(), out.len(), "one answer per path");
+        for (o, &b) in out.iter_mut().zip(ends) {
+            *o = self.crossing(p, b);
+        }
+    }
+
     /// The interface point on the line through `p` along the unit vector `n` nearest `p` in
     /// the right orientation (moving along `+n` crosses from inside to outside): from a
     /// point inside, the first crossing along `+n`; from a point outside, the first along

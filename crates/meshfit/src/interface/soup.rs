@@ -753,6 +753,19 @@ impl Interface for SoupInterface<'_> {
         })
     }
 
+    /// `N` at `p` counted once for all the walks from `p` (the chord angle there only where
+    /// a walk needs it): the provided method's answers.
+    fn first_crossings(&self, p: DVec2, ends: &[DVec2], out: &mut [Option<Crossing>]) {
+        assert_eq!(ends.len(), out.len(), "one answer per path");
+        let known = self.winding_n(p - self.origin).map(|n| (n, None));
+        CROSSINGS.with_borrow_mut(|found| {
+            for (o, &b) in out.iter_mut().zip(ends) {
+                self.crossings_from(p, b, true, found, known);
+                *o = found.first().copied();
+            }
+        });
+    }
+
     fn corners(&self, min_turn_degrees: f64) -> Vec<Corner> {
         self.corners
             .iter()
@@ -929,6 +942,52 @@ mod tests {
         for c in &chords {
             let m = 0.5 * (c.p0 + c.p1);
             assert!(!iface.chords_far(m, m), "the middle of a chord is near");
+        }
+    }
+
+    // The shared walk start gives each path's first crossing exactly as a walk of its own,
+    // from points anywhere: on the curve (vertices and segments), near the open ends, outside
+    // the region.
+    #[test]
+    fn first_crossings_are_the_crossings_of_each_path() {
+        let arc = |c: DVec2, r: f64, from: f64, to: f64| -> Vec<DVec2> {
+            (0..=40)
+                .map(|k| c + r * DVec2::from_angle(from + (to - from) * k as f64 / 40.0))
+                .collect()
+        };
+        let lines = vec![
+            arc(DVec2::new(0.0, 0.0), 1.0, 0.3, 6.0),
+            arc(DVec2::new(1.2, 0.4), 0.6, -2.0, 3.5),
+            vec![
+                DVec2::new(-1.0, -1.2),
+                DVec2::new(1.0, -1.2),
+                DVec2::new(0.0, -0.2),
+            ],
+        ];
+        let (soup, _) = Soup::from_polylines(&lines).unwrap();
+        let grid = Grid::new(
+            BBox::new(DVec2::new(-1.6, -1.6), DVec2::new(2.0, 1.4)),
+            36,
+            30,
+        )
+        .unwrap();
+        let iface = SoupInterface::new(&soup, &grid);
+        let reach = 0.3;
+        let mut points: Vec<DVec2> = lines.iter().flatten().copied().collect();
+        points.extend(lines[0].windows(2).map(|w| w[0].lerp(w[1], 0.37)));
+        points.extend((0..400).map(|k| {
+            let f = DVec2::new((k as f64 * 0.618_034) % 1.0, (k as f64 * 0.414_214) % 1.0);
+            DVec2::new(-1.8, -1.8) + f * DVec2::new(4.0, 3.4)
+        }));
+        let mut out = [None; 6];
+        for (k, &p) in points.iter().enumerate() {
+            let ends: Vec<DVec2> = (0..6)
+                .map(|d| p + reach * DVec2::from_angle(0.4 * k as f64 + d as f64 * 1.1))
+                .collect();
+            iface.first_crossings(p, &ends, &mut out);
+            for (d, &b) in ends.iter().enumerate() {
+                assert_eq!(out[d], iface.crossing(p, b), "point {k} ({p}), path {d}");
+            }
         }
     }
 }
