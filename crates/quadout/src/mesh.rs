@@ -735,8 +735,13 @@ impl QuadMesh {
             }
             x
         }
-        let mut parent: Vec<u32> = (0..self.num_nodes() as u32).collect();
-        let mut used = vec![false; self.num_nodes()];
+        let n = self.num_nodes();
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        let mut used = vec![false; n];
+        // Distinct undirected edges, without hashing: each edge is listed at its smaller node
+        // (compressed rows), each node's short list sorted and deduplicated. The rows are
+        // counted in the same pass as the unions.
+        let mut start = vec![0u32; n + 1];
         // The corners of a quad are connected: three unions per quad, the smaller root
         // kept (the roots of a mesh numbered row by row then stay near the front).
         for q in self.quads() {
@@ -751,22 +756,6 @@ impl QuadMesh {
                     ra = root;
                 }
             }
-        }
-        let edges = self.count_distinct_edges();
-        let vertices = used.iter().filter(|&&u| u).count();
-        let b0 = (0..self.num_nodes() as u32)
-            .filter(|&v| used[v as usize] && find(&mut parent, v) == v)
-            .count();
-        let euler = vertices as i64 - edges as i64 + self.num_elements() as i64;
-        [b0, (b0 as i64 - euler).max(0) as usize]
-    }
-
-    /// Distinct undirected edges of the quads, without hashing: each edge is listed at its
-    /// smaller node (compressed rows), and each node's short list is sorted and deduplicated.
-    fn count_distinct_edges(&self) -> usize {
-        let n = self.num_nodes();
-        let mut start = vec![0u32; n + 1];
-        for q in self.quads() {
             for k in 0..4 {
                 start[q[k].min(q[(k + 1) % 4]) as usize + 1] += 1;
             }
@@ -774,26 +763,40 @@ impl QuadMesh {
         for v in 0..n {
             start[v + 1] += start[v];
         }
-        let mut fill = start.clone();
+        // Filled from the end of each row: `start[v + 1]` moves back to the row's start.
         let mut other = vec![0u32; start[n] as usize];
         for q in self.quads() {
             for k in 0..4 {
                 let (a, b) = (q[k], q[(k + 1) % 4]);
                 let (lo, hi) = (a.min(b) as usize, a.max(b));
-                other[fill[lo] as usize] = hi;
-                fill[lo] += 1;
+                start[lo + 1] -= 1;
+                other[start[lo + 1] as usize] = hi;
             }
         }
-        (0..n)
-            .map(|v| {
-                let row = &mut other[start[v] as usize..start[v + 1] as usize];
-                row.sort_unstable();
-                row.iter()
-                    .enumerate()
-                    .filter(|&(k, &x)| k == 0 || row[k - 1] != x)
-                    .count()
-            })
-            .sum()
+        // Now start[v + 1] is where row v begins, and row v ends where row v + 1 begins.
+        let total = other.len();
+        let mut edges = 0usize;
+        for v in 0..n {
+            let s = start[v + 1] as usize;
+            let e = if v + 2 <= n {
+                start[v + 2] as usize
+            } else {
+                total
+            };
+            let row = &mut other[s..e];
+            row.sort_unstable();
+            edges += row
+                .iter()
+                .enumerate()
+                .filter(|&(k, &x)| k == 0 || row[k - 1] != x)
+                .count();
+        }
+        let vertices = used.iter().filter(|&&u| u).count();
+        let b0 = (0..n as u32)
+            .filter(|&v| used[v as usize] && find(&mut parent, v) == v)
+            .count();
+        let euler = vertices as i64 - edges as i64 + self.num_elements() as i64;
+        [b0, (b0 as i64 - euler).max(0) as usize]
     }
 
     /// The smallest box holding every node, `None` for an empty mesh.
