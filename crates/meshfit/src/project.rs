@@ -35,50 +35,59 @@ pub(crate) fn outward_normal(pos: &[DVec2], prev: u32, v: u32, next: u32) -> DVe
     }
 }
 
-/// The interface point on the line through `p` along `n` nearest `p` in the right
-/// orientation: moving along `+n` crosses from inside to outside. Searched up to `reach` on
-/// both sides (from inside: outwards; from outside: inwards).
-pub(crate) fn project_along(
-    iface: &impl Interface,
-    p: DVec2,
-    n: DVec2,
-    reach: f64,
-) -> Option<DVec2> {
-    let g = iface.level(p);
-    if g == 0.0 {
-        return Some(p);
+/// The targets of the boundary nodes (the others have [`Target::None`]), by node.
+pub(crate) struct Targets {
+    /// The boundary nodes, ascending.
+    nodes: Vec<u32>,
+    targets: Vec<Target>,
+}
+
+impl Targets {
+    /// The target of node `v`.
+    pub(crate) fn get(&self, v: u32) -> Target {
+        self.nodes
+            .binary_search(&v)
+            .map_or(Target::None, |k| self.targets[k])
     }
-    if g > 0.0 {
-        iface.crossing(p, p + reach * n).map(|c| c.point)
-    } else {
-        iface.crossing(p, p - reach * n).map(|c| c.point)
+
+    /// Boundary nodes and their targets, by node.
+    pub(crate) fn iter(&self) -> impl Iterator<Item = (u32, Target)> + '_ {
+        self.nodes.iter().copied().zip(self.targets.iter().copied())
+    }
+
+    fn set(&mut self, v: u32, t: Target) {
+        let k = self
+            .nodes
+            .binary_search(&v)
+            .expect("only boundary nodes have targets");
+        self.targets[k] = t;
     }
 }
 
 /// Projects every boundary node of `work` (positions = staircase) onto the interface:
 /// along its outward normal first, then along the normal turned by ±45°, each within
 /// `radius` of the node. The nearest point found wins.
-pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Vec<Target> {
-    let n = work.staircase_nodes;
-    (0..n)
-        .into_par_iter()
-        .map(|v| {
-            if work.role[v] != Role::Boundary {
-                return Target::None;
-            }
+pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Targets {
+    let nodes: Vec<u32> = (0..work.staircase_nodes as u32)
+        .filter(|&v| work.role[v as usize] == Role::Boundary)
+        .collect();
+    let targets = nodes
+        .par_iter()
+        .map(|&v| {
+            let v = v as usize;
             let (prev, next) = (work.prev[v], work.next[v]);
             if prev == NONE || next == NONE {
                 return Target::None;
             }
             let p = work.pos[v];
             let normal = outward_normal(&work.pos, prev, v as u32, next);
-            if let Some(t) = project_along(iface, p, normal, radius) {
+            if let Some(t) = iface.project_along(p, normal, radius) {
                 return Target::Projected(t);
             }
             let mut best: Option<DVec2> = None;
             for angle in [std::f64::consts::FRAC_PI_4, -std::f64::consts::FRAC_PI_4] {
                 let d = DVec2::from_angle(angle).rotate(normal);
-                if let Some(t) = project_along(iface, p, d, radius)
+                if let Some(t) = iface.project_along(p, d, radius)
                     && best.is_none_or(|b| t.distance(p) < b.distance(p))
                 {
                     best = Some(t);
@@ -86,7 +95,8 @@ pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Vec<T
             }
             best.map_or(Target::Unprojected, Target::Projected)
         })
-        .collect()
+        .collect();
+    Targets { nodes, targets }
 }
 
 /// Puts the corners of the interface on boundary nodes: each corner goes to the boundary
@@ -97,7 +107,7 @@ pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Vec<T
 /// candidate node) left without one.
 pub(crate) fn snap_corners(
     work: &Work,
-    targets: &mut [Target],
+    targets: &mut Targets,
     corners: &[Corner],
     radius: f64,
     reach: f64,
@@ -110,9 +120,9 @@ pub(crate) fn snap_corners(
     let mut buckets: std::collections::HashMap<(i64, i64), Vec<u32>> =
         std::collections::HashMap::new();
     let key = |p: DVec2| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
-    for (v, t) in targets.iter().enumerate() {
+    for (v, t) in targets.iter() {
         if let Target::Projected(p) = t {
-            buckets.entry(key(*p)).or_default().push(v as u32);
+            buckets.entry(key(p)).or_default().push(v);
         }
     }
     let mut pairs: Vec<(f64, usize, u32)> = Vec::new();
@@ -124,7 +134,7 @@ pub(crate) fn snap_corners(
                     continue;
                 };
                 for &v in list {
-                    let Target::Projected(p) = targets[v as usize] else {
+                    let Target::Projected(p) = targets.get(v) else {
                         continue;
                     };
                     let d = p.distance(corner.point);
@@ -143,11 +153,11 @@ pub(crate) fn snap_corners(
     }
     let mut kept = 0;
     for (_, c, v) in pairs {
-        if corner_used[c] || !matches!(targets[v as usize], Target::Projected(_)) {
+        if corner_used[c] || !matches!(targets.get(v), Target::Projected(_)) {
             continue;
         }
         corner_used[c] = true;
-        targets[v as usize] = Target::Corner(corners[c].point);
+        targets.set(v, Target::Corner(corners[c].point));
         kept += 1;
     }
     let missed = (0..corners.len())

@@ -13,30 +13,60 @@ pub(crate) struct Csr<T> {
 }
 
 impl<T: Copy> Csr<T> {
-    pub(crate) fn from_pairs(keys: usize, pairs: &[(u32, T)]) -> Csr<T> {
-        let mut start = vec![0u32; keys + 1];
-        for &(k, _) in pairs {
-            start[k as usize + 1] += 1;
-        }
-        for k in 0..keys {
-            start[k + 1] += start[k];
-        }
-        let mut fill = start.clone();
-        let mut items: Vec<T> = Vec::with_capacity(pairs.len());
-        // Placeholders, overwritten below (T: Copy, pairs non-empty when items are needed).
-        if let Some(&(_, first)) = pairs.first() {
-            items.resize(pairs.len(), first);
-        }
-        for &(k, v) in pairs {
-            items[fill[k as usize] as usize] = v;
-            fill[k as usize] += 1;
-        }
-        Csr { start, items }
-    }
-
     pub(crate) fn get(&self, k: u32) -> &[T] {
         let (s, e) = (self.start[k as usize], self.start[k as usize + 1]);
         &self.items[s as usize..e as usize]
+    }
+}
+
+/// Node → `(element, corner)` incidences in compressed rows, each row in element order,
+/// packed as `element << 2 | corner`.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Incidences {
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Incidences {
+    /// The incidences of the nodes `keep` accepts (the other rows empty), by counting sort
+    /// over the elements: linear, no pairs materialised.
+    pub(crate) fn new(quads: &[[u32; 4]], nodes: usize, keep: impl Fn(u32) -> bool) -> Incidences {
+        assert!(
+            quads.len() < 1 << 30,
+            "more elements than incidences can index"
+        );
+        let mut start = vec![0u32; nodes + 1];
+        for q in quads {
+            for &v in q {
+                if keep(v) {
+                    start[v as usize + 1] += 1;
+                }
+            }
+        }
+        for v in 0..nodes {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start[..nodes].to_vec();
+        let mut items = vec![0u32; start[nodes] as usize];
+        for (e, q) in quads.iter().enumerate() {
+            for (k, &v) in q.iter().enumerate() {
+                if keep(v) {
+                    let slot = &mut fill[v as usize];
+                    items[*slot as usize] = (e as u32) << 2 | k as u32;
+                    *slot += 1;
+                }
+            }
+        }
+        Incidences { start, items }
+    }
+
+    /// The `(element, corner)` pairs at node `v`, in element order.
+    #[inline]
+    pub(crate) fn get(&self, v: u32) -> impl ExactSizeIterator<Item = (u32, u8)> + Clone + '_ {
+        let (s, e) = (self.start[v as usize], self.start[v as usize + 1]);
+        self.items[s as usize..e as usize]
+            .iter()
+            .map(|&x| (x >> 2, (x & 3) as u8))
     }
 }
 
@@ -118,29 +148,28 @@ pub(crate) const SAFE_INSET: f64 = 0.2;
 /// Offset of the two copies of a split pinch node into their own cells in the safe mesh.
 pub(crate) const SAFE_SPLIT: f64 = 0.04;
 
+/// The items in a vector with room for `room` more.
+fn with_room<T>(room: usize, items: impl ExactSizeIterator<Item = T>) -> Vec<T> {
+    let mut v = Vec::with_capacity(items.len() + room);
+    v.extend(items);
+    v
+}
+
 impl Work {
     /// The working mesh of `mesh` with one layer of pillow elements along every loop when
     /// `pillow`, else the staircase itself. Positions start at the safe positions.
-    pub(crate) fn new(mesh: &QuadMesh, info: &BoundaryInfo, pillow: bool) -> Work {
+    pub(crate) fn new(mesh: &QuadMesh, info: BoundaryInfo, pillow: bool) -> Work {
         let grid = mesh.grid();
         let hmin = grid.cell_size().x.min(grid.cell_size().y);
         let n0 = mesh.num_nodes();
         let m0 = mesh.num_elements();
         let quads0 = mesh.quads();
-        let grid_pos: Vec<DVec2> = (0..n0 as u32)
-            .map(|v| {
-                let (i, j) = mesh.node_grid_coords(v);
-                grid.node(i, j)
-            })
-            .collect();
-        // Node -> (element, corner) incidences.
-        let mut pairs = Vec::with_capacity(4 * m0);
-        for (e, q) in quads0.iter().enumerate() {
-            for (k, &v) in q.iter().enumerate() {
-                pairs.push((v, (e as u32, k as u8)));
-            }
-        }
-        let incid = Csr::from_pairs(n0, &pairs);
+        let grid_pos = |v: usize| {
+            let (i, j) = mesh.node_grid_coords(v as u32);
+            grid.node(i, j)
+        };
+        // Node -> (element, corner) incidences of the boundary nodes (the fans need no more).
+        let incid = Incidences::new(quads0, n0, |v| info.visits[v as usize] > 0);
         // Split pinch copies: boundary nodes sharing their grid node with another node.
         let mut split = vec![false; n0];
         for v in 1..n0 {
@@ -150,14 +179,14 @@ impl Work {
             }
         }
         // Fans of each boundary node: element groups around it connected through edges at
-        // it. fan[(e, k)] is the fan index of element e's corner k at a boundary node.
-        let mut fan_of_corner: Vec<[u8; 4]> = vec![[0; 4]; m0];
+        // it. fan_label[i] is the fan of the incidence incid.items[i] (a boundary corner).
+        let mut fan_label: Vec<u8> = vec![0; incid.items.len()];
         let mut fans_at: Vec<u8> = vec![0; n0];
         for v in 0..n0 {
             if info.visits[v] == 0 {
                 continue;
             }
-            let inc = incid.get(v as u32);
+            let inc: Vec<(u32, u8)> = incid.get(v as u32).collect();
             let mut parent: Vec<usize> = (0..inc.len()).collect();
             fn find(p: &mut [usize], mut x: usize) -> usize {
                 while p[x] != x {
@@ -183,6 +212,7 @@ impl Work {
             }
             let mut label = vec![u8::MAX; inc.len()];
             let mut count = 0u8;
+            let row = incid.start[v] as usize;
             for a in 0..inc.len() {
                 let r = find(&mut parent, a);
                 if label[r] == u8::MAX {
@@ -190,40 +220,51 @@ impl Work {
                     count += 1;
                 }
                 label[a] = label[r];
-                let (e, k) = inc[a];
-                fan_of_corner[e as usize][k as usize] = label[a];
+                fan_label[row + a] = label[a];
             }
             fans_at[v] = count;
         }
+        // The fan of element e's corner k at boundary node v.
+        let fan_of_corner = |v: u32, e: u32, k: u8| -> u8 {
+            let row = incid.start[v as usize] as usize;
+            let at = incid
+                .get(v)
+                .position(|x| x == (e, k))
+                .expect("a corner at a boundary node is one of its incidences");
+            fan_label[row + at]
+        };
         // Each fan's incoming and outgoing boundary sides at its node: the element edges at
         // the node (from the fan's elements) that are boundary sides.
-        let mut boundary_sides = std::collections::HashSet::new();
+        let mut boundary_sides: Vec<(u32, u32)> = Vec::new();
         for l in mesh.loops() {
             for &s in &l.sides {
                 let [a, b] = mesh.side_nodes(s);
-                boundary_sides.insert((a, b));
+                boundary_sides.push((a, b));
             }
         }
+        boundary_sides.sort_unstable();
+        let is_boundary_side = |a: u32, b: u32| boundary_sides.binary_search(&(a, b)).is_ok();
         let fan_sides = |v: usize, fan: u8| -> Option<(u32, u32)> {
             let (mut inc, mut out) = (None, None);
-            for &(e, k) in incid.get(v as u32) {
-                if fan_of_corner[e as usize][k as usize] != fan {
+            let row = incid.start[v] as usize;
+            for (at, (e, k)) in incid.get(v as u32).enumerate() {
+                if fan_label[row + at] != fan {
                     continue;
                 }
                 let q = quads0[e as usize];
                 let (a, w) = (q[(k as usize + 3) % 4], q[(k as usize + 1) % 4]);
-                if boundary_sides.contains(&(a, v as u32)) {
+                if is_boundary_side(a, v as u32) {
                     inc = Some(a);
                 }
-                if boundary_sides.contains(&(v as u32, w)) {
+                if is_boundary_side(v as u32, w) {
                     out = Some(w);
                 }
             }
             Some((inc?, out?))
         };
         let bisector = |v: usize, a: u32, w: u32| -> DVec2 {
-            let d1 = (grid_pos[a as usize] - grid_pos[v]).normalize_or_zero();
-            let d2 = (grid_pos[w as usize] - grid_pos[v]).normalize_or_zero();
+            let d1 = (grid_pos(a as usize) - grid_pos(v)).normalize_or_zero();
+            let d2 = (grid_pos(w as usize) - grid_pos(v)).normalize_or_zero();
             // Material sector: from d2 counter-clockwise to d1.
             let mut ang = d2.perp_dot(d1).atan2(d2.dot(d1));
             if ang <= 0.0 {
@@ -242,23 +283,34 @@ impl Work {
                 pinch_wedges.push((v as u32, wedges));
             }
         }
-        let mut safe: Vec<DVec2> = grid_pos.clone();
+        // Room for the pillow copies and elements (one of each per fan and per loop side).
+        let (copies, sides) = if pillow {
+            let copies = fans_at.iter().map(|&f| f as usize).sum::<usize>();
+            (
+                copies,
+                mesh.loops().iter().map(|l| l.sides.len()).sum::<usize>(),
+            )
+        } else {
+            (0, 0)
+        };
+        let mut safe: Vec<DVec2> = with_room(copies, (0..n0).map(grid_pos));
         for v in 0..n0 {
             if split[v] && fans_at[v] == 1 {
                 safe[v] += SAFE_SPLIT * hmin * fan_bisector(v, 0);
             }
         }
-        let mut role: Vec<Role> = (0..n0)
-            .map(|v| match info.visits[v] {
+        let mut role: Vec<Role> = with_room(
+            copies,
+            info.visits.iter().map(|&visits| match visits {
                 0 => Role::Interior,
                 1 => Role::Boundary,
                 _ => Role::Pinch,
-            })
-            .collect();
-        let mut node_grid = mesh.node_grid_indices().to_vec();
-        let mut copy_of = vec![NONE; n0];
-        let mut quads: Vec<[u32; 4]> = quads0.to_vec();
-        let mut elem_cell = mesh.element_cells().to_vec();
+            }),
+        );
+        let mut node_grid = with_room(copies, mesh.node_grid_indices().iter().copied());
+        let mut copy_of = with_room(copies, std::iter::repeat_n(NONE, n0));
+        let mut quads: Vec<[u32; 4]> = with_room(sides, quads0.iter().copied());
+        let mut elem_cell = with_room(sides, mesh.element_cells().iter().copied());
         let mut loops = mesh.loops().to_vec();
         if pillow {
             // Copy ids: first_copy[v] + fan.
@@ -268,7 +320,7 @@ impl Work {
                 if fans_at[v] > 0 {
                     first_copy[v] = next_id;
                     for f in 0..fans_at[v] {
-                        safe.push(grid_pos[v] + SAFE_INSET * hmin * fan_bisector(v, f));
+                        safe.push(grid_pos(v) + SAFE_INSET * hmin * fan_bisector(v, f));
                         node_grid.push(mesh.node_grid_indices()[v]);
                         role.push(Role::Copy);
                         copy_of.push(v as u32);
@@ -277,13 +329,16 @@ impl Work {
                 }
             }
             let copy = |v: u32, e: usize, k: usize| -> u32 {
-                first_copy[v as usize] + fan_of_corner[e][k] as u32
+                first_copy[v as usize] + fan_of_corner(v, e as u32, k as u8) as u32
             };
-            for (e, q) in quads.iter_mut().enumerate() {
-                for k in 0..4 {
-                    if fans_at[q[k] as usize] > 0 {
-                        q[k] = copy(q[k], e, k);
-                    }
+            // The elements at each boundary node take its copies, fan by fan.
+            for v in 0..n0 {
+                if fans_at[v] == 0 {
+                    continue;
+                }
+                let row = incid.start[v] as usize;
+                for (at, (e, k)) in incid.get(v as u32).enumerate() {
+                    quads[e as usize][k as usize] = first_copy[v] + fan_label[row + at] as u32;
                 }
             }
             for l in &mut loops {
@@ -312,8 +367,8 @@ impl Work {
             loops,
             role,
             copy_of,
-            prev: info.prev.clone(),
-            next: info.next.clone(),
+            prev: info.prev,
+            next: info.next,
             staircase_nodes: n0,
             staircase_elements: m0,
             pinch_wedges,
@@ -321,38 +376,47 @@ impl Work {
     }
 
     pub(crate) fn num_nodes(&self) -> usize {
-        self.pos.len()
+        self.safe.len()
     }
 
-    /// Node -> (element, corner) incidences.
-    pub(crate) fn incidences(&self) -> Csr<(u32, u8)> {
-        let mut pairs = Vec::with_capacity(4 * self.quads.len());
-        for (e, q) in self.quads.iter().enumerate() {
-            for (k, &v) in q.iter().enumerate() {
-                pairs.push((v, (e as u32, k as u8)));
-            }
-        }
-        Csr::from_pairs(self.num_nodes(), &pairs)
+    /// Node -> (element, corner) incidences of every node.
+    pub(crate) fn incidences(&self) -> Incidences {
+        Incidences::new(&self.quads, self.num_nodes(), |_| true)
     }
 
-    /// Node -> edge neighbours, ascending, each once.
-    pub(crate) fn neighbours(&self) -> Csr<u32> {
-        let mut pairs = Vec::with_capacity(8 * self.quads.len());
-        for q in &self.quads {
-            for k in 0..4 {
-                let (a, b) = (q[k], q[(k + 1) % 4]);
-                pairs.push((a, b));
-                pairs.push((b, a));
+    /// Edge neighbours (ascending, each once) of the nodes `nodes` (ascending); the rows of
+    /// the other nodes are empty.
+    pub(crate) fn neighbours(&self, incid: &Incidences, nodes: &[u32]) -> Csr<u32> {
+        let n = self.num_nodes();
+        let mut start = vec![0u32; n + 1];
+        let mut items: Vec<u32> = Vec::with_capacity(4 * nodes.len());
+        let mut row: Vec<u32> = Vec::new();
+        let mut next = 0usize;
+        for &v in nodes {
+            row.clear();
+            for (e, k) in incid.get(v) {
+                let q = self.quads[e as usize];
+                row.push(q[(k as usize + 1) & 3]);
+                row.push(q[(k as usize + 3) & 3]);
             }
+            row.sort_unstable();
+            row.dedup();
+            items.extend_from_slice(&row);
+            let before = start[next];
+            start[next + 1..=v as usize].fill(before);
+            start[v as usize + 1] = items.len() as u32;
+            next = v as usize + 1;
         }
-        pairs.sort_unstable();
-        pairs.dedup();
-        Csr::from_pairs(self.num_nodes(), &pairs)
+        let last = start[next];
+        start[next + 1..].fill(last);
+        Csr { start, items }
     }
 
     /// Graph distance of every node from the boundary loops (0 on them), up to `limit`
-    /// (nodes farther get `limit + 1`).
-    pub(crate) fn rings(&self, nbrs: &Csr<u32>, limit: u32) -> Vec<u32> {
+    /// (nodes farther get `limit + 1`), by breadth-first search from the loops through the
+    /// incidences; and the nodes reached (ring at most `limit`), ascending.
+    pub(crate) fn rings(&self, incid: &Incidences, limit: u8) -> (Vec<u8>, Vec<u32>) {
+        assert!(limit < u8::MAX);
         let mut ring = vec![limit + 1; self.num_nodes()];
         let mut frontier: Vec<u32> = Vec::new();
         for l in &self.loops {
@@ -365,19 +429,25 @@ impl Work {
                 }
             }
         }
+        let mut reached = frontier.clone();
         for d in 1..=limit {
             let mut next = Vec::new();
             for &v in &frontier {
-                for &u in nbrs.get(v) {
-                    if ring[u as usize] > d {
-                        ring[u as usize] = d;
-                        next.push(u);
+                for (e, k) in incid.get(v) {
+                    let q = self.quads[e as usize];
+                    for u in [q[(k as usize + 1) & 3], q[(k as usize + 3) & 3]] {
+                        if ring[u as usize] > d {
+                            ring[u as usize] = d;
+                            next.push(u);
+                        }
                     }
                 }
             }
+            reached.extend_from_slice(&next);
             frontier = next;
         }
-        ring
+        reached.sort_unstable();
+        (ring, reached)
     }
 
     /// The corners of element `e` at the current positions.
@@ -395,5 +465,114 @@ impl Work {
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use bitvec::vec::BitVec;
+    use quadout::PinchMode;
+    use vfgrid::{BBox, Grid};
+
+    /// A staircase of several components from a picture (`#` retained, rows top down): a
+    /// ring with an island in its hole, a pinch, a bar.
+    pub(crate) fn picture_mesh(rows: &[&str], pinches: PinchMode) -> QuadMesh {
+        let (nx, ny) = (rows[0].len(), rows.len());
+        let grid = Grid::new(
+            BBox::new(DVec2::ZERO, DVec2::new(nx as f64, 0.8 * ny as f64)),
+            nx,
+            ny,
+        )
+        .unwrap();
+        let mut mask: BitVec = BitVec::repeat(false, nx * ny);
+        for (r, row) in rows.iter().enumerate() {
+            for (i, c) in row.chars().enumerate() {
+                mask.set((ny - 1 - r) * nx + i, c == '#');
+            }
+        }
+        QuadMesh::extract(&grid, &mask, pinches).unwrap()
+    }
+
+    pub(crate) const PICTURE: &[&str] = &[
+        "..............",
+        ".#######......",
+        ".#.....#..##..",
+        ".#.##..#..##..",
+        ".#.##..#....#.",
+        ".#.....#....#.",
+        ".#######..###.",
+        "..............",
+        "...####.......",
+        "..............",
+    ];
+
+    #[test]
+    fn incidences_neighbours_and_rings_agree_with_brute_force() {
+        for pinches in [PinchMode::Keep, PinchMode::Split] {
+            for pillow in [false, true] {
+                let mesh = picture_mesh(PICTURE, pinches);
+                let info = BoundaryInfo::new(&mesh);
+                let work = Work::new(&mesh, info, pillow);
+                let n = work.num_nodes();
+                let incid = work.incidences();
+                for v in 0..n as u32 {
+                    let want: Vec<(u32, u8)> = work
+                        .quads
+                        .iter()
+                        .enumerate()
+                        .flat_map(|(e, q)| {
+                            (0..4)
+                                .filter(move |&k| q[k] == v)
+                                .map(move |k| (e as u32, k as u8))
+                        })
+                        .collect();
+                    assert_eq!(incid.get(v).collect::<Vec<_>>(), want, "node {v}");
+                }
+                let mut adjacent: Vec<Vec<u32>> = vec![Vec::new(); n];
+                for q in &work.quads {
+                    for k in 0..4 {
+                        adjacent[q[k] as usize].push(q[(k + 1) % 4]);
+                        adjacent[q[(k + 1) % 4] as usize].push(q[k]);
+                    }
+                }
+                for a in &mut adjacent {
+                    a.sort_unstable();
+                    a.dedup();
+                }
+                // Rings by repeated relaxation of distances.
+                let mut dist = vec![u32::MAX; n];
+                for e in work.boundary_edges() {
+                    dist[e[0] as usize] = 0;
+                }
+                for _ in 0..n {
+                    for v in 0..n {
+                        for &u in &adjacent[v] {
+                            if dist[u as usize] != u32::MAX {
+                                dist[v] = dist[v].min(dist[u as usize] + 1);
+                            }
+                        }
+                    }
+                }
+                let limit = 2u8;
+                let (ring, reached) = work.rings(&incid, limit);
+                for v in 0..n {
+                    assert_eq!(ring[v] as u32, dist[v].min(limit as u32 + 1), "node {v}");
+                }
+                let want: Vec<u32> = (0..n as u32)
+                    .filter(|&v| dist[v as usize] <= limit as u32)
+                    .collect();
+                assert_eq!(reached, want);
+                let nbrs = work.neighbours(&incid, &reached);
+                for v in 0..n as u32 {
+                    let expected: &[u32] = if reached.contains(&v) {
+                        &adjacent[v as usize]
+                    } else {
+                        &[]
+                    };
+                    assert_eq!(nbrs.get(v), expected, "node {v}");
+                }
+            }
+        }
     }
 }

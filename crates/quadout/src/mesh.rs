@@ -175,6 +175,18 @@ pub struct QuadMesh {
     loops: Vec<BoundaryLoop>,
     cell_fields: Vec<Field>,
     node_fields: Vec<Field>,
+    /// [`QuadMesh::betti`], once computed (the elements never change after construction).
+    betti: BettiCache,
+}
+
+/// A computed value that is not part of the mesh: every two caches are equal.
+#[derive(Clone, Debug, Default)]
+struct BettiCache(std::sync::OnceLock<[usize; 2]>);
+
+impl PartialEq for BettiCache {
+    fn eq(&self, _: &BettiCache) -> bool {
+        true
+    }
 }
 
 impl QuadMesh {
@@ -252,6 +264,7 @@ impl QuadMesh {
             loops: Vec::new(),
             cell_fields: Vec::new(),
             node_fields: Vec::new(),
+            betti: BettiCache::default(),
         };
         mesh.loops = mesh.trace_loops(mask);
         Ok(mesh)
@@ -308,8 +321,6 @@ impl QuadMesh {
             }
         }
         let n = nodes.len() as u32;
-        // Directed edges as sorted keys `a << 32 | b`, each with its side (element * 4 + s).
-        let mut edges: Vec<(u64, u32)> = Vec::with_capacity(4 * quads.len());
         for (e, q) in quads.iter().enumerate() {
             if element_cells[e] as usize >= grid.len() {
                 return bad(format!(
@@ -333,31 +344,54 @@ impl QuadMesh {
                     0.5 * area2
                 ));
             }
-            for s in 0..4 {
-                let key = (q[s] as u64) << 32 | q[(s + 1) % 4] as u64;
-                edges.push((key, (4 * e + s) as u32));
+        }
+        // Directed edges by their first node (compressed rows of sides `element * 4 + s`),
+        // each row sorted by the second node, then by side: the order of the keys
+        // `a << 32 | b` with their sides, without sorting them all.
+        let m4 = 4 * quads.len();
+        let side_to = |side: u32| quads[side as usize / 4][(side as usize % 4 + 1) % 4];
+        let mut start = vec![0u32; n as usize + 1];
+        for q in &quads {
+            for &v in q {
+                start[v as usize + 1] += 1;
             }
         }
-        edges.sort_unstable();
-        for w in edges.windows(2) {
-            if w[0].0 == w[1].0 {
-                return bad(format!(
-                    "edge {} -> {} is used by elements {} and {} in the same direction",
-                    w[0].0 >> 32,
-                    w[0].0 & 0xffff_ffff,
-                    w[0].1 / 4,
-                    w[1].1 / 4
-                ));
+        for v in 0..n as usize {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start[..n as usize].to_vec();
+        let mut sides = vec![0u32; m4];
+        for (e, q) in quads.iter().enumerate() {
+            for (s, &v) in q.iter().enumerate() {
+                sides[fill[v as usize] as usize] = (4 * e + s) as u32;
+                fill[v as usize] += 1;
             }
         }
-        let has = |a: u32, b: u32| {
-            let key = (a as u64) << 32 | b as u64;
-            edges.binary_search_by(|x| x.0.cmp(&key)).is_ok()
-        };
-        let boundary_count = edges
-            .iter()
-            .filter(|&&(k, _)| !has((k & 0xffff_ffff) as u32, (k >> 32) as u32))
-            .count();
+        drop(fill);
+        for a in 0..n {
+            let r = &mut sides[start[a as usize] as usize..start[a as usize + 1] as usize];
+            r.sort_unstable_by_key(|&side| (side_to(side), side));
+            for w in r.windows(2) {
+                if side_to(w[0]) == side_to(w[1]) {
+                    return bad(format!(
+                        "edge {a} -> {} is used by elements {} and {} in the same direction",
+                        side_to(w[0]),
+                        w[0] / 4,
+                        w[1] / 4
+                    ));
+                }
+            }
+        }
+        let row = |a: u32| &sides[start[a as usize] as usize..start[a as usize + 1] as usize];
+        let has = |a: u32, b: u32| row(a).iter().any(|&side| side_to(side) == b);
+        let boundary_count = (0..n)
+            .map(|a| {
+                row(a)
+                    .iter()
+                    .filter(|&&side| !has(side_to(side), a))
+                    .count()
+            })
+            .sum::<usize>();
         let mut seen = vec![false; 4 * quads.len()];
         let mut seen_count = 0;
         let m = quads.len() as u32;
@@ -426,6 +460,7 @@ impl QuadMesh {
             loops,
             cell_fields: Vec::new(),
             node_fields: Vec::new(),
+            betti: BettiCache::default(),
         })
     }
 
@@ -687,7 +722,12 @@ impl QuadMesh {
     /// its node graph, `b1 = b0 − χ` with the Euler characteristic `χ = V − E + F` of the
     /// used nodes, distinct edges and quads. A kept pinch node joins its two cells; a split
     /// one does not. Independent of any persistence computation, so it checks predictions.
+    /// Computed once per mesh (the elements never change; moving nodes does not matter).
     pub fn betti(&self) -> [usize; 2] {
+        *self.betti.0.get_or_init(|| self.compute_betti())
+    }
+
+    fn compute_betti(&self) -> [usize; 2] {
         fn find(parent: &mut [u32], mut x: u32) -> u32 {
             while parent[x as usize] != x {
                 parent[x as usize] = parent[parent[x as usize] as usize];
@@ -695,33 +735,27 @@ impl QuadMesh {
             }
             x
         }
-        let mut parent: Vec<u32> = (0..self.num_nodes() as u32).collect();
-        let mut used = vec![false; self.num_nodes()];
+        let n = self.num_nodes();
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        let mut used = vec![false; n];
+        // Distinct undirected edges, without hashing: each edge is listed at its smaller node
+        // (compressed rows), each node's short list sorted and deduplicated. The rows are
+        // counted in the same pass as the unions.
+        let mut start = vec![0u32; n + 1];
+        // The corners of a quad are connected: three unions per quad, the smaller root
+        // kept (the roots of a mesh numbered row by row then stay near the front).
         for q in self.quads() {
-            for k in 0..4 {
-                let (a, b) = (q[k], q[(k + 1) % 4]);
-                used[a as usize] = true;
-                let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+            used[q[0] as usize] = true;
+            let mut ra = find(&mut parent, q[0]);
+            for k in 1..4 {
+                used[q[k] as usize] = true;
+                let rb = find(&mut parent, q[k]);
                 if ra != rb {
-                    parent[ra as usize] = rb;
+                    let root = ra.min(rb);
+                    parent[ra.max(rb) as usize] = root;
+                    ra = root;
                 }
             }
-        }
-        let edges = self.count_distinct_edges();
-        let vertices = used.iter().filter(|&&u| u).count();
-        let b0 = (0..self.num_nodes() as u32)
-            .filter(|&v| used[v as usize] && find(&mut parent, v) == v)
-            .count();
-        let euler = vertices as i64 - edges as i64 + self.num_elements() as i64;
-        [b0, (b0 as i64 - euler).max(0) as usize]
-    }
-
-    /// Distinct undirected edges of the quads, without hashing: each edge is listed at its
-    /// smaller node (compressed rows), and each node's short list is sorted and deduplicated.
-    fn count_distinct_edges(&self) -> usize {
-        let n = self.num_nodes();
-        let mut start = vec![0u32; n + 1];
-        for q in self.quads() {
             for k in 0..4 {
                 start[q[k].min(q[(k + 1) % 4]) as usize + 1] += 1;
             }
@@ -729,26 +763,40 @@ impl QuadMesh {
         for v in 0..n {
             start[v + 1] += start[v];
         }
-        let mut fill = start.clone();
+        // Filled from the end of each row: `start[v + 1]` moves back to the row's start.
         let mut other = vec![0u32; start[n] as usize];
         for q in self.quads() {
             for k in 0..4 {
                 let (a, b) = (q[k], q[(k + 1) % 4]);
                 let (lo, hi) = (a.min(b) as usize, a.max(b));
-                other[fill[lo] as usize] = hi;
-                fill[lo] += 1;
+                start[lo + 1] -= 1;
+                other[start[lo + 1] as usize] = hi;
             }
         }
-        (0..n)
-            .map(|v| {
-                let row = &mut other[start[v] as usize..start[v + 1] as usize];
-                row.sort_unstable();
-                row.iter()
-                    .enumerate()
-                    .filter(|&(k, &x)| k == 0 || row[k - 1] != x)
-                    .count()
-            })
-            .sum()
+        // Now start[v + 1] is where row v begins, and row v ends where row v + 1 begins.
+        let total = other.len();
+        let mut edges = 0usize;
+        for v in 0..n {
+            let s = start[v + 1] as usize;
+            let e = if v + 2 <= n {
+                start[v + 2] as usize
+            } else {
+                total
+            };
+            let row = &mut other[s..e];
+            row.sort_unstable();
+            edges += row
+                .iter()
+                .enumerate()
+                .filter(|&(k, &x)| k == 0 || row[k - 1] != x)
+                .count();
+        }
+        let vertices = used.iter().filter(|&&u| u).count();
+        let b0 = (0..n as u32)
+            .filter(|&v| used[v as usize] && find(&mut parent, v) == v)
+            .count();
+        let euler = vertices as i64 - edges as i64 + self.num_elements() as i64;
+        [b0, (b0 as i64 - euler).max(0) as usize]
     }
 
     /// The smallest box holding every node, `None` for an empty mesh.
