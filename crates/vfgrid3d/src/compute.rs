@@ -19,7 +19,9 @@ impl VolumeFractions3 {
     ///   volume under a planar polygon is its projected area times its mean height), cells
     ///   entirely below a triangle through a difference array. For closed soups this is the
     ///   volume of surface ∩ cell with multiplicity. The cap part is
-    ///   [`winding3d::CapIntegrator::box_integral`] per cell (a-priori bounds, see there).
+    ///   [`winding3d::CapIntegrator::grid_integrals`] (the cell integrals of
+    ///   [`winding3d::CapIntegrator::box_integral`], tiles of cells sharing far-field
+    ///   expansions; bounds as there).
     /// - [`Method::Sampled`]: the mean winding number at the centres of a `k × k × k` split
     ///   of each cell (fast exact point evaluation).
     ///
@@ -74,18 +76,15 @@ fn exact(soup: &Soup, grid: &Grid3) -> Vec<f64> {
         .collect();
     let mut values = column_volumes(&tris, &planes);
     let caps = soup.cap_integrator();
+    let cap =
+        (!caps.is_empty()).then(|| caps.grid_integrals(&planes.p[0], &planes.p[1], &planes.p[2]));
     let [nx, ny, _] = grid.counts();
     values.par_chunks_mut(nx).enumerate().for_each(|(r, row)| {
         let (j, k) = (r % ny, r / ny);
         for (i, v) in row.iter_mut().enumerate() {
-            let cell = planes.cell(i, j, k);
-            let s = cell.size();
-            let cap = if caps.is_empty() {
-                0.0
-            } else {
-                caps.box_integral(&cell)
-            };
-            *v = (*v - cap / FOUR_PI) / (s.x * s.y * s.z);
+            let s = planes.cell(i, j, k).size();
+            let c = cap.as_ref().map_or(0.0, |c| c[r * nx + i]);
+            *v = (*v - c / FOUR_PI) / (s.x * s.y * s.z);
         }
     });
     values

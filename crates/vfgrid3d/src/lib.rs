@@ -14,7 +14,8 @@
 //! For closed soups [`Method::Exact`] is the clipped volume of surface ∩ cell, exact up to
 //! rounding (relative ~1e-15 of the cell volume per triangle piece). For open soups the
 //! cap part adds at most [`winding3d::CAP_TOLERANCE`] from its far and Gauss–Legendre
-//! parts (a-priori bounds), plus an estimated `1e-12` per cap triangle cutting a cell.
+//! parts (a-priori bounds), plus `1e-12` per cap triangle touching or near a cell (half
+//! a-priori, half estimated; see [`winding3d::CapIntegrator`]).
 //!
 //! # Example
 //! ```

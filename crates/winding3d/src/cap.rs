@@ -178,7 +178,7 @@ impl CapField {
                 .map(|t| 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length())
                 .sum(),
         };
-        if caps.len() > DIRECT_LIMIT {
+        if !caps.is_empty() {
             let n = field.tris.len();
             field.build(0, n);
         }
@@ -261,17 +261,22 @@ impl CapField {
 
     /// `Σ_caps Ω_T(p)` in radians, `p` in the local frame, within `4π·CAP_TOLERANCE`.
     pub(crate) fn angle_sum(&self, p: DVec3, scratch: &mut Vec<f64>) -> f64 {
-        if self.nodes.is_empty() {
+        if self.tris.len() <= DIRECT_LIMIT {
             return self
                 .tris
                 .iter()
                 .map(|t| solid_angle(t[0], t[1], t[2], p))
                 .sum();
         }
+        self.angle_sum_from(p, &[0], scratch)
+    }
+
+    /// The part of [`CapField::angle_sum`] from the subtrees at `roots`.
+    pub(crate) fn angle_sum_from(&self, p: DVec3, roots: &[usize], scratch: &mut Vec<f64>) -> f64 {
         let budget =
             4.0 * std::f64::consts::PI * CAP_TOLERANCE / self.total_area.max(f64::MIN_POSITIVE);
         let mut total = 0.0;
-        let mut stack = vec![0usize];
+        let mut stack: Vec<usize> = roots.iter().rev().copied().collect();
         while let Some(k) = stack.pop() {
             let node = &self.nodes[k];
             let d = p.distance(node.center);

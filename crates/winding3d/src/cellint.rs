@@ -7,33 +7,56 @@
 //! - Near triangles, not too near: a tensor Gauss–Legendre rule on the box, its order chosen
 //!   from the analyticity bound of the triangle's field in complexified Bernstein ellipses
 //!   (Trefethen, *Approximation Theory and Approximation Practice*, Thm. 19.3).
-//! - Triangles touching or nearly touching the box: the exchanged integral
-//!   `∫_box Ω_T = ∫_T n · g(x) dA`, `g(x) = ∫_box (x − p)/|x − p|³ dp` (the closed-form field
-//!   of a uniform box, continuous everywhere), by adaptive subdivision of the triangle with an
-//!   estimated error.
+//! - Triangles for which no order up to 8 meets that bound (touching or near the box): the
+//!   parts of the triangle outside the box grown 4 times (about its centre) by Gauss–Legendre
+//!   again, shell by shell (grown 4, 8, 16, … times), each piece with its own bounded order;
+//!   the part inside by the exchanged integral `∫_box Ω_T = ∫_T n · g(x) dA`,
+//!   `g(x) = ∫_box (x − p)/|x − p|³ dp` (the closed-form field of a uniform box, continuous
+//!   everywhere), by adaptive subdivision of the triangle with an estimated error. (Farther
+//!   out the closed form loses digits to the cancellation between the box's corners: at
+//!   about 10× the box it no longer reaches the target.)
 //!
 //! # Tolerance
-//! Far and Gauss–Legendre parts: each contribution's a-priori bound stays below its share of
-//! [`crate::CAP_TOLERANCE`] (winding units × box volume), so their sum is within it. The
-//! adaptive part is estimated (difference of a rule on a triangle and on its four children),
-//! target `1e-14` per triangle in the same units; it converges slowly only at the isolated
-//! points where box edges pierce the triangle, and stops at depth 14.
+//! Far and Gauss–Legendre parts of triangles that are not near: each contribution's a-priori
+//! bound stays below its share of [`crate::CAP_TOLERANCE`] (winding units × box volume), so
+//! their sum is within it. Each near triangle adds at most `1e-12` (winding units × box
+//! volume; `ADAPTIVE_TARGET`): half of it a-priori (its Gauss–Legendre shells), half
+//! estimated (difference of a rule on a piece and on its four children, summed). The
+//! estimate stops at the rounding of the box field (its terms' magnitudes × 8ε) if that is
+//! larger, and after 4000 rule applications: where a box edge runs nearly along the
+//! triangle (a near-singular line, resolved only by fine subdivision all along it) the
+//! budget can run out first, and then the achieved error is the estimate's, not the
+//! target's (in the tests, additivity over sub-boxes still holds to `1e-10` radians).
 
 use std::f64::consts::PI;
 
 use glam::DVec3;
 
 use crate::cap::{
-    CAP_TOLERANCE, CapField, PMAX, count, for_degree, idx, multipole_bound, taylor_inverse_distance,
+    CAP_TOLERANCE, CapField, PMAX, for_degree, idx, multipole_bound, taylor_inverse_distance,
 };
 use crate::geom::{point_triangle_distance, solid_angle};
 use crate::quad::{gauss_legendre01, triangle_rule};
+use crate::tiles::{Axis, cheapest_orders};
 use crate::{BBox3, Soup};
 
 /// Largest even local-expansion degree used for box averages.
 const PL_MAX: usize = 12;
+/// Row length of the binomial table (covers degrees up to the tiles' expansions).
+const BINOM_STRIDE: usize = PMAX + 20;
+/// Parts of a near triangle outside the box grown this many times (about its centre) are
+/// integrated by Gauss–Legendre on the box, not exchanged: beyond it the closed-form box
+/// field loses too many digits to the cancellation between the corners.
+const NEAR: f64 = 4.0;
+/// Relative rounding of the closed-form box field against the magnitude of its terms.
+const ROUNDING: f64 = 8.0 * f64::EPSILON;
+/// Largest Gauss–Legendre order per axis for those parts.
+const Q_FAR: usize = 16;
 /// Largest Gauss–Legendre order per axis for near triangles.
-const Q_MAX: usize = 10;
+const Q_MAX: usize = 8;
+/// Target per near triangle and cell, in winding units: half for its Gauss–Legendre shells
+/// (a-priori), half for the exchanged integral (estimated).
+const ADAPTIVE_TARGET: f64 = 1e-12;
 /// Rule applications allowed per triangle in the adaptive exchanged integral (16 box-field
 /// evaluations each).
 const ADAPTIVE_BUDGET: usize = 4000;
@@ -65,6 +88,15 @@ pub fn local_bound(area: f64, rho_s: f64, rho_t: f64, d: f64, pm: usize, pl: usi
 }
 
 /// `∫_box Ω_caps(p) dp` for boxes of a soup's local frame (see [`Soup::cap_integrator`]).
+///
+/// # Tolerance
+/// Far cap-tree nodes (local expansions) and cap triangles away from the box
+/// (Gauss–Legendre on the box) have a-priori bounds that add up to at most
+/// [`crate::CAP_TOLERANCE`] (winding units × box volume). Each cap triangle touching or near
+/// the box adds at most `1e-12` more: half a-priori (Gauss–Legendre on its parts beyond 4× the
+/// box), half estimated (the adaptive exchanged integral of the rest; the estimate is capped
+/// by 4000 rule applications, which can run out where a box edge runs nearly along the
+/// triangle).
 pub struct CapIntegrator<'s> {
     field: &'s CapField,
     binom: Vec<f64>,
@@ -81,7 +113,7 @@ impl Soup {
 
 impl<'s> CapIntegrator<'s> {
     pub(crate) fn for_field(field: &'s CapField) -> CapIntegrator<'s> {
-        let s = PMAX + PL_MAX + 3;
+        let s = BINOM_STRIDE;
         let mut binom = vec![0.0; s * s];
         for n in 0..s {
             binom[n * s] = 1.0;
@@ -93,7 +125,7 @@ impl<'s> CapIntegrator<'s> {
         CapIntegrator {
             field,
             binom,
-            gl: (0..=Q_MAX)
+            gl: (0..=Q_FAR)
                 .map(|q| {
                     if q == 0 {
                         (vec![], vec![])
@@ -120,25 +152,57 @@ impl CapIntegrator<'_> {
             return 0.0;
         }
         let vol = b.size().x * b.size().y * b.size().z;
+        let mut scratch = Vec::new();
+        self.box_average_from(b, &[0], &mut scratch) * vol
+    }
+
+    /// `∫_cell Σ_caps Ω_T` (radians × volume) for every cell between the given planes
+    /// (local frame), index `(k·ny + j)·nx + i`; tiles of cells share far-field expansions.
+    /// Parallel, and the same for any number of threads.
+    pub fn grid_integrals(&self, xs: &[f64], ys: &[f64], zs: &[f64]) -> Vec<f64> {
+        let mut v = self.on_sites([Axis::Cells(xs), Axis::Cells(ys), Axis::Cells(zs)]);
+        let (nx, ny) = (xs.len() - 1, ys.len() - 1);
+        for (s, value) in v.iter_mut().enumerate() {
+            let (i, j, k) = (s % nx, (s / nx) % ny, s / (nx * ny));
+            *value *= (xs[i + 1] - xs[i]) * (ys[j + 1] - ys[j]) * (zs[k + 1] - zs[k]);
+        }
+        v
+    }
+
+    pub(crate) fn field(&self) -> &CapField {
+        self.field
+    }
+
+    pub(crate) fn binomials(&self) -> (&[f64], usize) {
+        (&self.binom, BINOM_STRIDE)
+    }
+
+    /// The box average (radians) of the part of the cap field from the subtrees at `roots`.
+    pub(crate) fn box_average_from(
+        &self,
+        b: &BBox3,
+        roots: &[usize],
+        scratch: &mut Vec<f64>,
+    ) -> f64 {
         let budget = 4.0 * PI * CAP_TOLERANCE / self.field.total_area.max(f64::MIN_POSITIVE);
         let center = b.center();
         let half = 0.5 * b.size();
         let rho_t = half.length();
-        let mut scratch = Vec::new();
-        let mut total = 0.0; // box average, radians
-        if self.field.nodes.is_empty() {
-            for t in &self.field.tris {
-                total += self.triangle_average(t, b, budget * tri_area(t), &mut scratch);
-            }
-            return total * vol;
-        }
-        let mut stack = vec![0usize];
+        let mut total = 0.0;
+        let mut stack: Vec<usize> = roots.iter().rev().copied().collect();
         while let Some(k) = stack.pop() {
             let node = &self.field.nodes[k];
             let d = center.distance(node.center);
-            let target = budget * node.area;
-            if let Some((pm, pl)) = self.orders(node.area, node.radius, rho_t, d, target) {
-                total += self.far_average(k, center - node.center, half, pm, pl, &mut scratch);
+            if let Some((pm, pl)) = cheapest_orders(
+                node.area,
+                node.radius,
+                rho_t,
+                d,
+                budget * node.area,
+                PL_MAX,
+                true,
+            ) {
+                total += self.far_average(k, center - node.center, half, pm, pl, scratch);
                 continue;
             }
             match node.children {
@@ -149,40 +213,12 @@ impl CapIntegrator<'_> {
                 None => {
                     let (s, e) = node.range;
                     for t in &self.field.tris[s..e] {
-                        total += self.triangle_average(t, b, budget * tri_area(t), &mut scratch);
+                        total += self.triangle_average(t, b, budget * tri_area(t));
                     }
                 }
             }
         }
-        total * vol
-    }
-
-    /// The cheapest `(pm, pl)` meeting `target`, if any.
-    fn orders(
-        &self,
-        area: f64,
-        rho_s: f64,
-        rho_t: f64,
-        d: f64,
-        target: f64,
-    ) -> Option<(usize, usize)> {
-        if d <= rho_s + rho_t {
-            return None;
-        }
-        let mut best: Option<(usize, usize, usize)> = None;
-        for pl in (0..=PL_MAX).step_by(2) {
-            // Odd degrees average to zero over the box: the tail starts at pl + 2.
-            if let Some(pm) =
-                (0..=PMAX).find(|&pm| local_bound(area, rho_s, rho_t, d, pm, pl + 1) <= target)
-            {
-                let cost = count(pm + 1) * (pl / 2 + 1) * (pl / 2 + 2) * (pl / 2 + 3) / 6
-                    + 4 * count(pm + 1 + pl);
-                if best.is_none_or(|b| cost < b.2) {
-                    best = Some((pm, pl, cost));
-                }
-            }
-        }
-        best.map(|b| (b.0, b.1))
+        total
     }
 
     /// Box average of node `k`'s multipole field: `Σ_β M_β Σ_{γ even} C(β+γ, γ)
@@ -198,7 +234,7 @@ impl CapIntegrator<'_> {
     ) -> f64 {
         let node = &self.field.nodes[k];
         taylor_inverse_distance(r, pm + 1 + pl, scratch);
-        let s = PMAX + PL_MAX + 3;
+        let s = BINOM_STRIDE;
         let c = |n: usize, k: usize| self.binom[n * s + k];
         let mu = |h: f64, g: usize| h.powi(g as i32) / (g as f64 + 1.0);
         let mut total = 0.0;
@@ -228,62 +264,101 @@ impl CapIntegrator<'_> {
         total
     }
 
-    /// Box average of one triangle's solid angle: Gauss–Legendre when a bounded order
-    /// suffices, else the exchanged integral over the triangle.
-    fn triangle_average(
-        &self,
-        t: &[DVec3; 3],
-        b: &BBox3,
-        target: f64,
-        scratch: &mut Vec<f64>,
-    ) -> f64 {
-        let _ = scratch;
+    /// Box average of one triangle's solid angle: Gauss–Legendre when an order `≤ Q_MAX`
+    /// meets `target`; else (the triangle touches or is near the box) the parts of it
+    /// outside the box grown [`NEAR`] times by Gauss–Legendre, shell by shell, and the rest
+    /// by the exchanged integral, within `4π · ADAPTIVE_TARGET` together.
+    fn triangle_average(&self, t: &[DVec3; 3], b: &BBox3, target: f64) -> f64 {
         let center = b.center();
         let half = 0.5 * b.size();
         let dist_c = point_triangle_distance(t[0], t[1], t[2], center);
         let area = tri_area(t);
-        if let Some((q, _)) = (1..=Q_MAX)
-            .map(|q| (q, gl_bound(area, dist_c, half, q)))
-            .find(|&(_, e)| e <= target)
+        if dist_c > 1.1 * half.length()
+            && let Some(q) = gl_order(area, dist_c, half, target)
         {
-            let (x, w) = &self.gl[q];
-            let mut sum = 0.0;
-            for (xi, wi) in x.iter().zip(w) {
-                for (yj, wj) in x.iter().zip(w) {
-                    for (zk, wk) in x.iter().zip(w) {
-                        let p = b.min + DVec3::new(*xi, *yj, *zk) * b.size();
-                        sum += wi * wj * wk * solid_angle(t[0], t[1], t[2], p);
-                    }
-                }
-            }
-            return sum;
+            return self.gl_average(t, b, q);
         }
         let vol = b.size().x * b.size().y * b.size().z;
         let n = (t[1] - t[0]).cross(t[2] - t[0]); // twice the vector area
-        let f = |x: DVec3| n.dot(box_field(b, x));
-        let tol = 4.0 * PI * 1e-14 * vol;
-        // Split the triangle by the box's six face planes: on each piece the box field is
-        // analytic inside, singular only at piece corners where box edges pierce it.
-        let mut pieces = vec![vec![t[0], t[1], t[2]]];
-        for axis in 0..3 {
-            for plane in [b.min[axis], b.max[axis]] {
-                pieces = pieces
-                    .into_iter()
-                    .flat_map(|poly| split(&poly, axis, plane))
-                    .collect();
+        // Half the target goes to the parts of the triangle outside the box grown NEAR times:
+        // Gauss–Legendre on the box, shell by shell (grown 2×, 4×, … more), each sub-triangle
+        // with its own a-priori order — there the exchanged integrand would lose digits to
+        // the cancellation between the box corners. The other half to the exchanged integral
+        // of the rest.
+        let tol = 4.0 * PI * ADAPTIVE_TARGET; // box-average radians
+        let mut far_sum = 0.0;
+        let mut near = Vec::new();
+        let mut rest = vec![vec![t[0], t[1], t[2]]];
+        let reach = t
+            .iter()
+            .map(|v| (*v - center).abs() / half.max(DVec3::splat(f64::MIN_POSITIVE)))
+            .fold(0.0, |m: f64, v| m.max(v.max_element()));
+        let mut k = NEAR;
+        for _ in 0..60 {
+            if k >= reach {
+                break;
             }
+            k *= 2.0;
         }
-        let scale = n.length();
-        let mut tris = Vec::new();
-        for poly in &pieces {
-            for k in 1..poly.len() - 1 {
-                let (a, bb, c) = (poly[0], poly[k], poly[k + 1]);
-                if (bb - a).cross(c - a).length() > 0.0 {
-                    tris.push([a, bb, c]);
+        // Shells from the outside in: `k` halves down to NEAR.
+        while !rest.is_empty() {
+            let shell = BBox3::new(center - k * half, center + k * half);
+            let mut inner = Vec::new();
+            for poly in rest.drain(..) {
+                for piece in split_by_box(poly, &shell) {
+                    let c = piece.iter().copied().sum::<DVec3>() / piece.len() as f64;
+                    if (0..3).all(|a| c[a] >= shell.min[a] && c[a] <= shell.max[a]) {
+                        inner.push(piece);
+                        continue;
+                    }
+                    for s in fan(&piece) {
+                        let a = tri_area(&s);
+                        let d = point_triangle_distance(s[0], s[1], s[2], center);
+                        match (1..=Q_FAR).find(|&q| gl_bound(a, d, half, q) <= 0.5 * tol * a / area)
+                        {
+                            Some(q) => far_sum += self.gl_average(&s, b, q),
+                            None => near.push(s.to_vec()),
+                        }
+                    }
+                }
+            }
+            if k <= NEAR {
+                near.extend(inner);
+                break;
+            }
+            rest = inner;
+            k *= 0.5;
+        }
+        if near.is_empty() {
+            return far_sum;
+        }
+        let f = |x: DVec3| {
+            let (g, mag) = box_field(b, x);
+            (n.dot(g), n.length() * mag)
+        };
+        // Split by the box's six face planes: on each piece the box field is analytic inside,
+        // singular only at piece corners where box edges pierce it.
+        let tris: Vec<[DVec3; 3]> = near
+            .into_iter()
+            .flat_map(|poly| split_by_box(poly, b))
+            .flat_map(|poly| fan(&poly))
+            .collect();
+        far_sum + self.adaptive(&tris, &f, n.length(), 0.5 * tol * vol) / vol
+    }
+
+    /// The `q³`-point Gauss–Legendre box average of `t`'s solid angle.
+    fn gl_average(&self, t: &[DVec3; 3], b: &BBox3, q: usize) -> f64 {
+        let (x, w) = &self.gl[q];
+        let mut sum = 0.0;
+        for (xi, wi) in x.iter().zip(w) {
+            for (yj, wj) in x.iter().zip(w) {
+                for (zk, wk) in x.iter().zip(w) {
+                    let p = b.min + DVec3::new(*xi, *yj, *zk) * b.size();
+                    sum += wi * wj * wk * solid_angle(t[0], t[1], t[2], p);
                 }
             }
         }
-        self.adaptive(&tris, &f, scale, tol) / vol
+        sum
     }
 
     /// `∫` of `f` over sub-triangles of a triangle whose doubled area is `scale`, in the
@@ -294,46 +369,52 @@ impl CapIntegrator<'_> {
     fn adaptive(
         &self,
         pieces: &[[DVec3; 3]],
-        f: &impl Fn(DVec3) -> f64,
+        f: &impl Fn(DVec3) -> (f64, f64),
         scale: f64,
         tol: f64,
     ) -> f64 {
-        let rule = |t: &[DVec3; 3]| -> f64 {
+        // (value, rounding magnitude) of the rule on a piece.
+        let rule = |t: &[DVec3; 3]| -> (f64, f64) {
             let [a, b, c] = *t;
             let jac = (b - a).cross(c - a).length() / scale;
-            self.tri_rule
-                .iter()
-                .map(|&(u, v, w)| w * f(a + u * (b - a) + v * (c - a)))
-                .sum::<f64>()
-                * jac
+            let (mut v, mut m) = (0.0, 0.0);
+            for &(u, vv, w) in &self.tri_rule {
+                let (fv, fm) = f(a + u * (b - a) + vv * (c - a));
+                v += w * fv;
+                m += w * fm;
+            }
+            (v * jac, m * jac)
         };
         let children = |t: &[DVec3; 3]| {
             let [a, b, c] = *t;
             let (ab, bc, ca) = (0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a));
             [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]
         };
-        // (error estimate, refined value, piece, children values)
-        let mut work: Vec<(f64, f64, [DVec3; 3], [f64; 4])> = Vec::new();
+        let mut work: Vec<Piece> = Vec::new();
         let mut evals = 0usize;
         let assess = |t: [DVec3; 3], whole: f64, evals: &mut usize| {
             let kids = children(&t);
-            let v = [
+            let r = [
                 rule(&kids[0]),
                 rule(&kids[1]),
                 rule(&kids[2]),
                 rule(&kids[3]),
             ];
             *evals += 4;
+            let v = r.map(|x| x.0);
             let sum: f64 = v.iter().sum();
-            ((sum - whole).abs(), sum, t, v)
+            let noise = ROUNDING * r.iter().map(|x| x.1).sum::<f64>();
+            ((sum - whole).abs(), sum, t, v, noise)
         };
         for t in pieces {
-            let whole = rule(t);
+            let whole = rule(t).0;
             work.push(assess(*t, whole, &mut evals));
         }
         while evals < ADAPTIVE_BUDGET {
             let err: f64 = work.iter().map(|w| w.0).sum();
-            if err <= tol {
+            // Differences below the rounding of the box field (both rules') are noise.
+            let noise: f64 = work.iter().map(|w| w.4).sum();
+            if err <= tol.max(2.0 * noise) {
                 break;
             }
             let (k, _) = work
@@ -341,13 +422,44 @@ impl CapIntegrator<'_> {
                 .enumerate()
                 .max_by(|a, b| a.1.0.total_cmp(&b.1.0))
                 .expect("non-empty");
-            let (_, _, t, v) = work.swap_remove(k);
+            let (_, _, t, v, _) = work.swap_remove(k);
             for (kid, value) in children(&t).into_iter().zip(v) {
                 work.push(assess(kid, value, &mut evals));
             }
         }
         work.iter().map(|w| w.1).sum()
     }
+}
+
+/// A piece of the adaptive exchanged integral: (error estimate, refined value, the piece,
+/// its children's values, rounding estimate).
+type Piece = (f64, f64, [DVec3; 3], [f64; 4], f64);
+
+/// The smallest Gauss–Legendre order `q ≤ Q_MAX` whose [`gl_bound`] meets `target`.
+fn gl_order(area: f64, dist_c: f64, half: DVec3, target: f64) -> Option<usize> {
+    (1..=Q_MAX).find(|&q| gl_bound(area, dist_c, half, q) <= target)
+}
+
+/// A convex polygon cut by the six face planes of `b`.
+fn split_by_box(poly: Vec<DVec3>, b: &BBox3) -> Vec<Vec<DVec3>> {
+    let mut pieces = vec![poly];
+    for axis in 0..3 {
+        for plane in [b.min[axis], b.max[axis]] {
+            pieces = pieces
+                .into_iter()
+                .flat_map(|poly| split(&poly, axis, plane))
+                .collect();
+        }
+    }
+    pieces
+}
+
+/// A convex polygon as a fan of non-degenerate triangles (orientation kept).
+fn fan(poly: &[DVec3]) -> Vec<[DVec3; 3]> {
+    (1..poly.len() - 1)
+        .map(|k| [poly[0], poly[k], poly[k + 1]])
+        .filter(|[a, b, c]| (*b - *a).cross(*c - *a).length() > 0.0)
+        .collect()
 }
 
 /// The parts of a convex polygon below and above the plane `x[axis] = plane` (empty parts
@@ -412,8 +524,9 @@ fn gl_bound(area: f64, dist_c: f64, half: DVec3, q: usize) -> f64 {
 /// `g(x) = ∫_box (x − p)/|x − p|³ dp`, the field of a uniform box (the classical closed form
 /// for a rectangular prism: for each corner, `Y ln(Z + r) + Z ln(Y + r) − X atan(YZ/(Xr))`
 /// and its cyclic versions, with alternating signs).
-pub(crate) fn box_field(b: &BBox3, x: DVec3) -> DVec3 {
+pub(crate) fn box_field(b: &BBox3, x: DVec3) -> (DVec3, f64) {
     let mut g = DVec3::ZERO;
+    let mut mag = 0.0;
     for (i, cx) in [b.min.x, b.max.x].into_iter().enumerate() {
         for (j, cy) in [b.min.y, b.max.y].into_iter().enumerate() {
             for (k, cz) in [b.min.z, b.max.z].into_iter().enumerate() {
@@ -436,13 +549,17 @@ pub(crate) fn box_field(b: &BBox3, x: DVec3) -> DVec3 {
                     (if c1 == 0.0 { 0.0 } else { c1 * l1 })
                         + (if c2 == 0.0 { 0.0 } else { c2 * l2 })
                 };
-                g.x += s * (term(py, lz, pz, ly) - at(px, py, pz));
-                g.y += s * (term(pz, lx, px, lz) - at(py, pz, px));
-                g.z += s * (term(px, ly, py, lx) - at(pz, px, py));
+                let c = DVec3::new(
+                    term(py, lz, pz, ly) - at(px, py, pz),
+                    term(pz, lx, px, lz) - at(py, pz, px),
+                    term(px, ly, py, lx) - at(pz, px, py),
+                );
+                g += s * c;
+                mag += r * (1.0 + lx.abs() + ly.abs() + lz.abs());
             }
         }
     }
-    g
+    (g, mag)
 }
 
 /// `ln(u + r)` with `r = |(u, v, w)|`, `rest = v² + w²`, without cancellation for `u < 0`.
@@ -489,7 +606,7 @@ mod tests {
         let ex: f64 = rule
             .iter()
             .map(|&(u, v, w)| {
-                w * n.dot(box_field(&b, t[0] + u * (t[1] - t[0]) + v * (t[2] - t[0])))
+                w * n.dot(box_field(&b, t[0] + u * (t[1] - t[0]) + v * (t[2] - t[0])).0)
             })
             .sum();
         let bf = brute(&t, &b);

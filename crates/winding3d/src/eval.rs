@@ -421,28 +421,52 @@ impl Soup {
     }
 
     /// Winding numbers at every point of a lattice, in the lattice's index order, rows in
-    /// parallel (see [`Soup::winding_numbers`] for the method and conventions).
+    /// parallel (see [`Soup::winding_numbers`] for the method and conventions). With more
+    /// than 32 cap triangles the cap term comes from tiles of 8³ points sharing far-field
+    /// expansions (a one-level fast multipole method), within the same
+    /// [`crate::CAP_TOLERANCE`] but not bit-identical to [`Soup::winding_numbers`]; with
+    /// fewer it is the same direct sum. Deterministic for any number of threads.
     pub fn winding_numbers_on_lattice(&self, lattice: &Lattice) -> Vec<f64> {
-        let nx = lattice.n[0];
+        let [nx, ny, nz] = lattice.n;
         let mut out = vec![0.0; lattice.len()];
-        if nx == 0 {
+        if out.is_empty() {
             return out;
         }
-        let xs: Vec<f64> = (0..nx)
-            .map(|i| lattice.point(i, 0, 0).x - self.origin().x)
-            .collect();
+        let o = self.origin();
+        let axis = |a: usize, n: usize| -> Vec<f64> {
+            (0..n)
+                .map(|i| lattice.origin[a] + i as f64 * lattice.step[a] - o[a])
+                .collect()
+        };
+        let (xs, ys, zs) = (axis(0, nx), axis(1, ny), axis(2, nz));
+        // The cap term of every point at once (tiles share far-field expansions).
+        let caps: Option<Vec<f64>> =
+            (!self.cap_field().is_empty() && self.cap_field().tris.len() > 32).then(|| {
+                crate::cellint::CapIntegrator::for_field(self.cap_field()).on_sites([
+                    crate::tiles::Axis::Points(&xs),
+                    crate::tiles::Axis::Points(&ys),
+                    crate::tiles::Axis::Points(&zs),
+                ])
+            });
         out.par_chunks_mut(nx).enumerate().for_each(|(r, row_out)| {
-            let (j, k) = (r % lattice.n[1], r / lattice.n[1]);
-            let q0 = self.to_local(lattice.point(0, j, k));
-            let row = RowCrossings::new(
-                self.closed(),
-                self.crossing_index().candidates(q0.y, q0.z),
-                q0.y,
-                q0.z,
-            );
+            let (j, k) = (r % ny, r / ny);
+            let (y, z) = (ys[j], zs[k]);
+            let row =
+                RowCrossings::new(self.closed(), self.crossing_index().candidates(y, z), y, z);
             let mut scratch = Vec::new();
-            for (w, &x) in row_out.iter_mut().zip(&xs) {
-                *w = self.value(&row, DVec3::new(x, q0.y, q0.z), &mut scratch);
+            for (i, (w, &x)) in row_out.iter_mut().zip(&xs).enumerate() {
+                let q = DVec3::new(x, y, z);
+                *w = match row.value_at(x) {
+                    RowValue::Count2(c) => {
+                        let cap = match &caps {
+                            Some(v) => v[r * nx + i],
+                            None if self.cap_field().is_empty() => 0.0,
+                            None => self.cap_field().angle_sum(q, &mut scratch),
+                        };
+                        0.5 * c as f64 - cap / FOUR_PI
+                    }
+                    RowValue::OnSurface => self.direct_local(q),
+                };
             }
         });
         out

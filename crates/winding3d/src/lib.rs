@@ -62,6 +62,7 @@ mod geom;
 pub mod io;
 mod quad;
 mod soup;
+mod tiles;
 
 pub use cap::{CAP_TOLERANCE, multipole_bound};
 pub use cellint::{CapIntegrator, local_bound};

@@ -1,0 +1,274 @@
+//! The cap field on a whole tensor grid of sites (cells or points) at once: tiles of 8³
+//! sites share one local expansion of every cap-tree node that is far from the whole tile
+//! (one multipole-to-local translation per tile and node, a polynomial per site); only the
+//! nodes near a tile are evaluated site by site. A one-level fast multipole method.
+//!
+//! # Tolerance
+//! A node enters a tile's expansion only when [`crate::local_bound`] with the tile's radius
+//! keeps its error below its share of [`crate::CAP_TOLERANCE`]; nodes near the tile go to
+//! the per-site evaluations with their own bounds. The total stays within
+//! [`crate::CAP_TOLERANCE`] (plus the estimated part of exchanged integrals for cells cut
+//! by caps, see [`crate::CapIntegrator`]).
+
+use std::f64::consts::PI;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::cap::{CAP_TOLERANCE, CapField, PMAX, count, for_degree, idx, taylor_inverse_distance};
+use crate::cellint::{CapIntegrator, local_bound};
+
+/// Sites per tile side.
+const TILE: usize = 8;
+/// Largest local-expansion degree of a tile.
+const TILE_PL: usize = 14;
+
+/// Sites along one axis: cells between consecutive planes, or points.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Axis<'a> {
+    /// `planes.len() − 1` cells.
+    Cells(&'a [f64]),
+    /// Points.
+    Points(&'a [f64]),
+}
+
+impl Axis<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Axis::Cells(p) => p.len().saturating_sub(1),
+            Axis::Points(p) => p.len(),
+        }
+    }
+
+    fn extent(&self, i: usize) -> (f64, f64) {
+        match self {
+            Axis::Cells(p) => (p[i], p[i + 1]),
+            Axis::Points(p) => (p[i], p[i]),
+        }
+    }
+}
+
+/// The cheapest `(pm, pl)` with `local_bound ≤ target`, `pl ≤ pl_max`.
+pub(crate) fn cheapest_orders(
+    area: f64,
+    rho_s: f64,
+    rho_t: f64,
+    d: f64,
+    target: f64,
+    pl_max: usize,
+    even_only: bool,
+) -> Option<(usize, usize)> {
+    if d <= rho_s + rho_t {
+        return None;
+    }
+    let mut best: Option<(usize, usize, usize)> = None;
+    let step = if even_only { 2 } else { 1 };
+    let mut pm_hi = PMAX;
+    for pl in (0..=pl_max).step_by(step) {
+        // Odd degrees average to zero over a box centred at the expansion centre.
+        let tail = if even_only { pl + 1 } else { pl };
+        // Higher pl never needs a larger pm: scan down from the last feasible pm.
+        let Some(pm) =
+            (0..=pm_hi).find(|&pm| local_bound(area, rho_s, rho_t, d, pm, tail) <= target)
+        else {
+            continue;
+        };
+        pm_hi = pm;
+        let cost = count(pm + 1) * count(pl) + 4 * count(pm + 1 + pl);
+        if best.is_none_or(|b| cost < b.2) {
+            best = Some((pm, pl, cost));
+        } else {
+            break;
+        }
+    }
+    best.map(|b| (b.0, b.1))
+}
+
+/// Binomial coefficients `C(n, k)` at `table[n · stride + k]`.
+#[derive(Clone, Copy)]
+struct Binomials<'a> {
+    table: &'a [f64],
+    stride: usize,
+}
+
+/// `L_γ += Σ_β M_β C(β+γ, γ) a_{β+γ}(r)` for `|γ| ≤ pl`, `|β| ≤ pm + 1`, node `k`.
+fn add_local(
+    field: &CapField,
+    k: usize,
+    r: DVec3,
+    (pm, pl): (usize, usize),
+    binom: Binomials<'_>,
+    scratch: &mut Vec<f64>,
+    out: &mut [f64],
+) {
+    let (binom, stride) = (binom.table, binom.stride);
+    let node = &field.nodes[k];
+    taylor_inverse_distance(r, pm + 1 + pl, scratch);
+    let c = |n: usize, k: usize| binom[n * stride + k];
+    for mb in 1..=pm + 1 {
+        for_degree(mb, |a, b, cc| {
+            let m = node.moments[idx(a, b, cc)];
+            if m == 0.0 {
+                return;
+            }
+            for mg in 0..=pl {
+                for_degree(mg, |x, y, z| {
+                    out[idx(x, y, z)] += m
+                        * c(a + x, x)
+                        * c(b + y, y)
+                        * c(cc + z, z)
+                        * scratch[idx(a + x, b + y, cc + z)];
+                });
+            }
+        });
+    }
+}
+
+/// Average over `[lo, hi]` (or the value at `lo = hi`) of `(t − c)^g`, `g = 0..=n`.
+fn moments(lo: f64, hi: f64, c: f64, n: usize) -> Vec<f64> {
+    let (a, b) = (lo - c, hi - c);
+    (0..=n)
+        .map(|g| {
+            if hi > lo {
+                let gp = g as i32 + 1;
+                (b.powi(gp) - a.powi(gp)) / ((g + 1) as f64 * (b - a))
+            } else {
+                a.powi(g as i32)
+            }
+        })
+        .collect()
+}
+
+impl CapIntegrator<'_> {
+    /// The cap field `Σ_caps Ω_T` (radians) at every site of a tensor grid, index
+    /// `(k·ny + j)·nx + i`: cell averages for [`Axis::Cells`], point values for
+    /// [`Axis::Points`] (all three axes of one kind). Parallel over tiles, deterministic.
+    pub(crate) fn on_sites(&self, axes: [Axis<'_>; 3]) -> Vec<f64> {
+        let n = [axes[0].len(), axes[1].len(), axes[2].len()];
+        let mut out = vec![0.0; n[0] * n[1] * n[2]];
+        let field = self.field();
+        if field.is_empty() || out.is_empty() {
+            return out;
+        }
+        let cells = matches!(axes[0], Axis::Cells(_));
+        let tiles_per = n.map(|v| v.div_ceil(TILE));
+        let tiles: Vec<[usize; 3]> = (0..tiles_per[2])
+            .flat_map(|tk| {
+                (0..tiles_per[1]).flat_map(move |tj| (0..tiles_per[0]).map(move |ti| [ti, tj, tk]))
+            })
+            .collect();
+        let results: Vec<Vec<f64>> = tiles
+            .par_iter()
+            .map(|t| self.tile(&axes, n, *t, cells))
+            .collect();
+        for (t, values) in tiles.iter().zip(results) {
+            let lo = t.map(|v| v * TILE);
+            let hi = [0, 1, 2].map(|a| (lo[a] + TILE).min(n[a]));
+            let mut s = 0;
+            for k in lo[2]..hi[2] {
+                for j in lo[1]..hi[1] {
+                    for i in lo[0]..hi[0] {
+                        out[(k * n[1] + j) * n[0] + i] = values[s];
+                        s += 1;
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    fn tile(&self, axes: &[Axis<'_>; 3], n: [usize; 3], t: [usize; 3], cells: bool) -> Vec<f64> {
+        let field = self.field();
+        let lo = t.map(|v| v * TILE);
+        let hi = [0, 1, 2].map(|a| (lo[a] + TILE).min(n[a]));
+        let min = DVec3::new(
+            axes[0].extent(lo[0]).0,
+            axes[1].extent(lo[1]).0,
+            axes[2].extent(lo[2]).0,
+        );
+        let max = DVec3::new(
+            axes[0].extent(hi[0] - 1).1,
+            axes[1].extent(hi[1] - 1).1,
+            axes[2].extent(hi[2] - 1).1,
+        );
+        let center = 0.5 * (min + max);
+        let rho_t = 0.5 * (max - min).length();
+        let budget = 4.0 * PI * CAP_TOLERANCE / field.total_area.max(f64::MIN_POSITIVE);
+        let (binom, stride) = self.binomials();
+        let mut local = vec![0.0; count(TILE_PL)];
+        let mut pl_used = 0;
+        let mut near: Vec<usize> = Vec::new();
+        let mut scratch = Vec::new();
+        let mut stack = vec![0usize];
+        while let Some(k) = stack.pop() {
+            let node = &field.nodes[k];
+            let d = center.distance(node.center);
+            if let Some((pm, pl)) = cheapest_orders(
+                node.area,
+                node.radius,
+                rho_t,
+                d,
+                budget * node.area,
+                TILE_PL,
+                false,
+            ) {
+                add_local(
+                    field,
+                    k,
+                    center - node.center,
+                    (pm, pl),
+                    Binomials {
+                        table: binom,
+                        stride,
+                    },
+                    &mut scratch,
+                    &mut local,
+                );
+                pl_used = pl_used.max(pl);
+                continue;
+            }
+            match node.children {
+                Some((l, r)) if node.radius > rho_t => {
+                    stack.push(r);
+                    stack.push(l);
+                }
+                _ => near.push(k),
+            }
+        }
+        let mom: [Vec<Vec<f64>>; 3] = [0, 1, 2].map(|a| {
+            (lo[a]..hi[a])
+                .map(|i| {
+                    let (x0, x1) = axes[a].extent(i);
+                    moments(x0, x1, center[a], pl_used)
+                })
+                .collect()
+        });
+        let mut values = Vec::with_capacity((hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]));
+        for k in lo[2]..hi[2] {
+            for j in lo[1]..hi[1] {
+                for i in lo[0]..hi[0] {
+                    let (mx, my, mz) = (&mom[0][i - lo[0]], &mom[1][j - lo[1]], &mom[2][k - lo[2]]);
+                    let mut v = 0.0;
+                    for m in 0..=pl_used {
+                        for_degree(m, |a, b, c| {
+                            v += local[idx(a, b, c)] * mx[a] * my[b] * mz[c]
+                        });
+                    }
+                    if !near.is_empty() {
+                        let (x0, x1) = axes[0].extent(i);
+                        let (y0, y1) = axes[1].extent(j);
+                        let (z0, z1) = axes[2].extent(k);
+                        let b = crate::BBox3::new(DVec3::new(x0, y0, z0), DVec3::new(x1, y1, z1));
+                        v += if cells {
+                            self.box_average_from(&b, &near, &mut scratch)
+                        } else {
+                            field.angle_sum_from(b.min, &near, &mut scratch)
+                        };
+                    }
+                    values.push(v);
+                }
+            }
+        }
+        values
+    }
+}
