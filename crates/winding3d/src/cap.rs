@@ -33,8 +33,15 @@ use crate::quad::triangle_rule;
 
 /// Largest moment degree kept (`M_β` for `|β| ≤ PMAX + 1`).
 pub(crate) const PMAX: usize = 16;
-/// Caps at most this many are summed directly.
-const DIRECT_LIMIT: usize = 32;
+/// Caps at most this many are summed directly at points: at `CAP_TOLERANCE` the treecode
+/// pays off only from several hundred on (measured with cone caps of 12 triangles: even at
+/// 480 caps; 1800 caps, the tree 1.4× faster; 5000, 3×).
+pub(crate) const DIRECT_LIMIT: usize = 512;
+/// A node's expansion is used only when it has at most this many terms per triangle of the
+/// node (one solid angle costs about as much as 10 terms); else its children, or its
+/// triangles directly, are cheaper at the same or better accuracy. (Without this rule the
+/// tree was 4× slower than the direct sum at 144 caps.)
+pub(crate) const TERMS_PER_TRIANGLE: usize = 10;
 /// Triangles per tree leaf.
 const LEAF: usize = 8;
 
@@ -134,6 +141,35 @@ pub fn multipole_bound(area: f64, rho: f64, d: f64, p: usize) -> f64 {
     let pf = p as f64;
     area / (d * d) * theta.powi(p as i32 + 1) * ((pf + 2.0) - (pf + 1.0) * theta)
         / ((1.0 - theta) * (1.0 - theta))
+}
+
+/// The smallest order `p ≤ PMAX` with `multipole_bound ≤ target` whose expansion has at most
+/// [`TERMS_PER_TRIANGLE`] terms per triangle of the node, if any (the bound decreases with
+/// `p`: the largest affordable order is tried first, then bisection).
+pub(crate) fn cheapest_order(
+    area: f64,
+    rho: f64,
+    d: f64,
+    target: f64,
+    tris: usize,
+) -> Option<usize> {
+    let mut hi = (0..=PMAX)
+        .rev()
+        .find(|&p| count(p + 1) <= TERMS_PER_TRIANGLE * tris)?;
+    if multipole_bound(area, rho, d, hi) > target {
+        return None;
+    }
+    let mut lo = 0;
+    // Invariant: the bound holds at `hi`; below `lo` it fails.
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if multipole_bound(area, rho, d, mid) <= target {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    Some(hi)
 }
 
 /// Binomial coefficients `C(n, k)` for `n ≤ PMAX + 1`, row-major with stride `PMAX + 2`.
@@ -282,9 +318,8 @@ impl CapField {
             let d = p.distance(node.center);
             if d > node.radius {
                 let target = budget * node.area;
-                if let Some(order) =
-                    (0..=PMAX).find(|&o| multipole_bound(node.area, node.radius, d, o) <= target)
-                {
+                let (s, e) = node.range;
+                if let Some(order) = cheapest_order(node.area, node.radius, d, target, e - s) {
                     total += self.eval_node(k, p - node.center, order, scratch);
                     continue;
                 }
@@ -448,7 +483,7 @@ mod tests {
         for _ in 0..300 {
             let p = DVec3::new(next(), next(), next()) * 6.0 - DVec3::ONE;
             let direct: f64 = caps.iter().map(|t| solid_angle(t[0], t[1], t[2], p)).sum();
-            let tree = field.angle_sum(p, &mut scratch);
+            let tree = field.angle_sum_from(p, &[0], &mut scratch);
             worst = worst.max((direct - tree).abs());
         }
         let bound = 4.0 * std::f64::consts::PI * CAP_TOLERANCE;

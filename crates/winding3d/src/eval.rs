@@ -422,7 +422,7 @@ impl Soup {
 
     /// Winding numbers at every point of a lattice, in the lattice's index order, rows in
     /// parallel (see [`Soup::winding_numbers`] for the method and conventions). With more
-    /// than 32 cap triangles the cap term comes from tiles of 8³ points sharing far-field
+    /// than 512 cap triangles the cap term comes from tiles of 8³ points sharing far-field
     /// expansions (a one-level fast multipole method), within the same
     /// [`crate::CAP_TOLERANCE`] but not bit-identical to [`Soup::winding_numbers`]; with
     /// fewer it is the same direct sum. Deterministic for any number of threads.
@@ -440,8 +440,9 @@ impl Soup {
         };
         let (xs, ys, zs) = (axis(0, nx), axis(1, ny), axis(2, nz));
         // The cap term of every point at once (tiles share far-field expansions).
-        let caps: Option<Vec<f64>> =
-            (!self.cap_field().is_empty() && self.cap_field().tris.len() > 32).then(|| {
+        let caps: Option<Vec<f64>> = (!self.cap_field().is_empty()
+            && self.cap_field().tris.len() > crate::cap::DIRECT_LIMIT)
+            .then(|| {
                 crate::cellint::CapIntegrator::for_field(self.cap_field()).on_sites([
                     crate::tiles::Axis::Points(&xs),
                     crate::tiles::Axis::Points(&ys),

@@ -23,12 +23,12 @@
 //!
 //! an integer decided by exact predicates ([`orient3d`], and a symbolic perturbation for
 //! rays through edges and vertices), minus the caps' solid angle, which costs O(boundary
-//! edges) per point, or much less with a multipole treecode when the boundary is long (see
-//! [`CAP_TOLERANCE`]). A closed soup costs a crossing count alone.
+//! edges) per point, or less with a multipole treecode when the boundary is very long (over
+//! 512 cap triangles; see [`CAP_TOLERANCE`]). A closed soup costs a crossing count alone.
 //!
 //! # Tolerance
 //! The crossing count is exact. The cap term is summed exactly (up to rounding) when there
-//! are at most 32 cap triangles, else within [`CAP_TOLERANCE`] (an a-priori bound, see
+//! are at most 512 cap triangles, else within [`CAP_TOLERANCE`] (an a-priori bound, see
 //! `cap.rs`). The direct sum and the fast form agree within `1e-12` except within about
 //! `1e-4` of the soup's edges, where the solid angle of a triangle is itself ill-conditioned
 //! (it varies like an angle around the edge, so a rounding `ε` of the point moves it by

@@ -15,7 +15,10 @@ use std::f64::consts::PI;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::cap::{CAP_TOLERANCE, CapField, PMAX, count, for_degree, idx, taylor_inverse_distance};
+use crate::cap::{
+    CAP_TOLERANCE, CapField, PMAX, TERMS_PER_TRIANGLE, count, for_degree, idx,
+    taylor_inverse_distance,
+};
 use crate::cellint::{CapIntegrator, local_bound};
 
 /// Sites per tile side.
@@ -193,6 +196,7 @@ impl CapIntegrator<'_> {
         );
         let center = 0.5 * (min + max);
         let rho_t = 0.5 * (max - min).length();
+        let sites = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
         let budget = 4.0 * PI * CAP_TOLERANCE / field.total_area.max(f64::MIN_POSITIVE);
         let (binom, stride) = self.binomials();
         let mut local = vec![0.0; count(TILE_PL)];
@@ -211,7 +215,10 @@ impl CapIntegrator<'_> {
                 budget * node.area,
                 TILE_PL,
                 false,
-            ) {
+            ) && (cells
+                || count(pm + 1) * count(pl)
+                    <= TERMS_PER_TRIANGLE * sites * (node.range.1 - node.range.0))
+            {
                 add_local(
                     field,
                     k,
@@ -270,5 +277,84 @@ impl CapIntegrator<'_> {
             }
         }
         values
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::BBox3;
+    use crate::geom::solid_angle;
+
+    fn caps(n: usize) -> Vec<[DVec3; 3]> {
+        let mut s = 11u64;
+        let mut next = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n)
+            .map(|_| {
+                let c = DVec3::new(next(), next(), next()) * 4.0;
+                let mut d = || DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 0.3;
+                [c, c + d(), c + d()]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn point_tiles_are_within_the_tolerance_of_the_direct_sum() {
+        let caps = caps(600);
+        let field = CapField::new(&caps);
+        let integ = CapIntegrator::for_field(&field);
+        let axis = |n: usize, lo: f64, hi: f64| -> Vec<f64> {
+            (0..n)
+                .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64 + 0.0123)
+                .collect()
+        };
+        let (xs, ys, zs) = (axis(19, -1.0, 5.0), axis(10, -1.5, 5.5), axis(9, -0.5, 4.5));
+        let v = integ.on_sites([Axis::Points(&xs), Axis::Points(&ys), Axis::Points(&zs)]);
+        let mut worst: f64 = 0.0;
+        for (s, value) in v.iter().enumerate() {
+            let (i, j, k) = (s % 19, (s / 19) % 10, s / 190);
+            let p = DVec3::new(xs[i], ys[j], zs[k]);
+            let direct: f64 = caps.iter().map(|t| solid_angle(t[0], t[1], t[2], p)).sum();
+            worst = worst.max((value - direct).abs());
+        }
+        // Rounding of the direct sum itself adds ~1e-14 for 600 terms.
+        let bound = 4.0 * PI * CAP_TOLERANCE;
+        assert!(worst <= bound + 1e-13, "{worst} > {bound}");
+    }
+
+    #[test]
+    fn cell_tiles_agree_with_single_box_integrals() {
+        let caps = caps(600);
+        let field = CapField::new(&caps);
+        let integ = CapIntegrator::for_field(&field);
+        // Cells beside the caps, not cut by them (quick), across two tiles in x.
+        let planes = |n: usize, lo: f64, h: f64| -> Vec<f64> {
+            (0..=n).map(|i| lo + h * i as f64).collect()
+        };
+        let (xs, ys, zs) = (
+            planes(10, -1.0, 0.6),
+            planes(2, -2.0, 0.5),
+            planes(2, -2.5, 0.4),
+        );
+        let v = integ.grid_integrals(&xs, &ys, &zs);
+        for (s, value) in v.iter().enumerate() {
+            let (i, j, k) = (s % 10, (s / 10) % 2, s / 20);
+            let b = BBox3::new(
+                DVec3::new(xs[i], ys[j], zs[k]),
+                DVec3::new(xs[i + 1], ys[j + 1], zs[k + 1]),
+            );
+            let single = integ.box_integral(&b);
+            let vol = b.size().x * b.size().y * b.size().z;
+            // Both within 4π·CAP_TOLERANCE·vol of the truth.
+            assert!(
+                (value - single).abs() <= 2.0 * 4.0 * PI * CAP_TOLERANCE * vol + 1e-14,
+                "cell {s}: {value} vs {single}"
+            );
+        }
     }
 }

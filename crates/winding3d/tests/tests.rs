@@ -215,7 +215,9 @@ fn holey_sphere(n: usize, hole: usize) -> Vec<[DVec3; 3]> {
 }
 
 #[test]
-fn many_holes_use_the_treecode_and_still_agree() {
+fn many_holes_still_agree() {
+    // (The treecode and the lattice tiles, used past 512 caps, are tested in cap.rs and
+    // tiles.rs with the tree forced.)
     let tris = holey_sphere(24, 7);
     let (soup, _) = Soup::from_triangles(&tris).unwrap();
     assert!(soup.local_caps().len() > 32, "{}", soup.local_caps().len());
@@ -252,41 +254,6 @@ fn lattice_evaluation_matches_point_evaluation() {
     }
     assert_eq!(grid, soup.winding_numbers(&points));
     check_agreement(&tris, &soup, &points[..2000]);
-}
-
-#[test]
-fn lattice_evaluation_by_tiles_agrees_with_the_direct_sum() {
-    // More than 32 caps: the cap term comes from the tiles' expansions.
-    let tris = holey_sphere(24, 7);
-    let (soup, _) = Soup::from_triangles(&tris).unwrap();
-    assert!(soup.local_caps().len() > 32, "{}", soup.local_caps().len());
-    let lattice = Lattice {
-        origin: v(-1.3, -1.25, -1.2),
-        step: v(0.13, 0.125, 0.12),
-        n: [20, 21, 19],
-    };
-    let grid = soup.winding_numbers_on_lattice(&lattice);
-    let mut s = 7u64;
-    for _ in 0..300 {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        let idx = (s >> 33) as usize % grid.len();
-        let (i, j, k) = (idx % 20, (idx / 20) % 21, idx / (20 * 21));
-        let p = lattice.point(i, j, k);
-        let direct = soup.winding_number_direct(p);
-        let d = edge_distance(&tris, p);
-        let allowance = if d > 0.0 {
-            1e-15 * tris.len() as f64 / d
-        } else {
-            0.0
-        };
-        assert!(
-            (grid[idx] - direct).abs() <= AGREEMENT + allowance,
-            "at {p}: lattice {} vs direct {direct}",
-            grid[idx]
-        );
-    }
 }
 
 #[test]
