@@ -193,7 +193,7 @@ impl CapIntegrator<'_> {
         while let Some(k) = stack.pop() {
             let node = &self.field.nodes[k];
             let d = center.distance(node.center);
-            if let Some((pm, pl)) = cheapest_orders(
+            if let Some((pm, pl, _)) = cheapest_orders(
                 node.area,
                 node.radius,
                 rho_t,
@@ -236,7 +236,17 @@ impl CapIntegrator<'_> {
         taylor_inverse_distance(r, pm + 1 + pl, scratch);
         let s = BINOM_STRIDE;
         let c = |n: usize, k: usize| self.binom[n * s + k];
-        let mu = |h: f64, g: usize| h.powi(g as i32) / (g as f64 + 1.0);
+        // Averages of x^g over [−h, h] (even g): h^g/(g + 1).
+        let mu_axis = |h: f64| -> [f64; PL_MAX + 1] {
+            let mut m = [0.0; PL_MAX + 1];
+            let mut p = 1.0;
+            for (g, v) in m.iter_mut().enumerate() {
+                *v = p / (g as f64 + 1.0);
+                p *= h;
+            }
+            m
+        };
+        let (mx, my, mz) = (mu_axis(half.x), mu_axis(half.y), mu_axis(half.z));
         let mut total = 0.0;
         for mb in 1..=pm + 1 {
             for_degree(mb, |a, b, cc| {
@@ -252,9 +262,9 @@ impl CapIntegrator<'_> {
                                 * c(b + gy, gy)
                                 * c(cc + gz, gz)
                                 * scratch[idx(a + gx, b + gy, cc + gz)]
-                                * mu(half.x, gx)
-                                * mu(half.y, gy)
-                                * mu(half.z, gz);
+                                * mx[gx]
+                                * my[gy]
+                                * mz[gz];
                         }
                     }
                 }
@@ -314,8 +324,7 @@ impl CapIntegrator<'_> {
                     for s in fan(&piece) {
                         let a = tri_area(&s);
                         let d = point_triangle_distance(s[0], s[1], s[2], center);
-                        match (1..=Q_FAR).find(|&q| gl_bound(a, d, half, q) <= 0.5 * tol * a / area)
-                        {
+                        match gl_order_up_to(a, d, half, 0.5 * tol * a / area, Q_FAR) {
                             Some(q) => far_sum += self.gl_average(&s, b, q),
                             None => near.push(s.to_vec()),
                         }
@@ -435,9 +444,55 @@ impl CapIntegrator<'_> {
 /// its children's values, rounding estimate).
 type Piece = (f64, f64, [DVec3; 3], [f64; 4], f64);
 
-/// The smallest Gauss–Legendre order `q ≤ Q_MAX` whose [`gl_bound`] meets `target`.
+/// The smallest Gauss–Legendre order `q ≤ Q_MAX` whose `gl_bound` meets `target`.
 fn gl_order(area: f64, dist_c: f64, half: DVec3, target: f64) -> Option<usize> {
-    (1..=Q_MAX).find(|&q| gl_bound(area, dist_c, half, q) <= target)
+    gl_order_up_to(area, dist_c, half, target, Q_MAX)
+}
+
+/// Radii of the Bernstein ellipses tried by `gl_bound`.
+const RHOS: [f64; 9] = [1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0];
+
+/// The smallest `q ≤ q_max` with `gl_bound(area, dist_c, half, q) ≤ target` (the same
+/// bound, its `q`-independent factors computed once).
+fn gl_order_up_to(area: f64, dist_c: f64, half: DVec3, target: f64, q_max: usize) -> Option<usize> {
+    // coef[axis][k] · ρ_k^{−2q}; infinite where the ellipse does not apply.
+    let coef = [0, 1, 2].map(|axis| {
+        RHOS.map(|rho| gl_factor(area, dist_c, half, axis, rho).unwrap_or(f64::INFINITY))
+    });
+    let mut pow = [1.0f64; RHOS.len()]; // ρ^{−2q}
+    for q in 1..=q_max {
+        for (p, rho) in pow.iter_mut().zip(&RHOS) {
+            *p /= rho * rho;
+        }
+        let total: f64 = coef
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .zip(&pow)
+                    .map(|(c, p)| c * p)
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .sum();
+        if total <= target {
+            return Some(q);
+        }
+    }
+    None
+}
+
+/// `(32/15) M/(ρ² − 1)` of `gl_bound` for one axis and ellipse, if it applies.
+fn gl_factor(area: f64, dist_c: f64, half: DVec3, axis: usize, rho: f64) -> Option<f64> {
+    let h = half[axis];
+    let ext = h * (0.5 * (rho + 1.0 / rho) - 1.0);
+    let t = h * 0.5 * (rho - 1.0 / rho);
+    let mut reach = half;
+    reach[axis] += ext;
+    let d = dist_c - reach.length();
+    if d <= t {
+        return None;
+    }
+    let m = area * (d + t) / (d * d - t * t).powf(1.5);
+    Some(32.0 / 15.0 * m / (rho * rho - 1.0))
 }
 
 /// A convex polygon cut by the six face planes of `b`.
@@ -498,27 +553,19 @@ fn tri_area(t: &[DVec3; 3]) -> f64 {
 /// half-widths `half`: the sum over axes of `(32/15) M ρ^{−2q}/(ρ² − 1)` with `M` the bound
 /// `area (d + t)/(d² − t²)^{3/2}` of the field for points whose coordinate along that axis is
 /// complex in the Bernstein ellipse `E_ρ` (imaginary part `t`, the real box extended to
-/// distance `d` from the triangle), `ρ` chosen per axis.
+/// distance `d` from the triangle), `ρ` chosen per axis. (The reference for
+/// [`gl_order_up_to`], which computes the same.)
+#[cfg(test)]
 fn gl_bound(area: f64, dist_c: f64, half: DVec3, q: usize) -> f64 {
-    let mut total = 0.0;
-    for axis in 0..3 {
-        let h = half[axis];
-        let mut best = f64::INFINITY;
-        for rho in [1.5f64, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0] {
-            let ext = h * (0.5 * (rho + 1.0 / rho) - 1.0);
-            let t = h * 0.5 * (rho - 1.0 / rho);
-            let mut reach = half;
-            reach[axis] += ext;
-            let d = dist_c - reach.length();
-            if d <= t {
-                continue;
-            }
-            let m = area * (d + t) / (d * d - t * t).powf(1.5);
-            best = best.min(32.0 / 15.0 * m * rho.powi(-2 * q as i32) / (rho * rho - 1.0));
-        }
-        total += best;
-    }
-    total
+    (0..3)
+        .map(|axis| {
+            RHOS.iter()
+                .filter_map(|&rho| {
+                    gl_factor(area, dist_c, half, axis, rho).map(|m| m * rho.powi(-2 * q as i32))
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .sum()
 }
 
 /// `g(x) = ∫_box (x − p)/|x − p|³ dp`, the field of a uniform box (the classical closed form
@@ -591,6 +638,22 @@ mod tests {
             }
         }
         s * b.size().x * b.size().y * b.size().z
+    }
+
+    #[test]
+    fn gl_orders_follow_the_bound() {
+        let half = DVec3::new(0.1, 0.13, 0.08);
+        for k in 0..400 {
+            let dist = 0.2 + 0.01 * k as f64;
+            for (area, target) in [(0.01, 1e-14), (1e-4, 1e-17), (0.3, 1e-9)] {
+                let want = (1..=Q_FAR).find(|&q| gl_bound(area, dist, half, q) <= target);
+                assert_eq!(
+                    gl_order_up_to(area, dist, half, target, Q_FAR),
+                    want,
+                    "{dist}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -51,7 +51,7 @@ impl Axis<'_> {
     }
 }
 
-/// The cheapest `(pm, pl)` with `local_bound ≤ target`, `pl ≤ pl_max`.
+/// The cheapest `(pm, pl)` with `local_bound ≤ target`, `pl ≤ pl_max`, and its cost (terms).
 pub(crate) fn cheapest_orders(
     area: f64,
     rho_s: f64,
@@ -60,31 +60,51 @@ pub(crate) fn cheapest_orders(
     target: f64,
     pl_max: usize,
     even_only: bool,
-) -> Option<(usize, usize)> {
+) -> Option<(usize, usize, usize)> {
     if d <= rho_s + rho_t {
         return None;
     }
-    let mut best: Option<(usize, usize, usize)> = None;
     let step = if even_only { 2 } else { 1 };
+    // Odd degrees average to zero over a box centred at the expansion centre.
+    let tail = |pl: usize| if even_only { pl + 1 } else { pl };
+    let bound = |pm: usize, pl: usize| local_bound(area, rho_s, rho_t, d, pm, tail(pl));
+    // The bound decreases in both orders: if the largest fail, all do.
+    let pl_top = pl_max - pl_max % step;
+    if bound(PMAX, pl_top) > target {
+        return None;
+    }
+    let mut best: Option<(usize, usize, usize)> = None;
     let mut pm_hi = PMAX;
     for pl in (0..=pl_max).step_by(step) {
-        // Odd degrees average to zero over a box centred at the expansion centre.
-        let tail = if even_only { pl + 1 } else { pl };
-        // Higher pl never needs a larger pm: scan down from the last feasible pm.
-        let Some(pm) =
-            (0..=pm_hi).find(|&pm| local_bound(area, rho_s, rho_t, d, pm, tail) <= target)
-        else {
+        // Higher pl never needs a larger pm: the smallest feasible pm up to the last one,
+        // by bisection.
+        if bound(pm_hi, pl) > target {
             continue;
+        }
+        let mut lo = 0;
+        while lo < pm_hi {
+            let mid = (lo + pm_hi) / 2;
+            if bound(mid, pl) <= target {
+                pm_hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        let pm = pm_hi;
+        let cost = if even_only {
+            // far_average: the even γ only.
+            let h = pl / 2;
+            count(pm + 1) * (h + 1) * (h + 2) * (h + 3) / 6 + 4 * count(pm + 1 + pl)
+        } else {
+            count(pm + 1) * count(pl) + 4 * count(pm + 1 + pl)
         };
-        pm_hi = pm;
-        let cost = count(pm + 1) * count(pl) + 4 * count(pm + 1 + pl);
         if best.is_none_or(|b| cost < b.2) {
             best = Some((pm, pl, cost));
         } else {
             break;
         }
     }
-    best.map(|b| (b.0, b.1))
+    best
 }
 
 /// Binomial coefficients `C(n, k)` at `table[n · stride + k]`.
@@ -207,7 +227,7 @@ impl CapIntegrator<'_> {
         while let Some(k) = stack.pop() {
             let node = &field.nodes[k];
             let d = center.distance(node.center);
-            if let Some((pm, pl)) = cheapest_orders(
+            if let Some((pm, pl, _)) = cheapest_orders(
                 node.area,
                 node.radius,
                 rho_t,
