@@ -291,7 +291,9 @@ fn exact_fractions_of_an_open_surface_match_a_fine_sampling_of_its_cells() {
 fn results_do_not_depend_on_the_thread_count() {
     let mesh = messy_torus();
     let (soup, _) = Soup::from_triangles(&mesh).unwrap();
-    let grid = Grid3::new(BBox3::new(v(-1.5, -1.5, -0.8), v(1.5, 1.5, 0.8)), 12, 11, 7).unwrap();
+    // 2 × 2 × 1 tiles of the cap field (8³ cells each), rows of columns in parallel: enough
+    // to split the work between threads, small enough for CI.
+    let grid = Grid3::new(BBox3::new(v(-1.5, -1.5, -0.8), v(1.5, 1.5, 0.8)), 10, 9, 4).unwrap();
     let run = |threads: usize, m: Method| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
