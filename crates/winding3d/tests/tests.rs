@@ -215,7 +215,9 @@ fn holey_sphere(n: usize, hole: usize) -> Vec<[DVec3; 3]> {
 }
 
 #[test]
-fn many_holes_use_the_treecode_and_still_agree() {
+fn many_holes_still_agree() {
+    // (The treecode and the lattice tiles, used past 512 caps, are tested in cap.rs and
+    // tiles.rs with the tree forced.)
     let tris = holey_sphere(24, 7);
     let (soup, _) = Soup::from_triangles(&tris).unwrap();
     assert!(soup.local_caps().len() > 32, "{}", soup.local_caps().len());
