@@ -84,10 +84,24 @@ fn exact(soup: &Soup, grid: &Grid3) -> Vec<f64> {
         for (i, v) in row.iter_mut().enumerate() {
             let s = planes.cell(i, j, k).size();
             let c = cap.as_ref().map_or(0.0, |c| c[r * nx + i]);
-            *v = (*v - c / FOUR_PI) / (s.x * s.y * s.z);
+            *v = snap((*v - c / FOUR_PI) / (s.x * s.y * s.z));
         }
     });
     values
+}
+
+/// Exact fractions within this of an integer are that integer (see [`snap`]).
+pub(crate) const SNAP: f64 = 1e-12;
+
+/// Rounds a fraction within [`SNAP`] of an integer to it. A cell inside a closed surface
+/// sums the clipped volumes of every triangle over its column, which cancel to exactly one
+/// cell volume only in exact arithmetic: left alone, the rounding residue (about 1e-16)
+/// would order the interior cells by noise and fill the diagram with features of
+/// persistence 1e-16. The residue is far below the method's stated accuracy, and so is the
+/// change.
+fn snap(v: f64) -> f64 {
+    let r = v.round();
+    if (v - r).abs() <= SNAP { r } else { v }
 }
 
 /// Monotone index of the slab of `planes` holding `v` (clamped to `0..planes.len() − 1`).

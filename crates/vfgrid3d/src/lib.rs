@@ -15,7 +15,9 @@
 //! rounding (relative ~1e-15 of the cell volume per triangle piece). For open soups the
 //! cap part adds at most [`winding3d::CAP_TOLERANCE`] from its far and Gauss–Legendre
 //! parts (a-priori bounds), plus `1e-12` per cap triangle touching or near a cell (half
-//! a-priori, half estimated; see [`winding3d::CapIntegrator`]).
+//! a-priori, half estimated; see [`winding3d::CapIntegrator`]). Exact values within
+//! `1e-12` of an integer are rounded to it, so that the cells inside a closed surface are
+//! exactly 1 (not 1 ± 1e-16, which would order them by rounding noise in the filtration).
 //!
 //! # Example
 //! ```

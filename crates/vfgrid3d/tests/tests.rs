@@ -307,3 +307,34 @@ fn results_do_not_depend_on_the_thread_count() {
         assert_eq!(one, run(4, m));
     }
 }
+
+// Cells wholly inside or outside a closed surface are exactly 1 and 0 (rounding residue
+// snapped), and cut cells are left as computed: every value is an integer or at least
+// 1e-12 away from one, over grids at many shifts and sizes.
+#[test]
+fn interior_cells_are_exactly_one_and_cut_cells_keep_their_value() {
+    let mesh = torus(48, 20, 1.0, 0.4);
+    let (soup, _) = Soup::from_triangles(&mesh).unwrap();
+    for (n, shift) in [(8, 0.0), (13, 0.0123), (21, -0.31), (32, 0.007)] {
+        let grid = Grid3::new(
+            BBox3::new(v(-1.5, -1.5, -0.5), v(1.5, 1.5, 0.5)),
+            n,
+            n,
+            n / 2 + 1,
+        )
+        .unwrap()
+        .shifted(v(shift, -shift, 0.5 * shift));
+        let vf = VolumeFractions3::compute(&soup, &grid, Method::Exact).unwrap();
+        let (mut ones, mut cut) = (0, 0);
+        for &f in vf.values() {
+            let gap = (f - f.round()).abs();
+            assert!(gap == 0.0 || gap > 1e-12, "{f}");
+            ones += usize::from(f == 1.0);
+            cut += usize::from(gap > 0.0);
+        }
+        assert!(
+            ones > 0 && cut > 0,
+            "n = {n}: {ones} interior, {cut} cut cells"
+        );
+    }
+}
