@@ -7,13 +7,14 @@
 //!   `computePH_T(1 - f, maxdim=1)` and GUDHI's `CubicalComplex` (GUDHI up to 4096²,
 //!   CubicalRipser up to 4096²: at 16384² it needs about 50 GB), whose pairs are compared
 //!   with vfmesh's (identical or the run fails);
-//! - `vfmesh fractions` and `vfmesh mesh --threshold 0.5 -o m.vtu` of the messy Chesapeake
-//!   text; at 4096² `mesh` to every format against meshio writing the same mesh;
+//! - `vfmesh fractions`, `vfmesh mesh --threshold 0.5 -o m.vtu` (fitted, up to 4096²) and
+//!   `mesh --stair` of the messy Chesapeake text; at 4096² `mesh --stair` to every format
+//!   against meshio writing the same mesh;
 //! - `vfmesh sweep` of the messy Chesapeake lite.
 //!
 //! With `--volumes 64,128,256` (sides of cubes; `--volumes-only` skips the planar runs):
 //! - `vfmesh persistence F.npy -q` (and `-o diagram.npy`) on a noisy 3D field against
-//!   CubicalRipser's `computePH_T(1 - f, maxdim=2)` (pairs compared) and GUDHI up to 256³;
+//!   CubicalRipser's `computePH_T(1 - f, maxdim=2)` up to 256³ (pairs compared) and GUDHI up to 128³;
 //! - `vfmesh fractions torus.stl --cells N` and `vfmesh mesh torus.stl --cells N --betti
 //!   1,1,0 -o m.exo` on the torus fixture.
 //!
@@ -165,10 +166,11 @@ pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
         } else {
             &["vtu"]
         };
-        for ext in formats {
-            let out = b.dir.join(format!("m{n}.{ext}")).display().to_string();
-            let ours = b.time_vfmesh(
-                &format!("mesh chesapeake_messy.txt --cells {n} --threshold 0.5 -o m.{ext}"),
+        if n <= 4096 {
+            // The default mesh, fitted to the geometry (issue 12: at most 3× the staircase).
+            let out = b.dir.join(format!("fitted{n}.vtu")).display().to_string();
+            b.time_vfmesh(
+                &format!("mesh chesapeake_messy.txt --cells {n} --threshold 0.5 -o m.vtu (fitted)"),
                 &[
                     "mesh",
                     &messy,
@@ -176,6 +178,28 @@ pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
                     &cells,
                     "--threshold",
                     "0.5",
+                    "-o",
+                    &out,
+                    "-q",
+                ],
+                n,
+                repeat,
+            )?;
+        }
+        for ext in formats {
+            let out = b.dir.join(format!("m{n}.{ext}")).display().to_string();
+            let ours = b.time_vfmesh(
+                &format!(
+                    "mesh chesapeake_messy.txt --cells {n} --threshold 0.5 --stair -o m.{ext}"
+                ),
+                &[
+                    "mesh",
+                    &messy,
+                    "--cells",
+                    &cells,
+                    "--threshold",
+                    "0.5",
+                    "--stair",
                     "-o",
                     &out,
                     "-q",
@@ -245,7 +269,7 @@ impl Bench {
             if n <= 256 {
                 self.peer("cripser3", &field, Some(&ours), n, summary, repeat)?;
             }
-            if gudhi && n <= 256 {
+            if gudhi && n <= 128 {
                 self.peer("gudhi", &field, Some(&ours), n, summary, 1)?;
             }
             let cells = n.to_string();
