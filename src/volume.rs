@@ -756,11 +756,24 @@ impl Run3 {
                 features[iv.dim as usize] += 1;
             }
         }
-        let mut ranges = Vec::new();
-        d.for_each_range(|r| ranges.push(r));
-        let count = ranges.len();
-        ranges.sort_by(|a, b| b.width().total_cmp(&a.width()));
-        ranges.truncate(8);
+        // The widest ranges by selection, never a sort of all of them (a noisy field has
+        // millions); ties by the higher threshold.
+        const WIDEST: usize = 8;
+        let wider = |a: &dualcomplex::BettiRange3, b: &dualcomplex::BettiRange3| {
+            b.width()
+                .total_cmp(&a.width())
+                .then(b.at_most.total_cmp(&a.at_most))
+        };
+        let mut ranges: Vec<dualcomplex::BettiRange3> = Vec::with_capacity(WIDEST + 1);
+        let mut count = 0;
+        d.for_each_range(|r| {
+            count += 1;
+            if ranges.len() < WIDEST || ranges.last().is_some_and(|last| wider(&r, last).is_lt()) {
+                let at = ranges.partition_point(|w| wider(w, &r).is_lt());
+                ranges.insert(at, r);
+                ranges.truncate(WIDEST);
+            }
+        });
         let most_persistent = (0u8..3)
             .flat_map(|k| d.most_persistent(5, Some(k)))
             .collect();

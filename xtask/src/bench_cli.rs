@@ -340,7 +340,7 @@ impl Bench {
         let seconds = median(&mut runs.clone());
         let peak_mb = median(&mut peaks);
         eprintln!("vfmesh {what}: {seconds:.3} s, {peak_mb:.0} MB");
-        self.rows.push(Row {
+        self.push(Row {
             what: what.into(),
             who: "vfmesh".into(),
             side,
@@ -404,7 +404,7 @@ impl Bench {
             "{name} on {}: {seconds:.3} s, {peak_mb:.0} MB; identical: {identical:?}",
             field.file_name().unwrap_or_default().to_string_lossy()
         );
-        self.rows.push(Row {
+        self.push(Row {
             what: format!(
                 "{name} on {}",
                 field.file_name().unwrap_or_default().to_string_lossy()
@@ -427,7 +427,7 @@ impl Bench {
         let seconds = v["seconds"].as_f64().context("seconds")?;
         let peak_mb = v["peak_mb"].as_f64().unwrap_or(0.0);
         eprintln!("meshio write {ext}: {seconds:.3} s, {peak_mb:.0} MB");
-        self.rows.push(Row {
+        self.push(Row {
             what: format!("meshio write .{ext} of the same mesh"),
             who: "meshio".into(),
             side,
@@ -440,6 +440,16 @@ impl Bench {
             identical: None,
         });
         Ok(())
+    }
+
+    /// Pushes a row and saves every row so far to `results.partial.json`, so that a run
+    /// that fails late (a full disk, a refused size) keeps what it measured.
+    fn push(&mut self, row: Row) {
+        self.rows.push(row);
+        let path = self.dir.join("results.partial.json");
+        if let Ok(text) = serde_json::to_string_pretty(&self.rows) {
+            let _ = std::fs::write(path, text);
+        }
     }
 
     fn report(&self, sizes: &[usize]) -> anyhow::Result<()> {
