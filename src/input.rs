@@ -129,17 +129,7 @@ pub fn read_input(
     match format {
         InputFormat::Npy => {
             let file = std::fs::File::open(path).map_err(read_error)?;
-            let sidecar_path = PathBuf::from(format!("{}.json", path.display()));
-            let sidecar = match std::fs::read_to_string(&sidecar_path) {
-                Ok(text) => Some(text),
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
-                Err(err) => {
-                    return Err(Error::Read {
-                        path: sidecar_path,
-                        err,
-                    });
-                }
-            };
+            let sidecar = read_sidecar(path)?;
             let reader = std::io::BufReader::with_capacity(1 << 20, file);
             let fractions =
                 vfgrid::npy::read_npy_limited(reader, sidecar.as_deref(), options.max_cells)
@@ -156,6 +146,19 @@ pub fn read_input(
             };
             Ok(Input::Geometry(polylines))
         }
+    }
+}
+
+/// The sidecar `PATH.json` of an `.npy` grid, if there is one.
+pub(crate) fn read_sidecar(path: &Path) -> Result<Option<String>, Error> {
+    let sidecar_path = PathBuf::from(format!("{}.json", path.display()));
+    match std::fs::read_to_string(&sidecar_path) {
+        Ok(text) => Ok(Some(text)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(err) => Err(Error::Read {
+            path: sidecar_path,
+            err,
+        }),
     }
 }
 

@@ -587,17 +587,7 @@ impl Pipeline {
 
     /// Refuses a run whose estimated peak memory exceeds the limit.
     fn check_memory(&self, cells: usize) -> Result<(), Error> {
-        let needed = (cells as u128) * (self.memory_per_cell as u128);
-        if needed > self.limits.max_memory as u128 {
-            let gib = |b: u128| format!("{:.1} GiB", b as f64 / (1u64 << 30) as f64);
-            return Err(Error::OverLimit {
-                what: format!("{}: {cells} cells", self.name),
-                needed: format!("{} ({} bytes per cell)", gib(needed), self.memory_per_cell),
-                limit: gib(self.limits.max_memory as u128),
-                option: "--max-memory",
-            });
-        }
-        Ok(())
+        check_memory(&self.name, cells, self.memory_per_cell, &self.limits)
     }
 
     /// The grid in the local frame, from the spec in user units.
@@ -661,6 +651,27 @@ impl Pipeline {
         };
         Ok(grid.shifted(frame.length_to_local(self.offset)))
     }
+}
+
+/// Refuses a run of `cells` cells at `per_cell` bytes each whose estimate exceeds
+/// [`Limits::max_memory`], naming `name` and the option that raises the limit.
+pub(crate) fn check_memory(
+    name: &str,
+    cells: usize,
+    per_cell: u64,
+    limits: &Limits,
+) -> Result<(), Error> {
+    let needed = (cells as u128) * (per_cell as u128);
+    if needed > limits.max_memory as u128 {
+        let gib = |b: u128| format!("{:.1} GiB", b as f64 / (1u64 << 30) as f64);
+        return Err(Error::OverLimit {
+            what: format!("{name}: {cells} cells"),
+            needed: format!("{} ({per_cell} bytes per cell)", gib(needed)),
+            limit: gib(limits.max_memory as u128),
+            option: "--max-memory",
+        });
+    }
+    Ok(())
 }
 
 /// A number for a message: as typed for everyday magnitudes, in exponent form beyond, so

@@ -50,6 +50,28 @@ impl SweepRow {
 impl SweepRequest {
     /// Shifts per cell size are at most this many (each is a whole grid computed).
     pub const MAX_OFFSETS: usize = 4096;
+
+    /// Checks the threshold, the offsets and the cell sizes; returns the threshold.
+    pub fn check(&self) -> Result<f64, Error> {
+        let threshold = check_threshold(self.threshold)?;
+        if self.offsets == 0 || self.offsets > SweepRequest::MAX_OFFSETS {
+            return Err(Error::Request(format!(
+                "offsets per cell size must be 1 to {}, not {}",
+                SweepRequest::MAX_OFFSETS,
+                self.offsets
+            )));
+        }
+        if let Some(h) = self
+            .cell_sizes
+            .iter()
+            .find(|h| !(h.is_finite() && **h > 0.0))
+        {
+            return Err(Error::Request(format!(
+                "cell size {h} is not a positive number"
+            )));
+        }
+        Ok(threshold)
+    }
 }
 
 /// The grid of cell size `h` shifted by `shift` in x and y: it starts at `min − 2h + shift`
@@ -77,23 +99,7 @@ pub fn sweep(
     name: &str,
     mut progress: impl FnMut(&str),
 ) -> Result<Vec<SweepRow>, Error> {
-    let threshold = check_threshold(request.threshold)?;
-    if request.offsets == 0 || request.offsets > SweepRequest::MAX_OFFSETS {
-        return Err(Error::Request(format!(
-            "offsets per cell size must be 1 to {}, not {}",
-            SweepRequest::MAX_OFFSETS,
-            request.offsets
-        )));
-    }
-    if let Some(h) = request
-        .cell_sizes
-        .iter()
-        .find(|h| !(h.is_finite() && **h > 0.0))
-    {
-        return Err(Error::Request(format!(
-            "cell size {h} is not a positive number"
-        )));
-    }
+    let threshold = request.check()?;
     let bbox = vfgrid::BBox::from_points(polylines.iter().flatten().copied());
     if bbox.is_empty() {
         return Err(Error::EmptyInput(name.to_string()));

@@ -41,7 +41,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::OnceLock;
 
 use bitvec::vec::BitVec;
@@ -172,17 +172,7 @@ pub fn read_volume(
     max_cells: usize,
 ) -> Result<VolumeFractions3, Error> {
     let file = std::fs::File::open(path).map_err(read_error(path))?;
-    let sidecar_path = PathBuf::from(format!("{}.json", path.display()));
-    let sidecar = match std::fs::read_to_string(&sidecar_path) {
-        Ok(text) => Some(text),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
-        Err(err) => {
-            return Err(Error::Read {
-                path: sidecar_path,
-                err,
-            });
-        }
-    };
+    let sidecar = crate::input::read_sidecar(path)?;
     let reader = std::io::BufReader::with_capacity(1 << 20, file);
     match labels {
         Some(labels) => vfgrid3d::npy::read_labels(reader, sidecar.as_deref(), labels),
@@ -452,17 +442,7 @@ impl Pipeline3 {
                 });
             }
         };
-        let needed = (cells as u128) * (self.memory_per_cell as u128);
-        if needed > self.limits.max_memory as u128 {
-            let gib = |b: u128| format!("{:.1} GiB", b as f64 / (1u64 << 30) as f64);
-            return Err(Error::OverLimit {
-                what: format!("{}: {cells} cells", self.name),
-                needed: format!("{} ({} bytes per cell)", gib(needed), self.memory_per_cell),
-                limit: gib(self.limits.max_memory as u128),
-                option: "--max-memory",
-            });
-        }
-        Ok(())
+        crate::check_memory(&self.name, cells, self.memory_per_cell, &self.limits)
     }
 }
 
@@ -871,23 +851,7 @@ pub fn sweep3(
     name: &str,
     mut progress: impl FnMut(&str),
 ) -> Result<Vec<SweepRow3>, Error> {
-    let threshold = check_threshold(request.threshold)?;
-    if request.offsets == 0 || request.offsets > crate::sweep::SweepRequest::MAX_OFFSETS {
-        return Err(Error::Request(format!(
-            "offsets per cell size must be 1 to {}, not {}",
-            crate::sweep::SweepRequest::MAX_OFFSETS,
-            request.offsets
-        )));
-    }
-    if let Some(h) = request
-        .cell_sizes
-        .iter()
-        .find(|h| !(h.is_finite() && **h > 0.0))
-    {
-        return Err(Error::Request(format!(
-            "cell size {h} is not a positive number"
-        )));
-    }
+    let threshold = request.check()?;
     let method = match request.method {
         vfgrid::Method::Sampled { k } => Method::Sampled { k },
         _ => Method::Exact,

@@ -381,7 +381,7 @@ fn bad_volumetric_input_is_one_line_and_exit_2() {
         (vec!["inspect", &torus, "--labels", "1"], vec!["--labels"]),
         (
             vec!["inspect", &torus, "--bbox", "0,0,1,1"],
-            vec!["6 numbers"],
+            vec!["expected 6 numbers"],
         ),
         (vec!["report", &torus, "-o", &out], vec!["planar"]),
         (

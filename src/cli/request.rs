@@ -92,7 +92,7 @@ pub fn source(args: &SourceArgs, max_cells: Option<usize>) -> anyhow::Result<Sou
 }
 
 /// `N` finite numbers separated by commas.
-fn numbers<const N: usize>(text: &str, option: &str) -> anyhow::Result<[f64; N]> {
+pub(super) fn numbers<const N: usize>(text: &str, option: &str) -> anyhow::Result<[f64; N]> {
     let values: Vec<f64> = text
         .split(',')
         .map(|s| s.trim().parse::<f64>())

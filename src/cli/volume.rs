@@ -35,23 +35,6 @@ pub fn is_volumetric(source: &SourceArgs) -> anyhow::Result<bool> {
     Ok(is_npy && volume::npy_dimensions(path)? == 3)
 }
 
-/// `N` finite numbers separated by commas.
-fn numbers<const N: usize>(text: &str, option: &str) -> anyhow::Result<[f64; N]> {
-    let values: Vec<f64> = text
-        .split(',')
-        .map(|s| s.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("{option} {text:?}: not numbers"))?;
-    let found = values.len();
-    let array: [f64; N] = values.try_into().map_err(|_| {
-        anyhow::anyhow!("{option} {text:?}: a 3D input needs {N} numbers, got {found}")
-    })?;
-    if array.iter().any(|v| !v.is_finite()) {
-        bail!("{option} {text:?}: numbers must be finite");
-    }
-    Ok(array)
-}
-
 fn is_surface(source: &SourceArgs) -> bool {
     matches!(source.format, Some(Format::Stl | Format::Obj))
         || volume::VolumeFormat::surface_of(&source.input).is_some()
@@ -109,7 +92,7 @@ fn pipeline(args: &InputArgs, progress: &Progress, memory: u64) -> anyhow::Resul
         };
         let bbox = match &args.bbox {
             Some(text) => {
-                let [x0, y0, z0, x1, y1, z1] = numbers::<6>(text, "--bbox")?;
+                let [x0, y0, z0, x1, y1, z1] = super::request::numbers::<6>(text, "--bbox")?;
                 if !(x0 < x1 && y0 < y1 && z0 < z1) {
                     bail!("--bbox {text:?}: needs XMIN < XMAX, YMIN < YMAX and ZMIN < ZMAX");
                 }
@@ -125,7 +108,7 @@ fn pipeline(args: &InputArgs, progress: &Progress, memory: u64) -> anyhow::Resul
             bail!("--bbox-expand {bbox_expand}: must be a number above -0.5");
         }
         let offset = match &args.offset {
-            Some(text) => DVec3::from(numbers::<3>(text, "--offset")?),
+            Some(text) => DVec3::from(super::request::numbers::<3>(text, "--offset")?),
             None => DVec3::ZERO,
         };
         let method = match args.samples {
