@@ -1,7 +1,7 @@
 //! Exact (or sampled) volume fractions of every solid fixture, or of the files given, on an
 //! N³ grid over each soup's bounding box (5 % margin), timed; optionally writes `.npy`.
 //!
-//! `cargo run -p vfgrid3d --release --example fractions -- [--cells N] [--sampled K] [--out DIR] [--torus NU NV] [FILES...]`
+//! `cargo run -p vfgrid3d --release --example fractions3d -- [--cells N] [--sampled K] [--out DIR] [--torus NU NV] [FILES...]`
 //!
 //! `--torus NU NV` adds a generated closed torus (radii 1 and 0.4) of `2·NU·NV` triangles:
 //! `--torus 316 158` has 99 856. `--holes H` (before it) punches `H` holes of 3 × 3 quads
