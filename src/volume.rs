@@ -54,11 +54,13 @@ use crate::{Error, Limits, check_threshold, number};
 /// Bytes per voxel that each 3D workflow needs at its peak, with a margin: the estimates
 /// checked against [`Limits::max_memory`].
 pub mod memory {
-    /// Volume fractions (values and per-column buffers).
+    /// Volume fractions (values and per-column buffers; 12 measured at 256³).
     pub const FRACTIONS: u64 = 24;
-    /// Fractions and the persistence diagram of a noisy field (H1 columns included).
+    /// Fractions and the persistence diagram of a noisy field, H1 columns included (67
+    /// measured at 256³, 71 at 512³).
     pub const PERSISTENCE: u64 = 96;
-    /// Fractions, masks and a hex mesh of every voxel before writing.
+    /// Fractions, masks and a hex mesh before writing (104 measured at 256³ with 30 % of
+    /// the voxels retained).
     pub const MESH: u64 = 160;
 }
 
@@ -116,9 +118,9 @@ pub fn read_surface(path: &Path, max_triangles: u64) -> Result<Surface, Error> {
     let format = VolumeFormat::surface_of(path)
         .ok_or_else(|| invalid(path, "not a surface file (use .stl or .obj)"))?;
     let limits = winding3d::io::ReadLimits { max_triangles };
+    let bytes = std::fs::read(path).map_err(read_error(path))?;
     let list = match format {
         VolumeFormat::Obj => {
-            let bytes = std::fs::read(path).map_err(read_error(path))?;
             let text = std::str::from_utf8(&bytes).map_err(|e| {
                 invalid(
                     path,
@@ -127,10 +129,7 @@ pub fn read_surface(path: &Path, max_triangles: u64) -> Result<Surface, Error> {
             })?;
             winding3d::io::read_obj_limited(text, &limits)
         }
-        _ => {
-            let bytes = std::fs::read(path).map_err(read_error(path))?;
-            winding3d::io::read_stl_limited(&bytes, &limits)
-        }
+        _ => winding3d::io::read_stl_limited(&bytes, &limits),
     }
     .map_err(|e| invalid(path, e))?;
     let (soup, warnings) = Soup::from_triangles(&list.triangles).map_err(|e| invalid(path, e))?;
@@ -509,8 +508,10 @@ pub struct HexOutcome {
     pub threshold: f64,
     /// The range the threshold was chosen from, for a Betti target.
     pub range: Option<dualcomplex::BettiRange3>,
-    /// `[b0, b1, b2]` the diagram predicts at the threshold (after `keep`: what was asked).
-    pub predicted: [usize; 3],
+    /// `[b0, b1, b2]` the diagram predicts at the threshold (before `keep` and defects),
+    /// when the diagram was computed (a Betti target or `keep` needs it; a run may have it
+    /// already); otherwise `None`, so that a mesh at a given threshold costs no persistence.
+    pub predicted: Option<[usize; 3]>,
     /// `[b0, b1, b2]` of the mesh itself.
     pub mesh_betti: [usize; 3],
     /// What `keep` did.
@@ -608,9 +609,12 @@ impl Run3 {
         if mask.not_any() {
             return Err(Error::EmptyMesh(threshold));
         }
-        let mut predicted = match range {
-            Some(r) => r.betti(),
-            None => self.diagram()?.betti(threshold),
+        let predicted = match range {
+            Some(r) => Some(r.betti()),
+            None if request.keep.is_some() || self.has_diagram() => {
+                Some(self.diagram()?.betti(threshold))
+            }
+            None => None,
         };
         let keep = match request.keep {
             None => None,
@@ -650,7 +654,6 @@ impl Run3 {
                         want[0], want[1], want[2], now[1], now[0], now[2]
                     )));
                 }
-                predicted = now;
                 Some(report)
             }
         };

@@ -114,7 +114,8 @@ fn predicted_betti_numbers_are_the_meshes_on_every_fixture() {
             );
             match run.mesh(&HexRequest::at(t)) {
                 Ok(o) => {
-                    assert_eq!(o.predicted, predicted, "{name} at {t}");
+                    // The diagram was computed above, so the mesh reports its prediction.
+                    assert_eq!(o.predicted, Some(predicted), "{name} at {t}");
                     assert_eq!(o.mesh_betti, predicted, "{name} at {t}: mesh");
                 }
                 Err(vfmesh::Error::EmptyMesh(_)) => assert_eq!(predicted, [0, 0, 0]),

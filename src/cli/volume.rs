@@ -35,6 +35,12 @@ pub fn is_volumetric(source: &SourceArgs) -> anyhow::Result<bool> {
     Ok(is_npy && volume::npy_dimensions(path)? == 3)
 }
 
+/// The most triangles a surface may have under `limits`: a soup holds about 256 bytes per
+/// triangle (corners, welding, edges, caps), checked before anything is allocated for them.
+fn max_triangles(limits: &Limits) -> u64 {
+    (limits.max_memory / 256).max(1)
+}
+
 fn is_surface(source: &SourceArgs) -> bool {
     matches!(source.format, Some(Format::Stl | Format::Obj))
         || volume::VolumeFormat::surface_of(&source.input).is_some()
@@ -117,8 +123,7 @@ fn pipeline(args: &InputArgs, progress: &Progress, memory: u64) -> anyhow::Resul
             None => vfmesh::vfgrid3d::Method::Exact,
         };
         progress.stage("reading input");
-        let max_triangles = (limits.max_memory / 256).max(1);
-        let surface = volume::read_surface(path, max_triangles)?;
+        let surface = volume::read_surface(path, max_triangles(&limits))?;
         Pipeline3::new(surface.soup, spec)
             .flip(source.flip)
             .bbox(bbox)
@@ -491,16 +496,20 @@ pub fn mesh(
             r.above, r.at_most, r.b0, r.b1, r.b2
         ))?;
     }
-    let [a, b, c] = o.predicted;
     let [x, y, z] = o.mesh_betti;
-    p.line(format!(
-        "  Betti numbers: predicted ({a}, {b}, {c}), mesh ({x}, {y}, {z}){}",
-        if o.predicted == o.mesh_betti {
-            ""
-        } else {
-            " (changed by the defect handling: see below)"
-        }
-    ))?;
+    match o.predicted {
+        Some([a, b, c]) => p.line(format!(
+            "  Betti numbers: predicted ({a}, {b}, {c}), mesh ({x}, {y}, {z}){}",
+            if o.predicted == Some(o.mesh_betti) {
+                ""
+            } else if o.keep.is_some() {
+                " (changed by --keep and the defect handling: see below)"
+            } else {
+                " (changed by the defect handling: see below)"
+            }
+        ))?,
+        None => p.line(format!("  Betti numbers of the mesh: ({x}, {y}, {z})"))?,
+    }
     if let Some(k) = &o.keep {
         p.line(format!(
             "  kept {} of {} components ({} voxels removed) and {} of {} cavities ({} voxels filled)",
@@ -539,8 +548,7 @@ pub fn sweep(
     if source.labels.is_some() {
         bail!("--labels applies to a 3D .npy segmentation, not to a surface");
     }
-    let max_triangles = (Limits::for_this_machine().max_memory / 256).max(1);
-    let surface = volume::read_surface(&source.input, max_triangles)?;
+    let surface = volume::read_surface(&source.input, max_triangles(&Limits::for_this_machine()))?;
     let name = source.input.display().to_string();
     let rows = volume::sweep3(&surface.soup, request, &name, |m| progress.stage(m))?;
     progress.clear();

@@ -84,7 +84,7 @@ pub enum Direction {
 
 impl Direction {
     #[inline]
-    fn signed(self, v: f64) -> f64 {
+    pub(crate) fn signed(self, v: f64) -> f64 {
         // `+ 0.0` turns -0.0 into +0.0 so that equal values get equal keys.
         match self {
             Direction::Sublevel => v + 0.0,
@@ -177,6 +177,20 @@ fn check_shape(nx: usize, ny: usize, values: &[f64]) -> Result<(), Error> {
 fn ordered_bits(v: f64) -> u64 {
     let b = v.to_bits();
     if b >> 63 == 1 { !b } else { b | (1 << 63) }
+}
+
+/// The root of `x` in the union-find forest `parent` (path halving).
+#[inline]
+pub(crate) fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    loop {
+        let p = parent[x as usize];
+        if p == x {
+            return x;
+        }
+        let g = parent[p as usize];
+        parent[x as usize] = g;
+        x = g;
+    }
 }
 
 /// The persistence diagram (H0 and H1) of the sublevel filtration of a grid.
@@ -405,7 +419,7 @@ fn flood(
     (out, border)
 }
 
-mod sort {
+pub(crate) mod sort {
     //! Sorting cells by the filtration's total order: signed value, then cell index.
 
     use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
@@ -421,7 +435,7 @@ mod sort {
     /// value part keeps equal parts in index order; the rare runs of equal parts (values that
     /// agree in their top bits) are then re-sorted by the full value. Exact, a few `O(n)`
     /// passes, 8 bytes per cell.
-    pub(super) fn sorted_cells(values: &[f64], dir: Direction) -> Vec<u32> {
+    pub(crate) fn sorted_cells(values: &[f64], dir: Direction) -> Vec<u32> {
         let b = (usize::BITS - values.len().saturating_sub(1).leading_zeros()).max(1);
         let low = (1u64 << b) - 1;
         let full = |i: u32| ordered_bits(dir.signed(values[i as usize]));
@@ -639,7 +653,7 @@ mod tiled {
     use rayon::prelude::*;
 
     use super::sort::sort_keys_above;
-    use super::{Connectivity, Direction, ordered_bits};
+    use super::{Connectivity, Direction, find, ordered_bits};
     use crate::diagram::{Diagram, Interval};
 
     /// No node, no parent.
@@ -841,19 +855,6 @@ mod tiled {
         fn cell(&self, p: u32) -> u32 {
             let (li, lj) = self.local(p);
             ((self.rect.j0 + lj) * self.nx + self.rect.i0 + li) as u32
-        }
-    }
-
-    #[inline]
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        loop {
-            let p = parent[x as usize];
-            if p == x {
-                return x;
-            }
-            let g = parent[p as usize];
-            parent[x as usize] = g; // path halving
-            x = g;
         }
     }
 
@@ -1563,17 +1564,6 @@ mod tiled {
         let mut parent: Vec<u32> = (0..nodes as u32).collect();
         let mut pairs = Vec::new();
         let mut zero = 0usize;
-        let find = |parent: &mut [u32], mut x: u32| -> u32 {
-            loop {
-                let p = parent[x as usize];
-                if p == x {
-                    return x;
-                }
-                let g = parent[p as usize];
-                parent[x as usize] = g;
-                x = g;
-            }
-        };
         for x in base..nodes {
             let mut rx = x as u32;
             for &y in &adj[start[x] as usize..start[x + 1] as usize] {

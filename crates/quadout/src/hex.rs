@@ -7,8 +7,9 @@
 use bitvec::slice::BitSlice;
 use glam::DVec3;
 
-use crate::error::{Error, ErrorKind, check_len, check_name};
+use crate::error::{Error, ErrorKind, check_len};
 use crate::hexdefects::{GROUPS, complement_regions};
+use crate::mesh::push_gathered;
 use crate::mesh::{Field, FieldData, NodeSet, Side, SideSet};
 
 /// Marks "no node here" in the node maps.
@@ -517,22 +518,7 @@ impl HexMesh {
 
     /// Node sets: the nodes of each of [`side_sets`](Self::side_sets), same names and order.
     pub fn node_sets(&self) -> Vec<NodeSet> {
-        self.side_sets()
-            .into_iter()
-            .map(|s| {
-                let mut nodes: Vec<u32> = s
-                    .sides
-                    .iter()
-                    .flat_map(|&side| self.face_nodes(side))
-                    .collect();
-                nodes.sort_unstable();
-                nodes.dedup();
-                NodeSet {
-                    name: s.name,
-                    nodes,
-                }
-            })
-            .collect()
+        crate::mesh::node_sets_of(self.side_sets(), |side| self.face_nodes(side))
     }
 
     /// Fields on elements, in the order they were added.
@@ -548,56 +534,27 @@ impl HexMesh {
     /// Adds a floating-point element field from per-voxel values (`per_voxel[(k * ny + j) *
     /// nx + i]`, e.g. volume fractions); only retained voxels' values are kept.
     pub fn add_cell_field(&mut self, name: &str, per_voxel: &[f64]) -> Result<(), Error> {
-        self.check_new(name, true, per_voxel.len(), self.grid.len())?;
-        let data = FieldData::F64(gather(&self.elem_voxel, per_voxel));
-        self.cell_fields.push(new_field(name, data));
-        Ok(())
+        let source = (&self.elem_voxel[..], per_voxel, self.grid.len());
+        push_gathered(&mut self.cell_fields, name, true, source, FieldData::F64)
     }
 
     /// Adds an integer element field from per-voxel values (labels, component ids).
     pub fn add_cell_field_i64(&mut self, name: &str, per_voxel: &[i64]) -> Result<(), Error> {
-        self.check_new(name, true, per_voxel.len(), self.grid.len())?;
-        let data = FieldData::I64(gather(&self.elem_voxel, per_voxel));
-        self.cell_fields.push(new_field(name, data));
-        Ok(())
+        let source = (&self.elem_voxel[..], per_voxel, self.grid.len());
+        push_gathered(&mut self.cell_fields, name, true, source, FieldData::I64)
     }
 
     /// Adds a floating-point node field from per-grid-node values (indexed as
     /// [`VoxelGrid::node_index`]); every copy of a split node gets the same value.
     pub fn add_node_field(&mut self, name: &str, per_node: &[f64]) -> Result<(), Error> {
-        self.check_new(name, false, per_node.len(), self.grid.num_grid_nodes())?;
-        let data = FieldData::F64(gather(&self.node_grid, per_node));
-        self.node_fields.push(new_field(name, data));
-        Ok(())
+        let source = (&self.node_grid[..], per_node, self.grid.num_grid_nodes());
+        push_gathered(&mut self.node_fields, name, false, source, FieldData::F64)
     }
 
     /// Adds an integer node field from per-grid-node values.
     pub fn add_node_field_i64(&mut self, name: &str, per_node: &[i64]) -> Result<(), Error> {
-        self.check_new(name, false, per_node.len(), self.grid.num_grid_nodes())?;
-        let data = FieldData::I64(gather(&self.node_grid, per_node));
-        self.node_fields.push(new_field(name, data));
-        Ok(())
-    }
-
-    fn check_new(
-        &self,
-        name: &str,
-        cell: bool,
-        found: usize,
-        expected: usize,
-    ) -> Result<(), Error> {
-        check_name(name)?;
-        let (what, fields) = if cell {
-            ("cell field", &self.cell_fields)
-        } else {
-            ("node field", &self.node_fields)
-        };
-        if fields.iter().any(|f| f.name == name) {
-            return Err(Error::new(ErrorKind::DuplicateName {
-                name: name.to_string(),
-            }));
-        }
-        check_len(format!("{what} {name}"), expected, found)
+        let source = (&self.node_grid[..], per_node, self.grid.num_grid_nodes());
+        push_gathered(&mut self.node_fields, name, false, source, FieldData::I64)
     }
 
     /// `[b0, b1, b2]` of the mesh as a cell complex, from the mesh alone:
@@ -711,16 +668,4 @@ impl HexMesh {
                 .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))),
         )
     }
-}
-
-fn new_field(name: &str, data: FieldData) -> Field {
-    Field {
-        name: name.to_string(),
-        data,
-    }
-}
-
-/// `values[index[k]]` for every `k`.
-fn gather<T: Copy>(index: &[u32], values: &[T]) -> Vec<T> {
-    index.iter().map(|&k| values[k as usize]).collect()
 }

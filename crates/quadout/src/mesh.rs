@@ -123,7 +123,7 @@ pub struct Field {
 }
 
 impl Field {
-    fn new(name: &str, data: FieldData) -> Field {
+    pub(crate) fn new(name: &str, data: FieldData) -> Field {
         Field {
             name: name.to_string(),
             data,
@@ -631,22 +631,7 @@ impl QuadMesh {
 
     /// Node sets: the nodes of each of [`side_sets`](Self::side_sets), same names and order.
     pub fn node_sets(&self) -> Vec<NodeSet> {
-        self.side_sets()
-            .into_iter()
-            .map(|s| {
-                let mut nodes: Vec<u32> = s
-                    .sides
-                    .iter()
-                    .flat_map(|&side| self.side_nodes(side))
-                    .collect();
-                nodes.sort_unstable();
-                nodes.dedup();
-                NodeSet {
-                    name: s.name,
-                    nodes,
-                }
-            })
-            .collect()
+        node_sets_of(self.side_sets(), |side| self.side_nodes(side))
     }
 
     /// Fields on elements, in the order they were added.
@@ -662,60 +647,31 @@ impl QuadMesh {
     /// Adds a floating-point element field from per-grid-cell values (`per_cell[j * nx + i]`,
     /// e.g. [`vfgrid::VolumeFractions::values`]); only retained cells' values are kept.
     pub fn add_cell_field(&mut self, name: &str, per_cell: &[f64]) -> Result<(), Error> {
-        self.check_new(name, true, per_cell.len(), self.grid.len())?;
-        let data = FieldData::F64(gather(&self.elem_cell, per_cell));
-        self.cell_fields.push(Field::new(name, data));
-        Ok(())
+        let source = (&self.elem_cell[..], per_cell, self.grid.len());
+        push_gathered(&mut self.cell_fields, name, true, source, FieldData::F64)
     }
 
     /// Adds an integer element field from per-grid-cell values (component ids from `phom`).
     pub fn add_cell_field_i64(&mut self, name: &str, per_cell: &[i64]) -> Result<(), Error> {
-        self.check_new(name, true, per_cell.len(), self.grid.len())?;
-        let data = FieldData::I64(gather(&self.elem_cell, per_cell));
-        self.cell_fields.push(Field::new(name, data));
-        Ok(())
+        let source = (&self.elem_cell[..], per_cell, self.grid.len());
+        push_gathered(&mut self.cell_fields, name, true, source, FieldData::I64)
     }
 
     /// Adds a floating-point node field from per-grid-node values
     /// (`per_node[j * (nx + 1) + i]`); both copies of a split node get the same value.
     pub fn add_node_field(&mut self, name: &str, per_node: &[f64]) -> Result<(), Error> {
-        self.check_new(name, false, per_node.len(), self.grid_nodes())?;
-        let data = FieldData::F64(gather(&self.node_grid, per_node));
-        self.node_fields.push(Field::new(name, data));
-        Ok(())
+        let source = (&self.node_grid[..], per_node, self.grid_nodes());
+        push_gathered(&mut self.node_fields, name, false, source, FieldData::F64)
     }
 
     /// Adds an integer node field from per-grid-node values.
     pub fn add_node_field_i64(&mut self, name: &str, per_node: &[i64]) -> Result<(), Error> {
-        self.check_new(name, false, per_node.len(), self.grid_nodes())?;
-        let data = FieldData::I64(gather(&self.node_grid, per_node));
-        self.node_fields.push(Field::new(name, data));
-        Ok(())
+        let source = (&self.node_grid[..], per_node, self.grid_nodes());
+        push_gathered(&mut self.node_fields, name, false, source, FieldData::I64)
     }
 
     fn grid_nodes(&self) -> usize {
         (self.grid.nx() + 1) * (self.grid.ny() + 1)
-    }
-
-    fn check_new(
-        &self,
-        name: &str,
-        cell: bool,
-        found: usize,
-        expected: usize,
-    ) -> Result<(), Error> {
-        check_name(name)?;
-        let (what, fields) = if cell {
-            ("cell field", &self.cell_fields)
-        } else {
-            ("node field", &self.node_fields)
-        };
-        if fields.iter().any(|f| f.name == name) {
-            return Err(Error::new(ErrorKind::DuplicateName {
-                name: name.to_string(),
-            }));
-        }
-        check_len(format!("{what} {name}"), expected, found)
     }
 
     /// `[b0, b1]` of the mesh as a cell complex, from the mesh alone: `b0` the components of
@@ -811,6 +767,60 @@ impl QuadMesh {
 }
 
 /// `values[index[k]]` for every `k`: per-grid values picked for the mesh's elements or nodes.
-fn gather<T: Copy>(index: &[u32], values: &[T]) -> Vec<T> {
+pub(crate) fn gather<T: Copy>(index: &[u32], values: &[T]) -> Vec<T> {
     index.iter().map(|&k| values[k as usize]).collect()
+}
+
+/// Adds the field `name` to `fields`: `values` per grid cell or node (`expected` of them),
+/// gathered through `index` (each element's or node's grid cell or node), wrapped by `wrap`.
+/// `cell` says which kind the field is, for messages.
+pub(crate) fn push_gathered<T: Copy>(
+    fields: &mut Vec<Field>,
+    name: &str,
+    cell: bool,
+    (index, values, expected): (&[u32], &[T], usize),
+    wrap: fn(Vec<T>) -> FieldData,
+) -> Result<(), Error> {
+    check_new_field(fields, name, cell, values.len(), expected)?;
+    fields.push(Field::new(name, wrap(gather(index, values))));
+    Ok(())
+}
+
+/// Refuses a new field whose name is invalid or already among `existing`, or whose values
+/// do not number `expected` (`cell`: an element field, else a node field).
+pub(crate) fn check_new_field(
+    existing: &[Field],
+    name: &str,
+    cell: bool,
+    found: usize,
+    expected: usize,
+) -> Result<(), Error> {
+    check_name(name)?;
+    let what = if cell { "cell field" } else { "node field" };
+    if existing.iter().any(|f| f.name == name) {
+        return Err(Error::new(ErrorKind::DuplicateName {
+            name: name.to_string(),
+        }));
+    }
+    check_len(format!("{what} {name}"), expected, found)
+}
+
+/// The node sets of `side_sets`: each set's nodes (`nodes_of` a side), sorted, without
+/// repeats; same names and order.
+pub(crate) fn node_sets_of<const N: usize>(
+    side_sets: Vec<SideSet>,
+    nodes_of: impl Fn(Side) -> [u32; N],
+) -> Vec<NodeSet> {
+    side_sets
+        .into_iter()
+        .map(|s| {
+            let mut nodes: Vec<u32> = s.sides.iter().flat_map(|&side| nodes_of(side)).collect();
+            nodes.sort_unstable();
+            nodes.dedup();
+            NodeSet {
+                name: s.name,
+                nodes,
+            }
+        })
+        .collect()
 }

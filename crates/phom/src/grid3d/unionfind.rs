@@ -15,6 +15,7 @@ use rayon::prelude::*;
 
 use super::cells::{Frame, SENTINEL};
 use super::local::{self, NEIGHBOURS};
+use crate::grid2d::find;
 
 /// Bit of a prepared word: the earlier neighbours form two or more local components (the
 /// positive edges depend on their roots and are filled in by [`h0`]).
@@ -74,19 +75,6 @@ pub(crate) fn earlier(word: u64) -> u32 {
 #[inline]
 pub(crate) fn positive_mask(word: u64) -> u16 {
     (word >> MASK_SHIFT) as u16
-}
-
-#[inline]
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    loop {
-        let p = parent[x as usize];
-        if p == x {
-            return x;
-        }
-        let g = parent[p as usize];
-        parent[x as usize] = g; // path halving
-        x = g;
-    }
 }
 
 /// H0: voxels in order, 26-connected; when voxel `x` joins components, all but the eldest
