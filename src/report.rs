@@ -137,42 +137,25 @@ impl Run {
             crate::check_threshold(t)?;
         }
         let d = self.diagram()?;
-        let mut counts = [0usize; 2];
-        for iv in d.inner().intervals() {
-            if let Some(c) = counts.get_mut(iv.dim() as usize) {
-                *c += 1;
-            }
-        }
+        let counts = [0u8, 1].map(|dim| d.inner().dim_slice(dim).len());
         let mut at_list: Vec<f64> = thresholds.to_vec();
         at_list.push(0.0); // every cell: the clamped fractions are >= 0
-        let betti = d.betti_at(&at_list);
-        // The widest ranges by selection: a bounded list, never all of them (a noisy grid
-        // has millions of ranges).
-        let mut widest: Vec<BettiRange> = Vec::with_capacity(SUMMARY_RANGES + 1);
-        let wider = |a: &BettiRange, b: &BettiRange| {
-            b.width()
-                .total_cmp(&a.width())
-                .then(b.at_most.total_cmp(&a.at_most))
-        };
-        d.for_each_range(|r| {
-            if widest.len() < SUMMARY_RANGES
-                || widest.last().is_some_and(|last| wider(&r, last).is_lt())
-            {
-                let at = widest.partition_point(|w| wider(w, &r).is_lt());
-                widest.insert(at, r);
-                widest.truncate(SUMMARY_RANGES);
-            }
-        });
+        let ((widest, _), (betti, most_persistent, out_of_range)) = rayon::join(
+            || d.widest_ranges(SUMMARY_RANGES),
+            || {
+                (
+                    d.betti_at(&at_list),
+                    d.most_persistent(SUMMARY_TOP, None),
+                    self.out_of_range(),
+                )
+            },
+        );
         Ok(PersistenceSummary {
             grid: self.grid_info(),
             threshold_convention: ">=",
             features: counts,
             zero_persistence: [d.zero_persistence(0), d.zero_persistence(1)],
-            most_persistent: d
-                .most_persistent(SUMMARY_TOP, None)
-                .into_iter()
-                .map(Pair::from)
-                .collect(),
+            most_persistent: most_persistent.into_iter().map(Pair::from).collect(),
             at: thresholds
                 .iter()
                 .copied()
@@ -180,7 +163,7 @@ impl Run {
                 .collect(),
             all_cells: betti[thresholds.len()],
             widest_ranges: widest,
-            out_of_range: self.out_of_range().into(),
+            out_of_range: out_of_range.into(),
         })
     }
 }

@@ -733,39 +733,25 @@ impl Run3 {
             check_threshold(t)?;
         }
         let zero = [0u8, 1, 2].map(|k| d.zero_persistence(k));
-        let mut features = [0usize; 3];
-        for iv in d.iter() {
-            if iv.persistence() > 0.0 {
-                features[iv.dim as usize] += 1;
-            }
-        }
         // The widest ranges by selection, never a sort of all of them (a noisy field has
-        // millions); ties by the higher threshold.
+        // millions); ties by the higher threshold. The rest runs beside the sweep.
         const WIDEST: usize = 8;
-        let wider = |a: &dualcomplex::BettiRange3, b: &dualcomplex::BettiRange3| {
-            b.width()
-                .total_cmp(&a.width())
-                .then(b.at_most.total_cmp(&a.at_most))
-        };
-        let mut ranges: Vec<dualcomplex::BettiRange3> = Vec::with_capacity(WIDEST + 1);
-        let mut count = 0;
-        d.for_each_range(|r| {
-            count += 1;
-            if ranges.len() < WIDEST || ranges.last().is_some_and(|last| wider(&r, last).is_lt()) {
-                let at = ranges.partition_point(|w| wider(w, &r).is_lt());
-                ranges.insert(at, r);
-                ranges.truncate(WIDEST);
-            }
-        });
-        let most_persistent = (0u8..3)
-            .flat_map(|k| d.most_persistent(5, Some(k)))
-            .collect();
+        let ((ranges, count), (betti_at, most_persistent)) = rayon::join(
+            || d.widest_ranges(WIDEST),
+            || {
+                let most_persistent: Vec<_> = (0u8..3)
+                    .flat_map(|k| d.most_persistent(5, Some(k)))
+                    .collect();
+                (d.betti_at(at), most_persistent)
+            },
+        );
+        let features = [0u8, 1, 2].map(|k| d.inner().dim_slice(k).len());
         Ok(PersistenceSummary3 {
             grid: self.grid_info(),
             threshold_convention: ">=",
             features,
             zero_persistence: zero,
-            betti_at: at.iter().copied().zip(d.betti_at(at)).collect(),
+            betti_at: at.iter().copied().zip(betti_at).collect(),
             widest_ranges: ranges,
             ranges: count,
             most_persistent,

@@ -2,6 +2,8 @@
 
 use phom::{Diagram, Interval};
 
+use crate::sweep::{Events, Span};
+
 /// One feature in volume-fraction units: born at fraction `birth` while lowering the
 /// threshold, dead at the lower fraction `death` (`birth > death`), or never (`None`), with
 /// the grid cells `[i, j]` that create and destroy it.
@@ -59,6 +61,17 @@ impl BettiRange {
     /// A threshold well inside the range: its midpoint.
     pub fn representative_threshold(&self) -> f64 {
         0.5 * (self.above + self.at_most)
+    }
+}
+
+impl From<Span<2>> for BettiRange {
+    fn from(s: Span<2>) -> BettiRange {
+        BettiRange {
+            at_most: s.at_most,
+            above: s.above,
+            b0: s.betti[0],
+            b1: s.betti[1],
+        }
     }
 }
 
@@ -205,20 +218,38 @@ impl VfDiagram {
 
     /// `[b0, b1]` at each of `thresholds`, in one pass over the diagram (no Betti curve).
     pub fn betti_at(&self, thresholds: &[f64]) -> Vec<[usize; 2]> {
-        let mut out = vec![[0usize; 2]; thresholds.len()];
-        for iv in self.inner.intervals() {
-            let dim = iv.dim() as usize;
-            if dim > 1 {
-                continue;
-            }
-            // In the inner (negated) units a feature is alive at −t when birth <= −t < death.
-            for (b, &t) in out.iter_mut().zip(thresholds) {
-                if iv.is_alive_at(-t) {
-                    b[dim] += 1;
-                }
-            }
-        }
-        out
+        use rayon::prelude::*;
+        let n = thresholds.len();
+        // Counts add up in any order: the same for any thread count.
+        self.inner
+            .intervals()
+            .par_iter()
+            .fold(
+                || vec![[0usize; 2]; n],
+                |mut out, iv| {
+                    let dim = iv.dim() as usize;
+                    if dim <= 1 {
+                        // In the inner (negated) units a feature is alive at −t when
+                        // birth <= −t < death.
+                        for (b, &t) in out.iter_mut().zip(thresholds) {
+                            if iv.is_alive_at(-t) {
+                                b[dim] += 1;
+                            }
+                        }
+                    }
+                    out
+                },
+            )
+            .reduce(
+                || vec![[0usize; 2]; n],
+                |mut a, b| {
+                    for (x, y) in a.iter_mut().zip(&b) {
+                        x[0] += y[0];
+                        x[1] += y[1];
+                    }
+                    a
+                },
+            )
     }
 
     /// The maximal ranges of constant `(b0, b1)` that partition the thresholds `(0, 1]`
@@ -235,78 +266,15 @@ impl VfDiagram {
     /// Calls `visit` with each of [`ranges`](VfDiagram::ranges) in turn, from the highest
     /// down, without collecting them (a noisy grid has millions).
     pub fn for_each_range(&self, mut visit: impl FnMut(BettiRange)) {
-        let (lo, hi) = THRESHOLDS;
-        // Events in fraction units, highest first: a feature appears when t reaches its
-        // birth and disappears when t reaches its death. Births come sorted with the
-        // diagram (by dimension, then birth); only the deaths are sorted here, as
-        // order-preserving integer keys, and the four sorted lists are merged.
-        let births: [Vec<f64>; 2] =
-            [0u8, 1].map(|dim| self.inner.in_dim(dim).map(|iv| -iv.birth() + 0.0).collect());
-        let deaths: [Vec<f64>; 2] = [0u8, 1].map(|dim| {
-            let mut keys: Vec<u64> = self
-                .inner
-                .in_dim(dim)
-                .filter_map(|iv| iv.death())
-                .map(|d| descending_key(-d + 0.0))
-                .collect();
-            use rayon::slice::ParallelSliceMut;
-            keys.par_sort_unstable();
-            keys.into_iter().map(from_descending_key).collect()
-        });
-        let lists: [(&[f64], isize, usize); 4] = [
-            (&births[0], 1, 0),
-            (&births[1], 1, 1),
-            (&deaths[0], -1, 0),
-            (&deaths[1], -1, 1),
-        ];
-        let mut heads = [0usize; 4];
-        // The next value of each list (−∞ once it is used up).
-        let mut next = lists.map(|(l, _, _)| l.first().copied().unwrap_or(f64::NEG_INFINITY));
-        let mut betti = [0isize; 2];
-        let mut top = hi;
-        // The range being grown: ranges are maximal, so one is passed on only when the next
-        // differs from it.
-        let mut open: Option<BettiRange> = None;
-        loop {
-            // Apply every event at or above the current range's top (events above `hi` all
-            // land in the first range).
-            for k in 0..4 {
-                let (list, delta, dim) = lists[k];
-                while next[k] >= top {
-                    betti[dim] += delta;
-                    heads[k] += 1;
-                    next[k] = list.get(heads[k]).copied().unwrap_or(f64::NEG_INFINITY);
-                }
-            }
-            let below = next
-                .iter()
-                .copied()
-                .fold(f64::NEG_INFINITY, f64::max)
-                .max(lo);
-            let (b0, b1) = (betti[0].max(0) as usize, betti[1].max(0) as usize);
-            match &mut open {
-                // Events that cancel (a birth and a death at one value) change nothing.
-                Some(r) if r.b0 == b0 && r.b1 == b1 => r.above = below,
-                _ => {
-                    if let Some(done) = open.take() {
-                        visit(done);
-                    }
-                    open = Some(BettiRange {
-                        at_most: top,
-                        above: below,
-                        b0,
-                        b1,
-                    });
-                }
-            }
-            if below <= lo {
-                break;
-            }
-            top = below;
-        }
-        if let Some(done) = open {
-            visit(done);
-        }
+        Events::<2>::new(&self.inner).for_each(|s| visit(s.into()));
+    }
+
+    /// The `k` widest of [`ranges`](VfDiagram::ranges), widest first, and the highest first
+    /// among equally wide ones: the ranges a user would pick; and the number of ranges. By
+    /// selection in parallel sweeps, never a sort of every range.
+    pub fn widest_ranges(&self, k: usize) -> (Vec<BettiRange>, usize) {
+        let (widest, count) = Events::<2>::new(&self.inner).widest(k);
+        (widest.into_iter().map(BettiRange::from).collect(), count)
     }
 
     /// The widest of [`ranges`](VfDiagram::ranges) with Betti numbers `(b0, b1)` (the
@@ -345,21 +313,4 @@ pub fn widest_with(ranges: &[BettiRange], b0: usize, b1: usize) -> Option<BettiR
             _ => Some(r),
         })
         .copied()
-}
-
-/// An integer key that sorts `v` (not NaN) in descending order.
-fn descending_key(v: f64) -> u64 {
-    let b = v.to_bits();
-    let ascending = if b >> 63 == 1 { !b } else { b | (1 << 63) };
-    !ascending
-}
-
-/// The value of a [`descending_key`].
-fn from_descending_key(k: u64) -> f64 {
-    let ascending = !k;
-    f64::from_bits(if ascending >> 63 == 1 {
-        ascending & !(1 << 63)
-    } else {
-        !ascending
-    })
 }

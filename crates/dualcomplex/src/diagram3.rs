@@ -3,7 +3,7 @@
 
 use phom::{Diagram, Interval};
 
-use crate::diagram::THRESHOLDS;
+use crate::sweep::{Events, Span};
 
 /// One feature of a 3D array in volume-fraction units: born at fraction `birth` while
 /// lowering the threshold, dead at the lower fraction `death` (`birth > death`), or never
@@ -73,6 +73,19 @@ impl BettiRange3 {
     /// `[b0, b1, b2]`.
     pub fn betti(&self) -> [usize; 3] {
         [self.b0, self.b1, self.b2]
+    }
+}
+
+impl From<Span<3>> for BettiRange3 {
+    fn from(s: Span<3>) -> BettiRange3 {
+        let [b0, b1, b2] = s.betti;
+        BettiRange3 {
+            at_most: s.at_most,
+            above: s.above,
+            b0,
+            b1,
+            b2,
+        }
     }
 }
 
@@ -231,7 +244,7 @@ impl VfDiagram3 {
     }
 
     /// The maximal ranges of constant `(b0, b1, b2)` that partition the thresholds `(0, 1]`
-    /// ([`THRESHOLDS`]), from the highest down; neighbours always differ. As
+    /// ([`THRESHOLDS`](crate::THRESHOLDS)), from the highest down; neighbours always differ. As
     /// [`crate::VfDiagram::ranges`].
     pub fn ranges(&self) -> Vec<BettiRange3> {
         let mut ranges = Vec::new();
@@ -242,73 +255,14 @@ impl VfDiagram3 {
     /// Calls `visit` with each of [`ranges`](VfDiagram3::ranges) in turn, from the highest
     /// down, without collecting them.
     pub fn for_each_range(&self, mut visit: impl FnMut(BettiRange3)) {
-        let (lo, hi) = THRESHOLDS;
-        // Events in fraction units, highest first: births in diagram order (by dimension,
-        // then birth), deaths sorted here; six sorted lists, merged.
-        let births: [Vec<f64>; 3] =
-            [0u8, 1, 2].map(|dim| self.inner.in_dim(dim).map(|iv| -iv.birth() + 0.0).collect());
-        let deaths: [Vec<f64>; 3] = [0u8, 1, 2].map(|dim| {
-            let mut d: Vec<f64> = self
-                .inner
-                .in_dim(dim)
-                .filter_map(|iv| iv.death())
-                .map(|d| -d + 0.0)
-                .collect();
-            use rayon::slice::ParallelSliceMut;
-            d.par_sort_unstable_by(|a, b| b.total_cmp(a));
-            d
-        });
-        let lists: [(&[f64], isize, usize); 6] = [
-            (&births[0], 1, 0),
-            (&births[1], 1, 1),
-            (&births[2], 1, 2),
-            (&deaths[0], -1, 0),
-            (&deaths[1], -1, 1),
-            (&deaths[2], -1, 2),
-        ];
-        let mut heads = [0usize; 6];
-        let next_value = |heads: &[usize; 6]| -> Option<f64> {
-            lists
-                .iter()
-                .zip(heads)
-                .filter_map(|((l, _, _), &h)| l.get(h).copied())
-                .max_by(f64::total_cmp)
-        };
-        let mut open: Option<BettiRange3> = None;
-        let mut betti = [0isize; 3];
-        let mut top = hi;
-        loop {
-            for (k, (list, delta, dim)) in lists.iter().enumerate() {
-                while heads[k] < list.len() && list[heads[k]] >= top {
-                    betti[*dim] += *delta;
-                    heads[k] += 1;
-                }
-            }
-            let below = next_value(&heads).map_or(lo, |v| v.max(lo));
-            let b = betti.map(|x| x.max(0) as usize);
-            match &mut open {
-                Some(r) if r.betti() == b => r.above = below,
-                _ => {
-                    if let Some(done) = open.take() {
-                        visit(done);
-                    }
-                    open = Some(BettiRange3 {
-                        at_most: top,
-                        above: below,
-                        b0: b[0],
-                        b1: b[1],
-                        b2: b[2],
-                    });
-                }
-            }
-            if below <= lo {
-                break;
-            }
-            top = below;
-        }
-        if let Some(done) = open {
-            visit(done);
-        }
+        Events::<3>::new(&self.inner).for_each(|s| visit(s.into()));
+    }
+
+    /// The `k` widest of [`ranges`](VfDiagram3::ranges), and the number of ranges, as
+    /// [`crate::VfDiagram::widest_ranges`].
+    pub fn widest_ranges(&self, k: usize) -> (Vec<BettiRange3>, usize) {
+        let (widest, count) = Events::<3>::new(&self.inner).widest(k);
+        (widest.into_iter().map(BettiRange3::from).collect(), count)
     }
 
     /// The widest of [`ranges`](VfDiagram3::ranges) with Betti numbers `(b0, b1, b2)` (the

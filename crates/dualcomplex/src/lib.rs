@@ -59,6 +59,7 @@ mod diagram;
 mod diagram3;
 mod error;
 mod ordinals;
+mod sweep;
 pub mod text;
 mod volume;
 

@@ -23,6 +23,18 @@ fn clamped_diagram(nx: usize, ny: usize, f: &[f64]) -> VfDiagram {
 fn check(nx: usize, ny: usize, f: &[f64]) {
     let d = clamped_diagram(nx, ny, f);
     let ranges = d.ranges();
+    // The widest ranges by selection are the widest by sorting them all (the highest first
+    // among equally wide ones).
+    let mut sorted = ranges.clone();
+    sorted.sort_by(|a, b| {
+        b.width()
+            .total_cmp(&a.width())
+            .then(b.at_most.total_cmp(&a.at_most))
+    });
+    for k in [1, 5, ranges.len() + 1] {
+        let want = sorted[..k.min(sorted.len())].to_vec();
+        assert_eq!(d.widest_ranges(k), (want, ranges.len()));
+    }
     // The ranges partition (0, 1], from the top down, each nonempty.
     assert_eq!(ranges[0].at_most, 1.0);
     assert_eq!(ranges.last().unwrap().above, 0.0);

@@ -159,6 +159,16 @@ fn known_shapes() {
 fn check_summary(shape: [usize; 3], raw: &[f64]) {
     let d = dualcomplex::persistence3(shape, raw).unwrap();
     let ranges = d.ranges();
+    let mut sorted = ranges.clone();
+    sorted.sort_by(|a, b| {
+        b.width()
+            .total_cmp(&a.width())
+            .then(b.at_most.total_cmp(&a.at_most))
+    });
+    for k in [1, 5, ranges.len() + 1] {
+        let want = sorted[..k.min(sorted.len())].to_vec();
+        assert_eq!(d.widest_ranges(k), (want, ranges.len()));
+    }
     assert_eq!(ranges[0].at_most, 1.0);
     assert_eq!(ranges.last().unwrap().above, 0.0);
     for w in ranges.windows(2) {

@@ -186,7 +186,31 @@ impl Diagram {
 
     /// Intervals of dimension `dim`.
     pub fn in_dim(&self, dim: u8) -> impl Iterator<Item = &Interval> + '_ {
-        self.intervals.iter().filter(move |i| i.dim == dim)
+        self.dim_slice(dim).iter()
+    }
+
+    /// Intervals of dimension `dim`, the run of [`intervals`](Diagram::intervals) that holds
+    /// them (found by binary search: the intervals are sorted by dimension first).
+    pub fn dim_slice(&self, dim: u8) -> &[Interval] {
+        let start = self.intervals.partition_point(|i| i.dim < dim);
+        let end = self.intervals.partition_point(|i| i.dim <= dim);
+        &self.intervals[start..end]
+    }
+
+    /// The deaths of the finite intervals of dimension `dim`, ascending, with `-0.0` read as
+    /// `0.0`: the order in which a sweep of the filtration meets them (births come sorted
+    /// with the diagram). A parallel sort: a noisy grid has millions.
+    pub fn deaths_ascending(&self, dim: u8) -> Vec<f64> {
+        // Sorted as integers with the same order (faster than comparing floats).
+        let mut keys: Vec<u64> = self
+            .dim_slice(dim)
+            .par_iter()
+            .filter_map(|i| i.death().map(|d| crate::grid2d::ordered_bits(d + 0.0)))
+            .collect();
+        keys.par_sort_unstable();
+        keys.into_par_iter()
+            .map(crate::grid2d::from_ordered_bits)
+            .collect()
     }
 
     /// `(birth, death)` of the finite intervals of dimension `dim`.

@@ -174,9 +174,15 @@ fn check_shape(nx: usize, ny: usize, values: &[f64]) -> Result<(), Error> {
 
 /// Maps an f64 (not NaN, not -0.0) to a u64 with the same order.
 #[inline]
-fn ordered_bits(v: f64) -> u64 {
+pub(crate) fn ordered_bits(v: f64) -> u64 {
     let b = v.to_bits();
     if b >> 63 == 1 { !b } else { b | (1 << 63) }
+}
+
+/// Inverse of [`ordered_bits`].
+#[inline]
+pub(crate) fn from_ordered_bits(k: u64) -> f64 {
+    f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k })
 }
 
 /// The root of `x` in the union-find forest `parent` (path halving).
@@ -653,7 +659,7 @@ mod tiled {
     use rayon::prelude::*;
 
     use super::sort::sort_keys_above;
-    use super::{Connectivity, Direction, find, ordered_bits};
+    use super::{Connectivity, Direction, find, from_ordered_bits, ordered_bits};
     use crate::diagram::{Diagram, Interval};
 
     /// No node, no parent.
@@ -759,12 +765,6 @@ mod tiled {
         kd: u64,
         b: u32,
         d: u32,
-    }
-
-    /// Inverse of [`ordered_bits`].
-    #[inline]
-    fn from_ordered_bits(k: u64) -> f64 {
-        f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k })
     }
 
     impl Rec {
