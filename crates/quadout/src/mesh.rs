@@ -211,10 +211,16 @@ impl QuadMesh {
         }
         let split = pinches == PinchMode::Split;
         let retained = |i: usize, j: usize| i < nx && j < ny && mask[j * nx + i];
-        let mut nodes = Vec::new();
-        let mut node_grid = Vec::new();
-        let mut quads = Vec::new();
-        let mut elem_cell = Vec::new();
+        // Sized up front: growing these by doubling copied (and page-faulted) each of them
+        // several times over on a 4096² grid. A cell has 4 nodes (a split pinch point is the
+        // only second copy of one), so the node bound is loose but only reserves address
+        // space; the excess is returned below.
+        let cells = mask.count_ones();
+        let node_bound = (4 * cells).min(grid_nodes as usize) + if split { cells } else { 0 };
+        let mut nodes = Vec::with_capacity(node_bound);
+        let mut node_grid = Vec::with_capacity(node_bound);
+        let mut quads = Vec::with_capacity(cells);
+        let mut elem_cell = Vec::with_capacity(cells);
         // Node ids of the previous and current node rows: [copy for the cell below, copy for
         // the cell above]; the two differ only at a split pinch point.
         let mut prev = vec![[NONE; 2]; nx + 1];
@@ -255,6 +261,8 @@ impl QuadMesh {
             }
             std::mem::swap(&mut prev, &mut cur);
         }
+        nodes.shrink_to_fit();
+        node_grid.shrink_to_fit();
         let mut mesh = QuadMesh {
             grid: *grid,
             nodes,
