@@ -55,7 +55,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut last = 0.0;
     for (phase, at) in &stats.seconds {
-        println!("  {phase:<28} {:6.2} s", at - last);
+        println!("  {phase:<32} {:6.2} s", at - last);
         last = *at;
     }
     println!(

@@ -94,7 +94,7 @@ pub fn persistence_with(
     values: &[f64],
     dir: Direction,
 ) -> Result<Diagram, Error> {
-    Ok(run(shape, values, dir, None)?.0)
+    Ok(run(shape, values, dir, None, cohomology::BLOCK)?.0)
 }
 
 /// Counters and phase times of one run, for benchmarks (not part of the stable API).
@@ -124,7 +124,7 @@ pub fn persistence_stats(
     values: &[f64],
     dir: Direction,
 ) -> Result<(Diagram, RunStats), Error> {
-    run(shape, values, dir, None)
+    run(shape, values, dir, None, cohomology::BLOCK)
 }
 
 /// Every cell-level H1 pair `(edge, face)` of the cubical complex, rank-zero ones included,
@@ -137,7 +137,7 @@ pub fn h1_cell_pairs(
     dir: Direction,
 ) -> Result<Vec<(u64, u64)>, Error> {
     let mut cells = Vec::new();
-    run(shape, values, dir, Some(&mut cells))?;
+    run(shape, values, dir, Some(&mut cells), cohomology::BLOCK)?;
     Ok(cells)
 }
 
@@ -146,6 +146,7 @@ fn run(
     values: &[f64],
     dir: Direction,
     cells: Option<&mut Vec<(u64, u64)>>,
+    block: usize,
 ) -> Result<(Diagram, RunStats), Error> {
     check(shape, values)?;
     let clock = std::time::Instant::now();
@@ -243,7 +244,7 @@ fn run(
     let (h1, st) = match cells {
         Some(out) => {
             let mut keys = apparent_cells;
-            let r = cohomology::reduce(&cubes, &columns, Some(&mut keys));
+            let r = cohomology::reduce(&cubes, &columns, Some(&mut keys), block);
             out.extend(
                 keys.iter()
                     .map(|&(e, f)| (cubes.canonical(e), cubes.canonical(f))),
@@ -251,11 +252,9 @@ fn run(
             out.sort_unstable();
             r
         }
-        None => cohomology::reduce(&cubes, &columns, None),
+        None => cohomology::reduce(&cubes, &columns, None, block),
     };
-    let done = seconds.last().map_or(0.0, |s| s.1);
-    seconds.push(("h1 parallel phases (sum)", done + st.seconds[0]));
-    lap(&mut seconds, "h1 serial phases");
+    lap(&mut seconds, "h1 reduction (pipelined phases)");
     drop((columns, vox));
     let s = |p: u32| sort::signed(dir, values[f.unframed(p as usize) as usize]);
     let mut zero = vec![0usize; 3];
@@ -283,4 +282,51 @@ fn run(
         seconds,
     };
     Ok((Diagram::from_intervals(intervals, zero), stats))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A random grid of `levels + 1` distinct values (ties when few).
+    fn grid(seed: u64, n: usize, levels: u64) -> Vec<f64> {
+        let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        (0..n)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                (x % (levels + 1)) as f64 / levels as f64
+            })
+            .collect()
+    }
+
+    /// The pipelined reduction gives the same diagram and the same cell pairs for any block
+    /// size: blocks of one column (every column its own block, so every parallel phase
+    /// runs beside the previous block's serial phase), a few columns, and one block.
+    #[test]
+    fn block_size_changes_nothing() {
+        for seed in 0..12u64 {
+            let shape = [
+                7 + seed as usize % 5,
+                6 + seed as usize % 4,
+                5 + seed as usize % 3,
+            ];
+            let levels = [2, 5, 40, 1 << 30][seed as usize % 4];
+            let values = grid(seed, shape.iter().product(), levels);
+            for dir in [Direction::Sublevel, Direction::Superlevel] {
+                let mut want_cells = Vec::new();
+                let (want, _) =
+                    run(shape, &values, dir, Some(&mut want_cells), usize::MAX).expect("grid");
+                for block in [1, 2, 3, 17, 256] {
+                    let mut cells = Vec::new();
+                    let (d, _) = run(shape, &values, dir, Some(&mut cells), block).expect("grid");
+                    assert_eq!(d, want, "seed {seed}, block {block}");
+                    assert_eq!(cells, want_cells, "seed {seed}, block {block}");
+                    let (d, _) = run(shape, &values, dir, None, block).expect("grid");
+                    assert_eq!(d, want, "seed {seed}, block {block}, no cells");
+                }
+            }
+        }
+    }
 }
