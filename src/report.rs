@@ -259,6 +259,26 @@ pub fn write_html_report(
     Ok(())
 }
 
+/// Writes the interactive 3D HTML report of `run` (see [`vfreport::volume`]): slices of the
+/// fraction field with the voxels retained at a slider threshold, the live `(b0, b1, b2)`,
+/// the diagram (H0, H1, H2), the 3D Betti curve, targets, and `command`, the `vfmesh mesh`
+/// line that remakes this grid. Grids above [`vfreport::MAX_REPORT_VOXELS`] (256³) are
+/// refused before the diagram is computed.
+pub fn write_html_report3(
+    w: &mut dyn Write,
+    run: &crate::volume::Run3,
+    title: &str,
+    command: vfreport::MeshCommand,
+) -> Result<(), Error> {
+    vfreport::volume::check_size(run.fractions.grid().counts(), vfreport::MAX_REPORT_VOXELS)?;
+    let diagram = run.diagram()?;
+    let input = vfreport::ReportInput3::new(&run.fractions, diagram)
+        .title(title)
+        .command(command);
+    vfreport::write_html3(w, &input, &vfreport::Report3Options::default())?;
+    Ok(())
+}
+
 /// Writes the whole diagram as a float64 `.npy` array of shape `(pairs, 7)` (see the
 /// [module docs](self)), streaming.
 pub fn write_diagram_npy(w: &mut dyn Write, run: &Run) -> Result<(), Error> {

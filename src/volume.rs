@@ -62,6 +62,10 @@ pub mod memory {
     /// Fractions, masks and a hex mesh before writing (104 measured at 256³ with 30 % of
     /// the voxels retained).
     pub const MESH: u64 = 160;
+    /// Fractions, the diagram and the HTML report's copies of every voxel (clamped,
+    /// little-endian, shuffled, compressed, base64: about 40 bytes): estimated from
+    /// [`PERSISTENCE`], not measured.
+    pub const REPORT: u64 = 160;
 }
 
 /// A surface read from a file, as a soup.

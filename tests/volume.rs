@@ -232,6 +232,37 @@ fn write_labels(path: &std::path::Path, n: [usize; 3], label: impl Fn(usize, usi
     std::fs::write(path, bytes).unwrap();
 }
 
+/// `vfmesh report` on a segmentation: the page's diagram is that of the chosen labels, and
+/// its command remakes them (`--labels` as typed).
+#[test]
+fn segmentations_report_the_chosen_labels() {
+    let dir = scratch("volume-labels-report");
+    let seg = dir.join("seg.npy");
+    // Label 3: a hollow 6³ box (one cavity); 0 elsewhere.
+    write_labels(&seg, [8, 8, 8], |i, j, k| {
+        let inside = |x: usize| (1..=6).contains(&x);
+        let shell = [i, j, k].iter().any(|&x| x == 1 || x == 6);
+        u8::from(inside(i) && inside(j) && inside(k) && shell) * 3
+    });
+    let s = seg.display().to_string();
+    let html = dir.join("seg.html");
+    let v = json_of(&["report", &s, "--labels", "3", "-o", html.to_str().unwrap()]);
+    assert_eq!(v["grid"]["cells"], serde_json::json!([8, 8, 8]), "{v}");
+    let page =
+        vfmesh::vfreport::Embedded3::from_html(&std::fs::read_to_string(&html).unwrap()).unwrap();
+    let ranges = page.ranges().unwrap();
+    assert_eq!(
+        ranges.first().map(|r| r.betti()),
+        Some([1, 0, 1]),
+        "{ranges:?}"
+    );
+    let command = page.meta.command.expect("command");
+    assert!(
+        command.prefix.contains("--labels 3 --threshold"),
+        "{command:?}"
+    );
+}
+
 #[test]
 fn segmentations_mesh_the_chosen_labels() {
     let dir = scratch("volume-labels");
@@ -349,6 +380,21 @@ fn bad_volumetric_input_is_one_line_and_exit_2() {
     let b = bad_obj.display().to_string();
     let n = nan_obj.display().to_string();
     let torus = solid("torus.stl");
+    let html = dir.join("r.html").display().to_string();
+    // A 4-D array: neither a planar nor a volumetric grid.
+    let four_d = dir.join("4d.npy");
+    let mut header =
+        "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 2, 2, 2), }".to_string();
+    while !(10 + header.len() + 1).is_multiple_of(64) {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend((header.len() as u16).to_le_bytes());
+    bytes.extend(header.as_bytes());
+    bytes.extend((0..16).flat_map(|k| (k as f64 / 16.0).to_le_bytes()));
+    std::fs::write(&four_d, bytes).unwrap();
+    let four_d = four_d.display().to_string();
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
         (
             vec!["inspect", &t],
@@ -384,7 +430,15 @@ fn bad_volumetric_input_is_one_line_and_exit_2() {
             vec!["inspect", &torus, "--bbox", "0,0,1,1"],
             vec!["expected 6 numbers"],
         ),
-        (vec!["report", &torus, "-o", &out], vec!["planar"]),
+        (
+            vec!["report", &torus, "--cells", "512", "-o", &html],
+            vec!["torus.stl", "512x512x512", "above the 16777216"],
+        ),
+        (
+            vec!["report", &torus, "--cells", "8x8", "-o", &html],
+            vec!["NXxNYxNZ"],
+        ),
+        (vec!["report", &four_d, "-o", &html], vec!["4d.npy"]),
         (
             vec![
                 "mesh", &torus, "--cells", "16", "--betti", "5,5,5", "-o", &out,
@@ -403,6 +457,10 @@ fn bad_volumetric_input_is_one_line_and_exit_2() {
         assert!(!err.contains("panicked"), "{err}");
     }
     assert!(!std::path::Path::new(&out).exists());
+    assert!(
+        !std::path::Path::new(&html).exists(),
+        "a failed report left a file"
+    );
     // A planar Betti triple on planar input is refused too.
     let square = crate::util::square(&dir);
     let r = run(&["mesh", &square, "--betti", "1,1,0", "-o", &out]);

@@ -381,6 +381,16 @@ impl InputArgs {
         push("--bbox-expand", self.bbox_expand.map(|f| f.to_string()));
         push("--offset", self.offset.clone());
         push("--samples", self.samples.map(|k| k.to_string()));
+        push(
+            "--labels",
+            self.source.labels.as_ref().map(|labels| {
+                labels
+                    .iter()
+                    .map(i64::to_string)
+                    .collect::<Vec<_>>()
+                    .join(",")
+            }),
+        );
         if self.source.flip {
             out.push("--flip".into());
         }

@@ -173,11 +173,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 &mut printer,
             )
         }
-        Command::Report { input, .. } if volume::is_volumetric(&input.source)? => {
-            Err(anyhow::anyhow!(
-                "{}: the HTML report is planar so far; for 3D input use `persistence` (diagram, ranges) and `mesh`",
-                input.source.input.display()
-            ))
+        Command::Report { input, output } if volume::is_volumetric(&input.source)? => {
+            volume::report(&input, &output, &progress, &mut printer)
         }
         Command::Report { input, output } => report(&input, &output, &progress, &mut printer),
         Command::Sweep {

@@ -405,6 +405,54 @@ pub fn persistence(
     Ok(())
 }
 
+/// `report`: the interactive 3D HTML page (slices, live (b0, b1, b2), diagram, Betti
+/// curve, targets, the `mesh` command), written through the staged outputs so that a failure
+/// leaves no half file.
+pub fn report(
+    args: &InputArgs,
+    output: &Path,
+    progress: &Progress,
+    p: &mut Printer,
+) -> anyhow::Result<()> {
+    let input = args.source.input.display().to_string();
+    // A grid given by --cells is checked against the page's limit before anything is read.
+    if let Some(cells) = &args.cells {
+        let shape = cells.volumetric().map_err(anyhow::Error::msg)?;
+        vfmesh::vfreport::volume::check_size(shape, vfmesh::vfreport::MAX_REPORT_VOXELS)
+            .with_context(|| input.clone())?;
+    }
+    let run = pipeline(args, progress, volume::memory::REPORT)?;
+    vfmesh::vfreport::volume::check_size(
+        run.fractions.grid().counts(),
+        vfmesh::vfreport::MAX_REPORT_VOXELS,
+    )
+    .with_context(|| input.clone())?;
+    progress.stage("persistence");
+    let diagram = run.diagram()?;
+    progress.stage("writing");
+    let command = vfmesh::vfreport::MeshCommand::new(input.clone(), args.as_typed());
+    let mut outputs = outputs_for(&args.source);
+    outputs.write(output, |w| {
+        vfmesh::report::write_html_report3(w, &run, &input, command)
+    })?;
+    outputs.commit()?;
+    progress.clear();
+    let g = run.grid_info();
+    if p.json {
+        p.json(&json!({"output": output, "grid": g, "features": diagram.len()}))?;
+    } else {
+        p.line(format!(
+            "wrote {} ({} x {} x {} voxels, {} features; open it in a browser)",
+            output.display(),
+            g.cells[0],
+            g.cells[1],
+            g.cells[2],
+            diagram.len()
+        ))?;
+    }
+    Ok(())
+}
+
 /// The checked request of a 3D `mesh`.
 pub fn hex_request(
     threshold: Option<f64>,

@@ -14,54 +14,8 @@
   const SVGNS = 'http://www.w3.org/2000/svg';
   const NO_CELL = 0xffffffff;
 
-  // ---------------------------------------------------------------- decoding the data
-  function base64Bytes(text) {
-    const s = text.trim();
-    if (typeof Uint8Array.fromBase64 === 'function') return Uint8Array.fromBase64(s);
-    const bin = atob(s);
-    const out = new Uint8Array(bin.length);
-    for (let k = 0; k < bin.length; k++) out[k] = bin.charCodeAt(k);
-    return out;
-  }
-
-  async function inflate(bytes) {
-    const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('deflate'));
-    return new Uint8Array(await new Response(stream).arrayBuffer());
-  }
-
-  function unshuffle(b, size) {
-    if (size === 1) return b;
-    const n = b.length / size;
-    const out = new Uint8Array(b.length);
-    for (let k = 0; k < size; k++) {
-      const off = k * n;
-      for (let e = 0; e < n; e++) out[e * size + k] = b[off + e];
-    }
-    return out;
-  }
-
-  const TYPES = { f64: [Float64Array, 8], f32: [Float32Array, 4], u32: [Uint32Array, 4], u8: [Uint8Array, 1] };
-
-  async function loadArray(name, info) {
-    const el = $('vf-a-' + name);
-    if (!el) throw new Error('missing array ' + name);
-    const [Type, size] = TYPES[info.dtype];
-    const raw = await inflate(base64Bytes(el.textContent));
-    if (raw.length !== info.len * size) throw new Error('array ' + name + ': ' + raw.length + ' bytes for ' + info.len + ' elements');
-    return new Type(unshuffle(raw, size).buffer);
-  }
-
-  // ---------------------------------------------------------------- colours
-  const rgb = (hex) => [parseInt(hex.slice(1, 3), 16), parseInt(hex.slice(3, 5), 16), parseInt(hex.slice(5, 7), 16)];
-  const pack = (c, a = 255) => ((a << 24) | (c[2] << 16) | (c[1] << 8) | c[0]) >>> 0; // little-endian RGBA
-  const VIRIDIS = ['#440154', '#482878', '#3e4989', '#31688e', '#26828e', '#1f9e89', '#35b779', '#6ece58', '#fde725'].map(rgb);
-  function viridis(x) {
-    const s = Math.min(Math.max(x, 0), 1) * (VIRIDIS.length - 1);
-    const k = Math.min(Math.floor(s), VIRIDIS.length - 2);
-    const f = s - k;
-    const [a, b] = [VIRIDIS[k], VIRIDIS[k + 1]];
-    return [0, 1, 2].map((c) => Math.round(a[c] + f * (b[c] - a[c])));
-  }
+  // Decoding and the colour map: assets/shared.js.
+  const { loadArray, rgb, pack, viridis } = window.vfShared;
   const LUT = new Uint32Array(256);
   for (let k = 0; k < 256; k++) LUT[k] = pack(viridis(k / 255));
   const COL = {

@@ -32,6 +32,7 @@ use std::io::Write;
 
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use dualcomplex::BettiRange;
@@ -227,10 +228,11 @@ fn decode(dtype: &str, len: usize, text: &str) -> Result<Array, Error> {
     })
 }
 
-/// The `<script>` elements of the data: the JSON, then one per array.
+/// The `<script>` elements of the data: the JSON, then one per array. `meta` is the 2D
+/// report's [`Meta`] or the 3D report's [`crate::volume::Meta3`].
 pub(crate) fn write_data(
     w: &mut impl Write,
-    meta: &Meta,
+    meta: &impl Serialize,
     arrays: &BTreeMap<String, Array>,
 ) -> Result<(), Error> {
     let json = serde_json::to_string(meta)
@@ -268,14 +270,20 @@ pub(crate) fn array_infos(arrays: &BTreeMap<String, Array>) -> BTreeMap<String, 
         .collect()
 }
 
-/// A report's data read back from its HTML.
+/// A report's data read back from its HTML: the JSON part `M` and the arrays.
+///
+/// [`Embedded`] is a planar report's, [`crate::volume::Embedded3`] a volumetric one's; both
+/// are read by the same code, so the 3D page uses exactly the 2D page's format.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Embedded {
+pub struct EmbeddedData<M> {
     /// The JSON part.
-    pub meta: Meta,
+    pub meta: M,
     /// The arrays by name.
     pub arrays: BTreeMap<String, Array>,
 }
+
+/// A planar report's data read back from its HTML ([`Embedded::from_html`]).
+pub type Embedded = EmbeddedData<Meta>;
 
 /// The text between `<script … id="ID" …>` and the next `</script>`, and the opening tag.
 fn script_by_id<'a>(html: &'a str, id: &str) -> Option<(&'a str, &'a str)> {
@@ -286,19 +294,27 @@ fn script_by_id<'a>(html: &'a str, id: &str) -> Option<(&'a str, &'a str)> {
     Some((&html[open..body], &html[body..end]))
 }
 
+/// Reads the JSON part of a report as `M` and the arrays `table(&meta)` lists.
+pub(crate) fn read_data<M: DeserializeOwned>(
+    html: &str,
+    table: impl Fn(&M) -> &BTreeMap<String, ArrayInfo>,
+) -> Result<EmbeddedData<M>, Error> {
+    let bad = |m: String| Error::new(ErrorKind::Malformed(m));
+    let (_, json) = script_by_id(html, "vf-meta").ok_or_else(|| bad("no vf-meta".into()))?;
+    let meta: M = serde_json::from_str(json).map_err(|e| bad(format!("meta: {e}")))?;
+    let mut arrays = BTreeMap::new();
+    for (name, info) in table(&meta) {
+        let (_, text) = script_by_id(html, &format!("vf-a-{name}"))
+            .ok_or_else(|| bad(format!("no array {name}")))?;
+        arrays.insert(name.clone(), decode(&info.dtype, info.len, text)?);
+    }
+    Ok(EmbeddedData { meta, arrays })
+}
+
 impl Embedded {
     /// Reads the data of a report written by [`crate::write_html`].
     pub fn from_html(html: &str) -> Result<Embedded, Error> {
-        let bad = |m: String| Error::new(ErrorKind::Malformed(m));
-        let (_, json) = script_by_id(html, "vf-meta").ok_or_else(|| bad("no vf-meta".into()))?;
-        let meta: Meta = serde_json::from_str(json).map_err(|e| bad(format!("meta: {e}")))?;
-        let mut arrays = BTreeMap::new();
-        for (name, info) in &meta.arrays {
-            let (_, text) = script_by_id(html, &format!("vf-a-{name}"))
-                .ok_or_else(|| bad(format!("no array {name}")))?;
-            arrays.insert(name.clone(), decode(&info.dtype, info.len, text)?);
-        }
-        Ok(Embedded { meta, arrays })
+        read_data(html, |m: &Meta| &m.arrays)
     }
 
     /// The threshold ranges (arrays `range_*`), from the highest down: as written,
@@ -329,7 +345,9 @@ impl Embedded {
             })
             .collect())
     }
+}
 
+impl<M> EmbeddedData<M> {
     /// The threshold the page opens at (array `scalars`).
     pub fn initial_threshold(&self) -> Option<f64> {
         match self.f64s("scalars")? {

@@ -47,6 +47,57 @@ pub enum ErrorKind {
         /// Row of the cell.
         j: usize,
     },
+    /// Occurs when a volume fraction of a 3D grid is NaN.
+    #[error("volume fraction of voxel {voxel:?} is NaN")]
+    NotANumber3 {
+        /// The voxel `[i, j, k]`.
+        voxel: [usize; 3],
+    },
+    /// Occurs when a 3D diagram is not the diagram of these fractions clamped to `[0, 1]`:
+    /// a feature's birth or death differs from the clamped fraction of its voxel, or names
+    /// a voxel outside the grid.
+    #[error(
+        "the diagram does not belong to these fractions clamped to [0, 1]: feature {feature} \
+         (H{dim}) has {what} {found} but its voxel {voxel:?} has clamped fraction {expected} \
+         (compute the diagram with dualcomplex::persistence3)"
+    )]
+    DiagramMismatch3 {
+        /// Index of the feature in [`dualcomplex::VfDiagram3::intervals`].
+        feature: usize,
+        /// Its dimension.
+        dim: u8,
+        /// `"birth"` or `"death"`.
+        what: &'static str,
+        /// The value in the diagram.
+        found: f64,
+        /// The clamped fraction of the voxel (NaN when it is outside the grid).
+        expected: f64,
+        /// The voxel `[i, j, k]`.
+        voxel: [usize; 3],
+    },
+    /// Occurs when a 3D diagram was computed on a grid of another shape.
+    #[error("the diagram is of a {diagram:?} grid but the fractions are {fractions:?}")]
+    ShapeMismatch {
+        /// `[nx, ny, nz]` of the diagram.
+        diagram: [usize; 3],
+        /// `[nx, ny, nz]` of the fractions.
+        fractions: [usize; 3],
+    },
+    /// Occurs when a 3D grid has more voxels than a report embeds
+    /// ([`crate::volume::Report3Options::max_voxels`]).
+    #[error(
+        "a {}x{}x{} grid has {voxels} voxels, above the {limit} a 3D report embeds (every voxel \
+         is embedded, up to 256x256x256 by default); use fewer cells",
+        shape[0], shape[1], shape[2]
+    )]
+    TooManyVoxels {
+        /// `[nx, ny, nz]`.
+        shape: [usize; 3],
+        /// `nx * ny * nz`.
+        voxels: usize,
+        /// The limit.
+        limit: usize,
+    },
     /// Occurs when an option is out of its range.
     #[error("option {name}: {message}")]
     BadOption {

@@ -14,11 +14,13 @@ use crate::{Error, ErrorKind, ReportInput, ReportOptions};
 const TEMPLATE: &str = include_str!("../assets/report.html");
 const CSS: &str = include_str!("../assets/report.css");
 const JS: &str = include_str!("../assets/report.js");
+/// Decoding and colours, shared with the 3D page.
+pub(crate) const SHARED_JS: &str = include_str!("../assets/shared.js");
 
 /// Marks a missing cell index in `death_cell`.
-const NO_CELL: u32 = u32::MAX;
+pub(crate) const NO_CELL: u32 = u32::MAX;
 
-fn bad_option(name: &'static str, message: impl Into<String>) -> Error {
+pub(crate) fn bad_option(name: &'static str, message: impl Into<String>) -> Error {
     ErrorKind::BadOption {
         name,
         message: message.into(),
@@ -72,7 +74,7 @@ fn clamp_fractions(fractions: &VolumeFractions) -> Result<Vec<f64>, Error> {
 }
 
 /// Minimal HTML text escaping.
-fn escape(s: &str) -> String {
+pub(crate) fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -305,13 +307,17 @@ pub(crate) fn write(
         .replace("{{CSS}}", CSS);
     w.write_all(head.as_bytes())?;
     embed::write_data(&mut w, &meta, &arrays)?;
-    w.write_all(rest.replace("{{JS}}", JS).as_bytes())?;
+    w.write_all(
+        rest.replace("{{SHARED_JS}}", SHARED_JS)
+            .replace("{{JS}}", JS)
+            .as_bytes(),
+    )?;
     w.flush()?;
     Ok(())
 }
 
 /// `template` split at its one `marker`.
-fn split<'a>(template: &'a str, marker: &str) -> (&'a str, &'a str) {
+pub(crate) fn split<'a>(template: &'a str, marker: &str) -> (&'a str, &'a str) {
     template
         .split_once(marker)
         .expect("the template has a {{DATA}} marker")

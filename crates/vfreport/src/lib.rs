@@ -9,6 +9,13 @@
 //! choosing a target `(b0, b1)` jumps to the widest range that gives it; and the page prints
 //! the `vfmesh mesh … --threshold T` command for the current choice.
 //!
+//! [`write_html3`] does the same for a 3D grid ([`volume`]): slices of the fractions along x,
+//! y or z with the voxels retained at the threshold outlined, the live `(b0, b1, b2)`, the
+//! diagram of [`dualcomplex::persistence3`] (H0, H1, H2; a click slices through the feature's
+//! birth voxel), the 3D Betti curve, targets and the command. Its conventions are those below
+//! with [`dualcomplex::VfDiagram3`] for [`dualcomplex::VfDiagram`]; every voxel is embedded,
+//! up to [`MAX_REPORT_VOXELS`] (256³), and larger grids are refused.
+//!
 //! # Conventions
 //! - **One definition.** Every diagram, threshold range and target in the report is
 //!   `dualcomplex`'s, the one `vfmesh mesh` uses: the diagram is
@@ -74,6 +81,7 @@ pub mod embed;
 mod error;
 mod html;
 pub mod simplify;
+pub mod volume;
 
 use std::io::Write;
 
@@ -82,8 +90,9 @@ use glam::DVec2;
 use vfgrid::VolumeFractions;
 
 pub use command::{MeshCommand, format_threshold, shell_quote};
-pub use embed::Embedded;
+pub use embed::{Embedded, EmbeddedData};
 pub use error::{Error, ErrorKind};
+pub use volume::{Embedded3, MAX_REPORT_VOXELS, Report3Options, ReportInput3, write_html3};
 
 /// What a report shows: the fractions, their diagram, and optionally the input curves, a
 /// title and the command line that made the grid.

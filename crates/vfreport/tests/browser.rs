@@ -4,8 +4,11 @@
 //! `fraction >= t`, the most persistent hole's highlight against `dualcomplex::hole_at`, the
 //! essential component's against `component_at`, targets against `dualcomplex::widest_with`,
 //! the range the page is in, its table row and the Betti curve against `VfDiagram::ranges`,
-//! the command, and times slider redraws at 1024². Screenshots go to
-//! `target/vfreport-screenshots/`.
+//! the command, and times slider redraws at 1024². The 3D pages: (b0, b1, b2) against
+//! `VfDiagram3::betti`, the drawn slice against `fraction >= t`, a diagram click moving the
+//! slice to the feature's birth voxel, targets against `VfDiagram3::widest_range`, the Betti
+//! curve against `VfDiagram3::ranges`. Screenshots go to `target/vfreport-screenshots/`
+//! (the torus's 3D page: `report3d.png`).
 //!
 //! Needs `node`, `/usr/bin/chromium` (or `VFREPORT_CHROMIUM`) and `npm ci` run in
 //! `tests/browser/`. Without them the test fails when `VFMESH_REQUIRE_PEERS=1` (CI) and is
@@ -18,9 +21,9 @@ use std::time::Instant;
 use glam::DVec2;
 use serde_json::{Value, json};
 use vfgrid::{BBox, Grid, Method, VolumeFractions};
-use vfreport::ReportOptions;
+use vfreport::{Report3Options, ReportOptions};
 
-use crate::util::{Case, fnv, target_dir};
+use crate::util::{Case, Case3, fnv, target_dir};
 
 fn harness_dir() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/browser"))
@@ -236,6 +239,114 @@ fn expectations(
     })
 }
 
+/// The expectations for one 3D report: the live (b0, b1, b2) by `VfDiagram3::betti` at
+/// slider values, range edges and midpoints, births and deaths; the retained voxels of the
+/// drawn slice; the feature to click and its birth voxel; targets by
+/// `VfDiagram3::widest_range`; the ranges for the Betti curve.
+fn expectations3(case: &Case3, html: &Path, name: &str, click_dim: u8) -> Value {
+    let [nx, ny, nz] = case.shape();
+    let ranges = case.diagram.ranges();
+    let range_of = |t: f64| ranges.iter().position(|r| r.above < t && t <= r.at_most);
+    // The voxels of a slice across `axis` at `index` retained at t, in increasing order.
+    let slice_retained = |axis: char, index: usize, t: f64| {
+        let cells: Vec<usize> = (0..nx * ny * nz)
+            .filter(|&c| {
+                let (i, j, k) = (c % nx, c / nx % ny, c / nx / ny);
+                let on = match axis {
+                    'x' => i,
+                    'y' => j,
+                    _ => k,
+                } == index;
+                on && case.clamped[c] >= t
+            })
+            .collect();
+        json!({"axis": axis.to_string(), "index": index, "count": cells.len(), "fnv": fnv(cells)})
+    };
+    let at = |t: f64, via: &str| {
+        json!({"t": t, "via": via, "betti": case.diagram.betti(t), "range": range_of(t),
+            "command": case.command.render(t), "slice": slice_retained('z', nz / 2, t)})
+    };
+    let mut ts = Vec::new();
+    for t in [0.05, 0.15, 0.3, 0.5, 0.77, 0.95] {
+        ts.push(at(t, "slider"));
+    }
+    // Exact values only the number field reaches: range edges and midpoints, every birth
+    // and death of the most persistent features (a feature is present at its birth, gone at
+    // its death).
+    for r in ranges.iter().take(12) {
+        ts.push(at(r.at_most, "number"));
+        ts.push(at(r.representative_threshold(), "number"));
+    }
+    for iv in case.diagram.most_persistent(6, None) {
+        ts.push(at(iv.birth, "number"));
+        if let Some(d) = iv.death.filter(|&d| d > 0.0) {
+            ts.push(at(d, "number"));
+        }
+    }
+    ts.push(at(3e-7, "number"));
+
+    let k = range_of(0.5).expect("0.5 is in a range");
+    let mut arrows = Vec::new();
+    if let Some(lower) = ranges.get(k + 1) {
+        arrows.push(json!({"from": 0.5, "key": "ArrowLeft", "to": at(lower.representative_threshold(), "key")}));
+    }
+    let higher = if k > 0 {
+        ranges[k - 1].representative_threshold()
+    } else {
+        1.0
+    };
+    arrows.push(json!({"from": 0.5, "key": "ArrowRight", "to": at(higher, "key")}));
+
+    // The feature to click: the most persistent of `click_dim`, at a threshold where it is
+    // present; its slice across z, then across x, must hold its birth voxel.
+    let feature = case.most_persistent(click_dim).expect("a feature to click");
+    let iv = case.diagram.intervals()[feature];
+    let t = iv.death.map_or(iv.birth, |d| 0.5 * (iv.birth + d));
+    let [bi, _, bk] = iv.birth_cell;
+    let click = json!({
+        "feature": feature, "dim": iv.dim, "t": t, "birth": iv.birth, "death": iv.death,
+        "birth_cell": iv.birth_cell, "betti": case.diagram.betti(t),
+        "slices": [slice_retained('z', bk, t), slice_retained('x', bi, t)],
+    });
+
+    // Targets: every achievable triple of several ranges (up to 6) through the select, the
+    // triple at 0.5 through the fields, and an unachievable one.
+    let mut triples: Vec<[usize; 3]> = Vec::new();
+    for r in &ranges {
+        if !triples.contains(&r.betti()) {
+            triples.push(r.betti());
+        }
+    }
+    let target = |b: [usize; 3], via: &str| {
+        case.diagram
+            .widest_range(b[0], b[1], b[2])
+            .map(|r| json!({"b": b, "via": via, "t": r.representative_threshold()}))
+    };
+    let mut targets: Vec<Value> = triples
+        .iter()
+        .take(6)
+        .filter_map(|&b| target(b, "select"))
+        .collect();
+    targets.extend(target(case.diagram.betti(0.5), "fields"));
+    let before = targets.last().and_then(|t| t["t"].as_f64()).unwrap_or(0.5);
+    targets.push(json!({"b": [9999, 7777, 5555], "via": "fields", "t": null, "before": before}));
+
+    json!({
+        "name": name,
+        "html": html,
+        "shape": [nx, ny, nz],
+        "thresholds": ts,
+        "arrows": arrows,
+        "click": click,
+        "targets": targets,
+        "triples": triples.len(),
+        "ranges": ranges
+            .iter()
+            .map(|r| json!({"at_most": r.at_most, "above": r.above, "b": r.betti()}))
+            .collect::<Vec<_>>(),
+    })
+}
+
 #[test]
 fn reports_in_chromium() {
     if !peers_available() {
@@ -311,7 +422,44 @@ fn reports_in_chromium() {
         );
         reports.push(e);
     }
-    let spec = json!({"chromium": chromium(), "screenshots": shots, "reports": reports});
+    // The 3D reports: the torus (a tunnel over (0, 1]; its screenshot is report3d.png), the
+    // nested spheres (a cavity) and the messy torus.
+    let mut reports3d = Vec::new();
+    // The messy torus (sampled, as on open surfaces) has dozens of ranges and triples.
+    for (file, n, samples, name, click_dim) in [
+        ("torus.stl", [32, 32, 32], None, "report3d", 1),
+        (
+            "nested_spheres.stl",
+            [32, 32, 32],
+            None,
+            "report3d-nested_spheres",
+            2,
+        ),
+        (
+            "torus_messy.stl",
+            [32, 32, 8],
+            Some(3),
+            "report3d-torus_messy",
+            1,
+        ),
+    ] {
+        let built = Instant::now();
+        let case = match samples {
+            Some(k) => Case3::sampled(file, n, k),
+            None => Case3::new(file, n),
+        };
+        let html = case.html(&Report3Options::default());
+        let path = out.join(format!("{name}.html"));
+        std::fs::write(&path, &html).expect("write report");
+        sizes.push(format!(
+            "{name}: {} bytes ({:.1} s to build)",
+            html.len(),
+            built.elapsed().as_secs_f64()
+        ));
+        reports3d.push(expectations3(&case, &path, name, click_dim));
+    }
+    let spec = json!({"chromium": chromium(), "screenshots": shots, "reports": reports,
+        "reports3d": reports3d});
     let spec_path = out.join("expectations.json");
     std::fs::write(&spec_path, spec.to_string()).expect("write expectations");
 
@@ -349,4 +497,12 @@ fn reports_in_chromium() {
     );
     let ok = stdout.lines().filter(|l| l.starts_with("ok ")).count();
     assert!(ok >= 60, "only {ok} checks ran\n{stdout}");
+    let ok3 = stdout
+        .lines()
+        .filter(|l| l.starts_with("ok report3d"))
+        .count();
+    assert!(
+        ok3 >= 150,
+        "only {ok3} checks of the 3D pages ran\n{stdout}"
+    );
 }

@@ -1,8 +1,8 @@
 //! The file references nothing outside itself.
 
-use vfreport::ReportOptions;
+use vfreport::{Report3Options, ReportOptions};
 
-use crate::util::Case;
+use crate::util::{Case, Case3};
 
 /// Values of every `attr=` attribute in `html` (quoted or not).
 fn attributes<'a>(html: &'a str, attr: &str) -> Vec<&'a str> {
@@ -33,9 +33,18 @@ fn attributes<'a>(html: &'a str, attr: &str) -> Vec<&'a str> {
 #[test]
 fn no_external_references() {
     let case = Case::new("glyphs_sans_clean.txt", 96, 24);
-    let html = case.html(&ReportOptions::default());
+    assert_self_contained(&case.html(&ReportOptions::default()));
+}
+
+#[test]
+fn the_3d_report_has_no_external_references() {
+    let case = Case3::new("torus.stl", [12, 12, 6]);
+    assert_self_contained(&case.html(&Report3Options::default()));
+}
+
+fn assert_self_contained(html: &str) {
     for attr in ["src", "href", "action", "srcset", "poster", "data"] {
-        for v in attributes(&html, attr) {
+        for v in attributes(html, attr) {
             let v = v.trim().to_ascii_lowercase();
             assert!(
                 !(v.starts_with("http:")

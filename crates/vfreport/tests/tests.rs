@@ -7,6 +7,10 @@ mod util;
 // and curves; a snapshot of a small report's JSON part; options and errors.
 mod embed;
 
+// The 3D report's embedded data decoded back against VfDiagram3 (betti, ranges, widest
+// ranges) on the solid fixtures; its errors.
+mod volume;
+
 // The file is self-contained: no reference to anything outside it.
 mod selfcontained;
 

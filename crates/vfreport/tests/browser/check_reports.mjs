@@ -318,8 +318,172 @@ async function runReport(r) {
   await page.close();
 }
 
+// The 3D page: live (b0, b1, b2), the drawn slice, a diagram click, targets, the Betti curve.
+async function runReport3d(r) {
+  const page = await context.newPage();
+  const fileUrl = pathToFileURL(r.html).href;
+  const blocked = [];
+  const errors = [];
+  page.on('console', (m) => { if (m.type() === 'error') errors.push('console: ' + m.text()); });
+  page.on('pageerror', (e) => errors.push('pageerror: ' + e.message));
+  await page.route('**', (route) => {
+    const url = route.request().url();
+    if (url === fileUrl) return route.continue();
+    blocked.push(url);
+    return route.abort();
+  });
+  const name = r.name;
+  await page.goto(fileUrl);
+  const ready = await page.evaluate(() => window.vfreport3d.ready);
+  check(ready === true, name + ': page loaded its embedded data', await page.textContent('#load-error'));
+  if (!ready) { await page.close(); return; }
+  await page.evaluate(() => window.vfreport3d.rendered());
+
+  const shownBetti = async () => Promise.all([0, 1, 2].map(async (d) => Number(await page.textContent('#live-b' + d))));
+  const setT = async (t, via) => {
+    if (via === 'slider') {
+      await page.locator('#t-slider').evaluate((el, x) => { el.value = String(x); el.dispatchEvent(new Event('input', { bubbles: true })); }, t);
+      const onSlider = Number(await page.inputValue('#t-slider'));
+      check(sameBits(onSlider, t), `${name}: slider shows ${t}`, String(onSlider));
+    } else {
+      await page.fill('#t-number', String(t));
+      await page.press('#t-number', 'Enter');
+    }
+  };
+  const sliceMatches = async (want, label) => {
+    await page.evaluate(() => window.vfreport3d.rendered());
+    const st = await page.evaluate(() => window.vfreport3d.state());
+    const got = await page.evaluate(() => window.vfreport3d.sliceRetained());
+    check(st.axis === want.axis && st.slice === want.index && got.count === want.count && got.fnv === want.fnv,
+      `${name}: ${label}: slice ${want.axis} = ${want.index} draws exactly the voxels with fraction >= t (${want.count})`,
+      JSON.stringify({ axis: st.axis, slice: st.slice, got }) + ' vs ' + JSON.stringify(want));
+  };
+  const expectAt = async (e, how) => {
+    const b = await shownBetti();
+    const st = await page.evaluate(() => window.vfreport3d.state());
+    check(sameBits(st.t, e.t) && b.every((x, d) => x === e.betti[d]),
+      `${name}: ${how} t = ${e.t}: displayed (b0, b1, b2) = (${b}) is VfDiagram3::betti`,
+      `page t = ${st.t}, expected (${e.betti})`);
+    check(st.rangeIndex === e.range, `${name}: t = ${e.t}: in range ${e.range}`, String(st.rangeIndex));
+    const cmd = await page.textContent('#command');
+    check(cmd === e.command, `${name}: t = ${e.t}: mesh command`, cmd + ' vs ' + e.command);
+    if (e.slice) await sliceMatches(e.slice, `t = ${e.t}`);
+  };
+
+  // 1. Thresholds through the slider and the number field.
+  for (const e of r.thresholds) {
+    await setT(e.t, e.via);
+    await expectAt(e, e.via);
+  }
+  // 2. Arrow keys step to the midpoint of the next lower / higher range.
+  for (const a of r.arrows) {
+    await setT(a.from, 'number');
+    await page.focus('#t-slider');
+    await page.keyboard.press(a.key);
+    await expectAt(a.to, `${a.key} on the slider from ${a.from}:`);
+  }
+
+  // 3. Clicking the feature's point in the diagram moves the slice to its birth voxel.
+  {
+    const c = r.click;
+    await setT(c.t, 'number');
+    await page.uncheck('#show-h0'); // components crowd (1, never) and the diagonal
+    await page.evaluate(() => document.getElementById('diagram').scrollIntoView({ block: 'center' }));
+    const p = await page.evaluate((k) => window.vfreport3d.diagramPoint(k), c.feature);
+    await page.mouse.click(p.x, p.y);
+    await page.check('#show-h0');
+    await page.evaluate(() => window.vfreport3d.rendered());
+    const st = await page.evaluate(() => window.vfreport3d.state());
+    check(st.selected === c.feature, `${name}: clicking the H${c.dim} point selects feature ${c.feature}`, String(st.selected));
+    check(st.axis === 'z' && st.slice === c.birth_cell[2] && st.marked && st.marked.birth,
+      `${name}: the slice moved to the birth voxel [${c.birth_cell}] (z = ${c.birth_cell[2]}) and marks it`, JSON.stringify(st));
+    await sliceMatches(c.slices[0], 'after the click');
+    const b = await shownBetti();
+    check(b.every((x, d) => x === c.betti[d]), `${name}: (b0, b1, b2) at the feature's t = ${c.t} is (${c.betti})`, String(b));
+    const text = await page.textContent('#feature-text');
+    check(text.includes(String(c.birth)) && text.includes('[' + c.birth_cell.join(', ') + ']'),
+      `${name}: feature panel shows birth ${c.birth} at voxel [${c.birth_cell}]`, text);
+    // The screenshot: a viewport as tall as the page.
+    await page.evaluate(() => window.scrollTo(0, 0));
+    const height = await page.evaluate(() => document.documentElement.scrollHeight);
+    await page.setViewportSize({ width: 1400, height });
+    await page.evaluate(() => window.vfreport3d.rendered());
+    const shot = path.join(spec.screenshots, name + '.png');
+    await page.screenshot({ path: shot });
+    await page.setViewportSize({ width: 1400, height: 1000 });
+    console.log('screenshot ' + shot);
+    // Across x the slice goes through the same birth voxel.
+    await page.selectOption('#slice-axis', 'x');
+    const sx = await page.evaluate(async () => { await window.vfreport3d.rendered(); return window.vfreport3d.state(); });
+    check(sx.axis === 'x' && sx.slice === c.birth_cell[0] && sx.marked && sx.marked.birth,
+      `${name}: across x the slice is i = ${c.birth_cell[0]}, through the birth voxel`, JSON.stringify(sx));
+    await sliceMatches(c.slices[1], 'across x');
+    await page.selectOption('#slice-axis', 'z');
+    await page.click('#feature-clear');
+  }
+
+  // 4. Targets: the select offers every achievable triple; each jumps to the widest range.
+  {
+    const n = await page.evaluate(() => document.querySelectorAll('#target option:not([value=""])').length);
+    check(n === r.triples, `${name}: the target select offers the ${r.triples} achievable triples`, String(n));
+  }
+  for (const tg of r.targets) {
+    if (tg.via === 'select') await page.selectOption('#target', tg.b.join(','));
+    else {
+      for (const d of [0, 1, 2]) await page.fill('#target-b' + d, String(tg.b[d]));
+      await page.click('#target-go');
+    }
+    const st = await page.evaluate(() => window.vfreport3d.state());
+    const b = await shownBetti();
+    if (tg.t === null) {
+      check(sameBits(st.t, tg.before), `${name}: unachievable target (${tg.b}) leaves t alone`, String(st.t));
+      check(/No threshold/.test(await page.textContent('#target-msg')), `${name}: unachievable target says so`);
+    } else {
+      check(sameBits(st.t, tg.t) && b.every((x, d) => x === tg.b[d]), `${name}: target (${tg.b}) via ${tg.via} jumps to t = ${tg.t}`, `t = ${st.t}, (${b})`);
+    }
+  }
+
+  // 5. The Betti curve: a step per range for each of b0, b1, b2, from the '1' tick to the '0'
+  // tick, heights one to one with the numbers and higher for larger numbers.
+  {
+    const curve = await page.evaluate(() => {
+      const ticks = {};
+      for (const t of document.querySelectorAll('#betti text[text-anchor="middle"]')) ticks[t.textContent] = Number(t.getAttribute('x'));
+      return { ticks, paths: [...document.querySelectorAll('#betti path[data-dim]')].map((p) => p.getAttribute('d')) };
+    });
+    check(curve.paths.length === 3, `${name}: Betti curve has b0, b1 and b2 lines`, String(curve.paths.length));
+    for (const [d, text] of curve.paths.entries()) {
+      const m = /^M([-\d.]+),([-\d.]+)/.exec(text);
+      const steps = [...text.matchAll(/V([-\d.]+)H([-\d.]+)/g)].map((x) => [Number(x[1]), Number(x[2])]);
+      const xs = [Number(m[1]), ...steps.map((s) => s[1])];
+      const near = (a, b) => Math.abs(a - b) < 0.01;
+      const yOf = new Map();
+      let consistent = steps.length === r.ranges.length;
+      for (const [k, [y]] of steps.entries()) {
+        const b = r.ranges[k].b[d];
+        if (yOf.has(b) ? yOf.get(b) !== y : [...yOf.values()].includes(y)) consistent = false;
+        yOf.set(b, y);
+      }
+      const bs = [...yOf.keys()].sort((a, b) => a - b);
+      const monotone = bs.every((b, i) => i === 0 || yOf.get(b) < yOf.get(bs[i - 1]));
+      const ordered = xs.every((x, i) => i === 0 || x <= xs[i - 1]);
+      check(m && near(xs[0], curve.ticks['1']) && near(xs[xs.length - 1], curve.ticks['0']) && ordered && consistent && monotone,
+        `${name}: Betti curve b${d}: ${r.ranges.length} steps from 1 to 0 at the ranges' b${d}`,
+        JSON.stringify({ steps: steps.length, ordered, consistent, monotone }));
+    }
+  }
+
+  await page.click('#copy');
+  await page.waitForFunction(() => document.getElementById('copy-msg').textContent !== '', null, { timeout: 5000 }).catch(() => {});
+  check(/Copied|Selected/.test(await page.textContent('#copy-msg')), `${name}: copy button answers`);
+  check(errors.length === 0, `${name}: no console or page errors`, errors.join(' | '));
+  check(blocked.length === 0, `${name}: no network request attempted`, blocked.join(', '));
+  await page.close();
+}
+
 try {
   for (const r of spec.reports) await runReport(r);
+  for (const r of spec.reports3d || []) await runReport3d(r);
 } catch (e) {
   check(false, 'the script ran to the end', e.stack);
 } finally {
