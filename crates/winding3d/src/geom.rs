@@ -143,10 +143,114 @@ pub fn on_triangle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> bool {
 /// tests. Returns 0 when `p` is coplanar with the triangle: 0 is the value off the triangle
 /// in its plane and the mean of the two one-sided limits (±2π) on it. Never NaN for finite
 /// input.
+///
+/// Near the triangle's edges and its plane the formula's numerator and denominator are both
+/// small and their rounding (about `1e-16` of the product of the distances to the vertices)
+/// would decide the result: a point `1e-18` off the plane above an edge would get 0 or ±2π
+/// instead of ±π. When both are below [`ILL_CONDITIONED`] of that product they are
+/// recomputed in double-double arithmetic (about 32 digits, from the exact differences
+/// `a − p`, …), which leaves an error of about `1e-30` of the triangle's size over the
+/// distance to its nearest edge.
 pub fn solid_angle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> f64 {
     let (va, vb, vc) = (a - p, b - p, c - p);
     let (la, lb, lc) = (va.length(), vb.length(), vc.length());
+    let num = va.dot(vb.cross(vc));
+    let scale = la * lb * lc;
+    let den = scale + va.dot(vb) * lc + va.dot(vc) * lb + vb.dot(vc) * la;
+    if num.abs().max(den.abs()) <= ILL_CONDITIONED * scale && scale > 0.0 && scale.is_finite() {
+        let e = orient3d(a, b, c, p);
+        if e == 0.0 {
+            return 0.0;
+        }
+        let (num, den) = dd::solid_angle_terms(a, b, c, p);
+        // The exact sign decides the branch, as below.
+        let num = e.signum() * num.abs().max(f64::MIN_POSITIVE);
+        return 2.0 * num.atan2(den);
+    }
     solid_angle_with_lengths(va, vb, vc, la, lb, lc, || orient3d(a, b, c, p))
+}
+
+/// Below this fraction of the product of the distances to the vertices, both terms of the
+/// solid-angle formula are recomputed in double-double (see [`solid_angle`]).
+const ILL_CONDITIONED: f64 = 1e-2;
+
+/// Double-double arithmetic (a value as an unevaluated sum `hi + lo`, `|lo| <= ulp(hi)/2`;
+/// Dekker 1971, with the fused multiply–add for exact products), for the ill-conditioned
+/// solid angles.
+mod dd {
+    use glam::DVec3;
+
+    #[derive(Clone, Copy)]
+    struct Dd(f64, f64);
+
+    #[inline]
+    fn two_sum(a: f64, b: f64) -> Dd {
+        let s = a + b;
+        let bb = s - a;
+        Dd(s, (a - (s - bb)) + (b - bb))
+    }
+
+    #[inline]
+    fn add(x: Dd, y: Dd) -> Dd {
+        let s = two_sum(x.0, y.0);
+        let t = two_sum(x.1, y.1);
+        let s = two_sum(s.0, s.1 + t.0);
+        two_sum(s.0, s.1 + t.1)
+    }
+
+    #[inline]
+    fn neg(x: Dd) -> Dd {
+        Dd(-x.0, -x.1)
+    }
+
+    #[inline]
+    fn mul(x: Dd, y: Dd) -> Dd {
+        let p = x.0 * y.0;
+        let e = x.0.mul_add(y.0, -p);
+        two_sum(p, e + (x.0 * y.1 + x.1 * y.0))
+    }
+
+    #[inline]
+    fn sqrt(x: Dd) -> Dd {
+        if x.0 <= 0.0 {
+            return Dd(0.0, 0.0);
+        }
+        // One Newton step from the double root doubles its digits.
+        let r = x.0.sqrt();
+        let rr = mul(Dd(r, 0.0), Dd(r, 0.0));
+        let diff = add(x, neg(rr));
+        two_sum(r, diff.0 / (2.0 * r))
+    }
+
+    type V = [Dd; 3];
+
+    fn sub(a: DVec3, p: DVec3) -> V {
+        [two_sum(a.x, -p.x), two_sum(a.y, -p.y), two_sum(a.z, -p.z)]
+    }
+
+    fn dot(u: V, v: V) -> Dd {
+        add(add(mul(u[0], v[0]), mul(u[1], v[1])), mul(u[2], v[2]))
+    }
+
+    fn cross(u: V, v: V) -> V {
+        [
+            add(mul(u[1], v[2]), neg(mul(u[2], v[1]))),
+            add(mul(u[2], v[0]), neg(mul(u[0], v[2]))),
+            add(mul(u[0], v[1]), neg(mul(u[1], v[0]))),
+        ]
+    }
+
+    /// The numerator and denominator of the solid-angle formula, each to about 32 digits.
+    pub(super) fn solid_angle_terms(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> (f64, f64) {
+        let (va, vb, vc) = (sub(a, p), sub(b, p), sub(c, p));
+        let (la, lb, lc) = (sqrt(dot(va, va)), sqrt(dot(vb, vb)), sqrt(dot(vc, vc)));
+        let num = dot(va, cross(vb, vc));
+        let den = add(
+            add(mul(mul(la, lb), lc), mul(dot(va, vb), lc)),
+            add(mul(dot(va, vc), lb), mul(dot(vb, vc), la)),
+        );
+        (num.0 + num.1, den.0 + den.1)
+    }
 }
 
 /// [`solid_angle`] from the vectors to the vertices and their lengths; `exact` gives the
@@ -245,6 +349,34 @@ fn closest_point_on_triangle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> DVec3 {
 
 #[cfg(test)]
 mod tests {
+
+    /// Over an edge of a triangle, at every height from 1e-300 to 1e-3 of its size, the
+    /// solid angle is ±π to within the height (it tends to π as the point nears the edge
+    /// from in front): the double-double path where the formula is ill-conditioned, the
+    /// plain one above.
+    #[test]
+    fn solid_angle_over_an_edge_at_every_height() {
+        let (a, b, c) = (
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.3, 0.7, 0.0),
+        );
+        // Normal +z: points below (z < 0) see the triangle from behind, angle positive.
+        let mid = DVec3::new(0.5, 0.0, 0.0);
+        for e in 0..=297 {
+            let h = 10f64.powi(-(e as i32)) * 1e-3;
+            for (side, want) in [(-1.0, PI), (1.0, -PI)] {
+                let p = mid + DVec3::new(0.0, 0.0, side * h);
+                let w = solid_angle(a, b, c, p);
+                assert!(
+                    (w - want).abs() <= 20.0 * h + 1e-13,
+                    "height {h:e}, side {side}: {w}"
+                );
+            }
+        }
+        assert_eq!(solid_angle(a, b, c, mid), 0.0);
+    }
+
     use super::*;
     use std::f64::consts::PI;
 

@@ -306,3 +306,27 @@ fn point_triangle_distance_is_euclidean() {
         (point_triangle_distance(t[0], t[1], t[2], v(-1.0, -1.0, 0.0)) - 2f64.sqrt()).abs() < 1e-15
     );
 }
+
+/// A lattice point 1e-18 from three cap triangles (the cone's apex, a rounded centroid,
+/// leaves the cap that close to the lattice) right over a spoke: each triangle's solid angle
+/// there is about ±π, which plain double arithmetic got as 0 or ±2π (fast off by ½). Found
+/// by `fast_equals_direct_on_messy_lattice_soups`.
+#[test]
+fn fast_equals_direct_a_hair_off_a_cap_spoke() {
+    let v = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+    let tris = vec![
+        [v(1., 0., 0.5), v(2., 1., 0.5), v(2., 0., 0.5)],
+        [v(1., 0., 1.5), v(2., 0., 1.5), v(2., 1., 1.5)],
+        [v(1., 0., 1.5), v(2., 1., 1.5), v(1., 1., 1.5)],
+        [v(1., 0., 0.5), v(2., 0., 0.5), v(2., 0., 1.5)],
+        [v(1., 0., 0.5), v(2., 0., 1.5), v(1., 0., 1.5)],
+        [v(1., 1., 0.5), v(2., 1., 1.5), v(2., 1., 0.5)],
+        [v(1., 0., 0.5), v(1., 0., 1.5), v(1., 1., 1.5)],
+        [v(2., 0., 0.5), v(2., 1., 0.5), v(2., 1., 1.5)],
+        [v(2., 0., 0.5), v(2., 1., 1.5), v(2., 0., 1.5)],
+        [v(1., 0., 0.5), v(1., 1., 0.5), v(2.25, 1.5, 0.25)],
+    ];
+    let (soup, _) = Soup::from_triangles_with(&tris, &SoupOptions { weld: Weld::None }).unwrap();
+    let points: Vec<DVec3> = (0..=12).map(|k| v(k as f64 * 0.25, 0.5, 0.75)).collect();
+    check_agreement(&tris, &soup, &points);
+}
