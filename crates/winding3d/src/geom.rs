@@ -363,8 +363,8 @@ mod tests {
         );
         // Normal +z: points below (z < 0) see the triangle from behind, angle positive.
         let mid = DVec3::new(0.5, 0.0, 0.0);
-        for e in 0..=297 {
-            let h = 10f64.powi(-(e as i32)) * 1e-3;
+        for e in 0..=297i32 {
+            let h = 10f64.powi(-e) * 1e-3;
             for (side, want) in [(-1.0, PI), (1.0, -PI)] {
                 let p = mid + DVec3::new(0.0, 0.0, side * h);
                 let w = solid_angle(a, b, c, p);
