@@ -147,7 +147,7 @@ pub fn on_triangle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> bool {
 /// Near the triangle's edges and its plane the formula's numerator and denominator are both
 /// small and their rounding (about `1e-16` of the product of the distances to the vertices)
 /// would decide the result: a point `1e-18` off the plane above an edge would get 0 or ±2π
-/// instead of ±π. When both are below [`ILL_CONDITIONED`] of that product they are
+/// instead of ±π. When both are below 1e-2 of that product they are
 /// recomputed in double-double arithmetic (about 32 digits, from the exact differences
 /// `a − p`, …), which leaves an error of about `1e-30` of the triangle's size over the
 /// distance to its nearest edge.
