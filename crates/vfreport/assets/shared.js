@@ -61,5 +61,58 @@ window.vfShared = (function () {
     return [0, 1, 2].map((c) => Math.round(a[c] + f * (b[c] - a[c])));
   }
 
-  return { loadArray, loadData, rgb, pack, viridis };
+  // The threshold slider and number field, the same on both pages: `setThreshold(t, how)`
+  // returns false for a threshold outside (0, 1]; arrows step to the midpoint of the next
+  // lower / higher range of `S.ranges` (past the first range, t = 1).
+  function wireThreshold($, S, setThreshold, representative) {
+    const slider = $('t-slider'), num = $('t-number');
+    slider.addEventListener('input', () => setThreshold(Number(slider.value), 'slider'));
+    slider.addEventListener('keydown', (ev) => {
+      let t = null;
+      const k = S.rangeIndex;
+      if (ev.key === 'ArrowLeft' || ev.key === 'ArrowDown') {
+        if (k >= 0 && k + 1 < S.ranges.length) t = representative(S.ranges[k + 1]);
+      } else if (ev.key === 'ArrowRight' || ev.key === 'ArrowUp') {
+        if (k > 0) t = representative(S.ranges[k - 1]);
+        else if (k === 0) t = 1;
+      } else if (ev.key === 'PageDown') t = Math.max(0.0005, S.t - 0.01);
+      else if (ev.key === 'PageUp') t = Math.min(1, S.t + 0.01);
+      else if (ev.key === 'Home') t = 0.0005;
+      else if (ev.key === 'End') t = 1;
+      else return;
+      ev.preventDefault();
+      if (t !== null) setThreshold(t, 'key');
+    });
+    const fromNumber = (report) => {
+      if (num.value.trim() !== '' && setThreshold(Number(num.value), 'number')) return;
+      if (report) {
+        num.setAttribute('aria-invalid', 'true');
+        $('t-error').textContent = 'The threshold must be a number with 0 < t ≤ 1 (got "' + num.value + '").';
+        $('t-error').hidden = false;
+      }
+    };
+    num.addEventListener('input', () => fromNumber(false));
+    num.addEventListener('change', () => fromNumber(true));
+    num.addEventListener('keydown', (ev) => { if (ev.key === 'Enter') fromNumber(true); });
+  }
+
+  // The copy button of the mesh command.
+  function wireCopy($) {
+    $('copy').addEventListener('click', async () => {
+      const text = $('command').textContent;
+      let ok = false;
+      $('copy-msg').textContent = '';
+      // The clipboard may ask for permission and never answer (headless): give it a second.
+      const timeout = new Promise((_, reject) => setTimeout(() => reject(new Error('clipboard timeout')), 1000));
+      try { await Promise.race([navigator.clipboard.writeText(text), timeout]); ok = true; } catch (e) { ok = false; }
+      if (!ok) {
+        const range = document.createRange(); range.selectNodeContents($('command'));
+        const sel = window.getSelection(); sel.removeAllRanges(); sel.addRange(range);
+        try { ok = document.execCommand('copy'); } catch (e) { ok = false; }
+      }
+      $('copy-msg').textContent = ok ? 'Copied.' : 'Selected: press Ctrl+C to copy.';
+    });
+  }
+
+  return { loadArray, loadData, rgb, pack, viridis, wireThreshold, wireCopy };
 })();

@@ -249,26 +249,10 @@ pub(crate) fn write(
     // The threshold ranges (the partition of (0, 1] that `vfmesh mesh --betti` chooses
     // from) and the initial threshold.
     let ranges = input.diagram.ranges();
-    arrays.insert(
-        "range_at_most".to_string(),
-        Array::F64(ranges.iter().map(|r| r.at_most).collect()),
-    );
-    arrays.insert(
-        "range_above".to_string(),
-        Array::F64(ranges.iter().map(|r| r.above).collect()),
-    );
-    let count = |x: usize| u32::try_from(x).unwrap_or(u32::MAX);
-    arrays.insert(
-        "range_b0".to_string(),
-        Array::U32(ranges.iter().map(|r| count(r.b0)).collect()),
-    );
-    arrays.insert(
-        "range_b1".to_string(),
-        Array::U32(ranges.iter().map(|r| count(r.b1)).collect()),
-    );
-    arrays.insert(
-        "scalars".to_string(),
-        Array::F64(vec![options.initial_threshold]),
+    insert_ranges(
+        &mut arrays,
+        ranges.iter().map(|r| (r.at_most, r.above, [r.b0, r.b1])),
+        options.initial_threshold,
     );
 
     let b = grid.bbox();
@@ -301,15 +285,54 @@ pub(crate) fn write(
         arrays: embed::array_infos(&arrays),
     };
 
-    let (head, rest) = split(TEMPLATE, "{{DATA}}");
+    write_page(&mut w, TEMPLATE, &title, CSS, JS, &meta, &arrays)
+}
+
+/// Adds the threshold ranges `(at_most, above, betti)` as the arrays `range_at_most`,
+/// `range_above` and `range_b0`, `range_b1`, … (counts beyond `u32` saturate), and
+/// `scalars`: the initial threshold. The same layout on both pages.
+pub(crate) fn insert_ranges<const D: usize>(
+    arrays: &mut BTreeMap<String, Array>,
+    ranges: impl Iterator<Item = (f64, f64, [usize; D])>,
+    initial_threshold: f64,
+) {
+    let (mut at_most, mut above) = (Vec::new(), Vec::new());
+    let mut betti: [Vec<u32>; D] = std::array::from_fn(|_| Vec::new());
+    for (hi, lo, b) in ranges {
+        at_most.push(hi);
+        above.push(lo);
+        for (column, x) in betti.iter_mut().zip(b) {
+            column.push(u32::try_from(x).unwrap_or(u32::MAX));
+        }
+    }
+    arrays.insert("range_at_most".to_string(), Array::F64(at_most));
+    arrays.insert("range_above".to_string(), Array::F64(above));
+    for (d, column) in betti.into_iter().enumerate() {
+        arrays.insert(format!("range_b{d}"), Array::U32(column));
+    }
+    arrays.insert("scalars".to_string(), Array::F64(vec![initial_threshold]));
+}
+
+/// Writes a page: `template` with its title, style and scripts filled in, the data
+/// embedded at its `{{DATA}}` marker.
+pub(crate) fn write_page(
+    mut w: impl Write,
+    template: &str,
+    title: &str,
+    css: &str,
+    js: &str,
+    meta: &impl serde::Serialize,
+    arrays: &BTreeMap<String, Array>,
+) -> Result<(), Error> {
+    let (head, rest) = split(template, "{{DATA}}");
     let head = head
-        .replace("{{TITLE}}", &escape(&title))
-        .replace("{{CSS}}", CSS);
+        .replace("{{TITLE}}", &escape(title))
+        .replace("{{CSS}}", css);
     w.write_all(head.as_bytes())?;
-    embed::write_data(&mut w, &meta, &arrays)?;
+    embed::write_data(&mut w, meta, arrays)?;
     w.write_all(
         rest.replace("{{SHARED_JS}}", SHARED_JS)
-            .replace("{{JS}}", JS)
+            .replace("{{JS}}", js)
             .as_bytes(),
     )?;
     w.flush()?;

@@ -50,7 +50,7 @@ use serde::{Deserialize, Serialize};
 use vfgrid3d::VolumeFractions3;
 
 use crate::embed::{self, Array, ArrayInfo, CommandParts, Defects, EmbeddedData};
-use crate::html::{NO_CELL, SHARED_JS, bad_option, escape, split};
+use crate::html::{self, NO_CELL, bad_option};
 use crate::{Error, ErrorKind, MeshCommand};
 
 const TEMPLATE: &str = include_str!("../assets/report3d.html");
@@ -342,24 +342,10 @@ pub fn write_html3(
 
     // The ranges `vfmesh mesh --betti B0,B1,B2` chooses from, as the library writes them.
     let ranges = input.diagram.ranges();
-    let count = |x: usize| u32::try_from(x).unwrap_or(u32::MAX);
-    arrays.insert(
-        "range_at_most".to_string(),
-        Array::F64(ranges.iter().map(|r| r.at_most).collect()),
-    );
-    arrays.insert(
-        "range_above".to_string(),
-        Array::F64(ranges.iter().map(|r| r.above).collect()),
-    );
-    for (d, name) in ["range_b0", "range_b1", "range_b2"].into_iter().enumerate() {
-        arrays.insert(
-            name.to_string(),
-            Array::U32(ranges.iter().map(|r| count(r.betti()[d])).collect()),
-        );
-    }
-    arrays.insert(
-        "scalars".to_string(),
-        Array::F64(vec![options.initial_threshold]),
+    html::insert_ranges(
+        &mut arrays,
+        ranges.iter().map(|r| (r.at_most, r.above, r.betti())),
+        options.initial_threshold,
     );
 
     let b = grid.bbox();
@@ -385,17 +371,13 @@ pub fn write_html3(
         arrays: embed::array_infos(&arrays),
     };
 
-    let (head, rest) = split(TEMPLATE, "{{DATA}}");
-    let head = head
-        .replace("{{TITLE}}", &escape(&title))
-        .replace("{{CSS}}", &format!("{CSS}\n{CSS3}"));
-    w.write_all(head.as_bytes())?;
-    embed::write_data(&mut w, &meta, &arrays)?;
-    w.write_all(
-        rest.replace("{{SHARED_JS}}", SHARED_JS)
-            .replace("{{JS}}", JS)
-            .as_bytes(),
-    )?;
-    w.flush()?;
-    Ok(())
+    html::write_page(
+        &mut w,
+        TEMPLATE,
+        &title,
+        &format!("{CSS}\n{CSS3}"),
+        JS,
+        &meta,
+        &arrays,
+    )
 }
