@@ -178,8 +178,9 @@ impl<'a> Cubes<'a> {
         key_of(self.pb, r, d, t, p)
     }
 
-    /// Key of cell `(p, t)`, `NONE` when it lies outside the array.
-    #[inline]
+    /// Key of cell `(p, t)`, `NONE` when it lies outside the array: the definition
+    /// [`Cubes::cofaces`] computes faster (and is tested against).
+    #[cfg(test)]
     pub fn key(&self, p: usize, t: u32) -> u64 {
         let free = !t & 7;
         let mut best = SENTINEL;
@@ -229,22 +230,43 @@ impl<'a> Cubes<'a> {
     }
 
     /// Keys of the (up to four) faces of dimension 2 containing edge `(p, t)`, `NONE` for
-    /// those outside the array. Their incident voxels are the four around the edge.
+    /// those outside the array. Their incident voxels are the four around the edge, each
+    /// shared by two of the faces, so their ranks are read once; a face enters with the
+    /// elder (smaller rank) of its two voxels, as in [`Cubes::key`].
     #[inline]
     pub fn cofaces(&self, p: usize, t: u32) -> [u64; 4] {
-        let mut out = [NONE; 4];
-        let mut k = 0;
-        for u in 0..3 {
-            let a = 1 << u;
-            if t & a != 0 {
-                continue;
+        // The two axes other than the edge's.
+        let (a, b) = match t {
+            1 => (2, 4),
+            2 => (1, 4),
+            _ => (1, 2),
+        };
+        let offs = &self.f.offs;
+        let (pa, pb) = (p - offs[a as usize], p - offs[b as usize]);
+        let (r0, ra, rb, rab) = (
+            self.rank(p),
+            self.rank(pa),
+            self.rank(pb),
+            self.rank(p - offs[(a | b) as usize]),
+        );
+        // The face of type `s` based at `q` whose voxels are `q` (rank `r_near`) and
+        // `q − offs[d]` (rank `r_far`): keyed by the elder of the two (equal ranks are both
+        // outside the array).
+        let face = |q: usize, s: u32, d: u32, r_near: u32, r_far: u32| {
+            if r_far < r_near {
+                self.make_key(r_far, d, s, q)
+            } else if r_near != SENTINEL {
+                self.make_key(r_near, 0, s, q)
+            } else {
+                NONE
             }
-            let s = t | a;
-            out[k] = self.key(p, s);
-            out[k + 1] = self.key(p - self.f.offs[a as usize], s);
-            k += 2;
-        }
-        out
+        };
+        [
+            face(p, t | a, b, r0, rb),
+            face(pa, t | a, b, ra, rab),
+            face(p, t | b, a, r0, ra),
+            face(pb, t | b, a, rb, rab),
+        ]
     }
 
     /// The owner of face `(p, s)`.
@@ -263,5 +285,61 @@ impl<'a> Cubes<'a> {
         let y = p - self.f.offs[d as usize];
         let (ed, et, _) = local::apparent_edge(self.vox[y].earlier, d as u32, s as u32)?;
         Some((y + self.f.offs[ed as usize], et))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cofaces of every edge, read from the four voxels around it, are the faces keyed
+    /// one by one by the definition ([`Cubes::key`]), on grids with ranks in random order.
+    #[test]
+    fn cofaces_are_the_keyed_faces() {
+        for (seed, (nx, ny, nz)) in [
+            (1u64, (3, 4, 5)),
+            (2, (1, 1, 6)),
+            (3, (5, 2, 1)),
+            (4, (6, 6, 6)),
+        ] {
+            let f = Frame::new(nx, ny, nz);
+            let n = nx * ny * nz;
+            // A permutation of 0..n by a multiplicative step coprime to n.
+            let step = (1..)
+                .map(|k| (k * 7919 + seed as usize) % n.max(2))
+                .find(|&s| s > 0 && gcd(s, n) == 1)
+                .unwrap_or(1);
+            let mut vox: Vec<Vox> = (0..f.len()).map(|_| Vox::new(SENTINEL, 0)).collect();
+            for c in 0..n {
+                vox[f.framed(c)].rank = ((c * step) % n) as u32;
+            }
+            let cubes = Cubes::new(f, &vox);
+            let mut checked = 0;
+            for p in f.plane + f.w + 1..f.len() - f.plane - f.w - 1 {
+                for t in [1u32, 2, 4] {
+                    let mut want = [NONE; 4];
+                    let mut k = 0;
+                    for u in 0..3 {
+                        let a = 1 << u;
+                        if t & a != 0 {
+                            continue;
+                        }
+                        want[k] = cubes.key(p, t | a);
+                        want[k + 1] = cubes.key(p - f.offs[a as usize], t | a);
+                        k += 2;
+                    }
+                    let mut got = cubes.cofaces(p, t);
+                    want.sort_unstable();
+                    got.sort_unstable();
+                    assert_eq!(got, want, "edge ({p}, {t}) of {nx}x{ny}x{nz}");
+                    checked += 1;
+                }
+            }
+            assert!(checked > 0);
+        }
+    }
+
+    fn gcd(a: usize, b: usize) -> usize {
+        if b == 0 { a } else { gcd(b, a % b) }
     }
 }

@@ -134,7 +134,12 @@ impl Cubes<'_> {
     #[inline]
     fn coboundary_of(&self, p: usize, t: u32) -> ([u64; 4], usize) {
         let mut c = self.cofaces(p, t);
-        c.sort_unstable();
+        // A sorting network of five compare-exchanges, without branches.
+        for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
+            let (x, y) = (c[i], c[j]);
+            c[i] = x.min(y);
+            c[j] = x.max(y);
+        }
         let n = c.iter().take_while(|&&k| k != NONE).count();
         (c, n)
     }
