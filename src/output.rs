@@ -103,15 +103,39 @@ impl Outputs {
         path: &Path,
         fractions: &vfgrid::VolumeFractions,
     ) -> Result<bool, Error> {
-        self.write(path, |w| Ok(vfgrid::npy::write_npy(w, fractions)?))?;
+        self.write_with_sidecar(
+            path,
+            |w| Ok(vfgrid::npy::write_npy(w, fractions)?),
+            &vfgrid::npy::sidecar_json(fractions),
+        )
+    }
+
+    /// [`Outputs::write_fractions`] for 3D volume fractions.
+    pub fn write_fractions3(
+        &mut self,
+        path: &Path,
+        fractions: &vfgrid3d::VolumeFractions3,
+    ) -> Result<bool, Error> {
+        self.write_with_sidecar(
+            path,
+            |w| Ok(vfgrid3d::npy::write_npy(w, fractions)?),
+            &vfgrid3d::npy::sidecar_json(fractions),
+        )
+    }
+
+    /// Writes an array at `path` and, when `path` is a file, `sidecar` at `PATH.json`.
+    fn write_with_sidecar(
+        &mut self,
+        path: &Path,
+        write: impl FnOnce(&mut dyn Write) -> Result<(), Error>,
+        sidecar: &str,
+    ) -> Result<bool, Error> {
+        self.write(path, write)?;
         if Outputs::destination(path)? != Destination::File {
             return Ok(false);
         }
-        let sidecar = PathBuf::from(format!("{}.json", path.display()));
-        self.write(&sidecar, |w| {
-            w.write_all(vfgrid::npy::sidecar_json(fractions).as_bytes())?;
-            Ok(())
-        })?;
+        let sidecar_path = PathBuf::from(format!("{}.json", path.display()));
+        self.write(&sidecar_path, |w| Ok(w.write_all(sidecar.as_bytes())?))?;
         Ok(true)
     }
 

@@ -72,6 +72,30 @@ impl SweepRequest {
         }
         Ok(threshold)
     }
+
+    /// Refuses the whole sweep up front when its grids together hold more than
+    /// 64 × `--max-cells` cells; `cells_at(h)` is the size of one grid of cell size `h`.
+    pub(crate) fn check_total_cells(&self, cells_at: impl Fn(f64) -> u128) -> Result<(), Error> {
+        let total: u128 = self
+            .cell_sizes
+            .iter()
+            .map(|&h| cells_at(h) * self.offsets as u128)
+            .sum();
+        let budget = self.limits.max_cells as u128 * 64;
+        if total > budget {
+            return Err(Error::OverLimit {
+                what: format!(
+                    "a sweep of {} cell sizes × {} offsets",
+                    self.cell_sizes.len(),
+                    self.offsets
+                ),
+                needed: format!("{total} cells in all"),
+                limit: format!("{budget} (64 × --max-cells)"),
+                option: "--max-cells",
+            });
+        }
+        Ok(())
+    }
 }
 
 /// The grid of cell size `h` shifted by `shift` in x and y: it starts at `min − 2h + shift`
@@ -104,25 +128,10 @@ pub fn sweep(
     if bbox.is_empty() {
         return Err(Error::EmptyInput(name.to_string()));
     }
-    // Refuse the whole sweep up front when its grids together are too large.
-    let mut total_cells = 0u128;
-    for &h in &request.cell_sizes {
+    request.check_total_cells(|h| {
         let size = bbox.size() / h + DVec2::splat(3.0);
-        total_cells += (size.x.ceil() * size.y.ceil()) as u128 * request.offsets as u128;
-    }
-    let budget = request.limits.max_cells as u128 * 64;
-    if total_cells > budget {
-        return Err(Error::OverLimit {
-            what: format!(
-                "a sweep of {} cell sizes × {} offsets",
-                request.cell_sizes.len(),
-                request.offsets
-            ),
-            needed: format!("{total_cells} cells in all"),
-            limit: format!("{budget} (64 × --max-cells)"),
-            option: "--max-cells",
-        });
-    }
+        (size.x.ceil() * size.y.ceil()) as u128
+    })?;
     let mut rows = Vec::with_capacity(request.cell_sizes.len());
     for &h in &request.cell_sizes {
         let mut per_offset = Vec::with_capacity(request.offsets);

@@ -850,25 +850,10 @@ pub fn sweep3(
         _ => Method::Exact,
     };
     let bbox = soup.bbox();
-    let mut total_cells = 0u128;
-    for &h in &request.cell_sizes {
+    request.check_total_cells(|h| {
         let size = bbox.size() / h + DVec3::splat(3.0);
-        total_cells +=
-            (size.x.ceil() * size.y.ceil() * size.z.ceil()) as u128 * request.offsets as u128;
-    }
-    let budget = request.limits.max_cells as u128 * 64;
-    if total_cells > budget {
-        return Err(Error::OverLimit {
-            what: format!(
-                "a sweep of {} cell sizes × {} offsets",
-                request.cell_sizes.len(),
-                request.offsets
-            ),
-            needed: format!("{total_cells} cells in all"),
-            limit: format!("{budget} (64 × --max-cells)"),
-            option: "--max-cells",
-        });
-    }
+        (size.x.ceil() * size.y.ceil() * size.z.ceil()) as u128
+    })?;
     let soup = if request.flip {
         soup.flipped()
     } else {

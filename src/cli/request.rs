@@ -108,8 +108,8 @@ pub(super) fn numbers<const N: usize>(text: &str, option: &str) -> anyhow::Resul
     Ok(array)
 }
 
-/// The grid options, checked against the input's format.
-pub fn grid(args: &InputArgs, format: InputFormat) -> anyhow::Result<GridPlan> {
+/// This machine's limits, with `--max-memory`, `--max-cells` and `--max-samples` applied.
+pub fn limits(args: &InputArgs) -> Limits {
     let mut limits = Limits::for_this_machine();
     if let Some(bytes) = args.max_memory {
         limits.max_memory = bytes;
@@ -120,6 +120,12 @@ pub fn grid(args: &InputArgs, format: InputFormat) -> anyhow::Result<GridPlan> {
     if let Some(n) = args.max_samples {
         limits.max_samples = n;
     }
+    limits
+}
+
+/// The grid options, checked against the input's format.
+pub fn grid(args: &InputArgs, format: InputFormat) -> anyhow::Result<GridPlan> {
+    let limits = limits(args);
     if format == InputFormat::Npy {
         let geometry_only = [
             (args.cells.is_some(), "--cells"),

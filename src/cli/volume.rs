@@ -58,16 +58,7 @@ fn pipeline(args: &InputArgs, progress: &Progress, memory: u64) -> anyhow::Resul
             bail!("{option} applies to SVG input only");
         }
     }
-    let mut limits = Limits::for_this_machine();
-    if let Some(bytes) = args.max_memory {
-        limits.max_memory = bytes;
-    }
-    if let Some(n) = args.max_cells {
-        limits.max_cells = n;
-    }
-    if let Some(n) = args.max_samples {
-        limits.max_samples = n;
-    }
+    let limits = super::request::limits(args);
     let path = &source.input;
     let name = path.display().to_string();
     let pipeline = if is_surface(source) {
@@ -308,15 +299,7 @@ pub fn fractions(
     let run = pipeline(args, progress, volume::memory::FRACTIONS)?;
     progress.stage("writing");
     let mut outputs = outputs_for(&args.source);
-    let vf = &run.fractions;
-    outputs.write(output, |w| Ok(vfmesh::vfgrid3d::npy::write_npy(w, vf)?))?;
-    let sidecar = Outputs::destination(output)? == quadout::atomic::Destination::File;
-    if sidecar {
-        let path = std::path::PathBuf::from(format!("{}.json", output.display()));
-        outputs.write(&path, |w| {
-            Ok(w.write_all(vfmesh::vfgrid3d::npy::sidecar_json(vf).as_bytes())?)
-        })?;
-    }
+    let sidecar = outputs.write_fractions3(output, &run.fractions)?;
     outputs.commit()?;
     progress.clear();
     let g = run.grid_info();

@@ -114,17 +114,7 @@ pub(crate) fn write(
     let clamped = clamp_fractions(input.fractions)?;
 
     // Input defects: raw fractions outside [0, 1].
-    let codes: Vec<u8> = raw
-        .iter()
-        .map(|&v| u8::from(v > 1.0) | (u8::from(v < 0.0) << 1))
-        .collect();
-    let finite = |v: f64| v.is_finite().then_some(v);
-    let defects = Defects {
-        above_one: codes.iter().filter(|&&c| c & 1 != 0).count(),
-        below_zero: codes.iter().filter(|&&c| c & 2 != 0).count(),
-        max_raw: finite(raw.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
-        min_raw: finite(raw.iter().copied().fold(f64::INFINITY, f64::min)),
-    };
+    let (codes, defects) = defects_of(raw);
 
     // The diagram must be that of the clamped fractions.
     let intervals = input.diagram.intervals();
@@ -286,6 +276,23 @@ pub(crate) fn write(
     };
 
     write_page(&mut w, TEMPLATE, &title, CSS, JS, &meta, &arrays)
+}
+
+/// The defect code of each raw fraction (bit 1: above 1, bit 2: below 0, as the `defects`
+/// array) and their counts and extremes.
+pub(crate) fn defects_of(raw: &[f64]) -> (Vec<u8>, Defects) {
+    let codes: Vec<u8> = raw
+        .iter()
+        .map(|&v| u8::from(v > 1.0) | (u8::from(v < 0.0) << 1))
+        .collect();
+    let finite = |v: f64| v.is_finite().then_some(v);
+    let defects = Defects {
+        above_one: codes.iter().filter(|&&c| c & 1 != 0).count(),
+        below_zero: codes.iter().filter(|&&c| c & 2 != 0).count(),
+        max_raw: finite(raw.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
+        min_raw: finite(raw.iter().copied().fold(f64::INFINITY, f64::min)),
+    };
+    (codes, defects)
 }
 
 /// Adds the threshold ranges `(at_most, above, betti)` as the arrays `range_at_most`,

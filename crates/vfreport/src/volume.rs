@@ -270,17 +270,7 @@ pub fn write_html3(
         })
         .collect::<Result<_, _>>()?;
 
-    let codes: Vec<u8> = raw
-        .iter()
-        .map(|&v| u8::from(v > 1.0) | (u8::from(v < 0.0) << 1))
-        .collect();
-    let finite = |v: f64| v.is_finite().then_some(v);
-    let defects = Defects {
-        above_one: codes.iter().filter(|&&c| c & 1 != 0).count(),
-        below_zero: codes.iter().filter(|&&c| c & 2 != 0).count(),
-        max_raw: finite(raw.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
-        min_raw: finite(raw.iter().copied().fold(f64::INFINITY, f64::min)),
-    };
+    let (codes, defects) = html::defects_of(raw);
 
     // The diagram must be that of the clamped fractions: every birth and death is the
     // clamped fraction of its voxel.

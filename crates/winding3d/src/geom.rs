@@ -154,20 +154,26 @@ pub fn on_triangle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> bool {
 pub fn solid_angle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> f64 {
     let (va, vb, vc) = (a - p, b - p, c - p);
     let (la, lb, lc) = (va.length(), vb.length(), vc.length());
-    let num = va.dot(vb.cross(vc));
+    let mut num = va.dot(vb.cross(vc));
     let scale = la * lb * lc;
-    let den = scale + va.dot(vb) * lc + va.dot(vc) * lb + vb.dot(vc) * la;
-    if num.abs().max(den.abs()) <= ILL_CONDITIONED * scale && scale > 0.0 && scale.is_finite() {
+    let mut den = scale + va.dot(vb) * lc + va.dot(vc) * lb + vb.dot(vc) * la;
+    let ill_conditioned =
+        num.abs().max(den.abs()) <= ILL_CONDITIONED * scale && scale > 0.0 && scale.is_finite();
+    // The float determinant's error is below ~1e-15 of `scale`; a wider margin costs little.
+    if ill_conditioned || num.abs() <= 1e-12 * scale || !num.is_finite() {
         let e = orient3d(a, b, c, p);
         if e == 0.0 {
             return 0.0;
         }
-        let (num, den) = dd::solid_angle_terms(a, b, c, p);
-        // The exact sign decides the branch, as below.
-        let num = e.signum() * num.abs().max(f64::MIN_POSITIVE);
-        return 2.0 * num.atan2(den);
+        if ill_conditioned {
+            (num, den) = dd::solid_angle_terms(a, b, c, p);
+        }
+        // The exact sign decides the branch.
+        if num.signum() != e.signum() || num == 0.0 {
+            num = e.signum() * num.abs().max(f64::MIN_POSITIVE);
+        }
     }
-    solid_angle_with_lengths(va, vb, vc, la, lb, lc, || orient3d(a, b, c, p))
+    2.0 * num.atan2(den)
 }
 
 /// Below this fraction of the product of the distances to the vertices, both terms of the
@@ -251,36 +257,6 @@ mod dd {
         );
         (num.0 + num.1, den.0 + den.1)
     }
-}
-
-/// [`solid_angle`] from the vectors to the vertices and their lengths; `exact` gives the
-/// exact-sign determinant when needed.
-#[inline]
-pub(crate) fn solid_angle_with_lengths(
-    va: DVec3,
-    vb: DVec3,
-    vc: DVec3,
-    la: f64,
-    lb: f64,
-    lc: f64,
-    exact: impl FnOnce() -> f64,
-) -> f64 {
-    let mut num = va.dot(vb.cross(vc));
-    let scale = la * lb * lc;
-    // The float determinant's error is below ~1e-15 of `scale`; a wider margin costs little.
-    if num.abs() <= 1e-12 * scale || !num.is_finite() {
-        let e = exact();
-        if e == 0.0 {
-            return 0.0;
-        }
-        num = if num.signum() == e.signum() && num != 0.0 {
-            num
-        } else {
-            e.signum() * num.abs().max(f64::MIN_POSITIVE)
-        };
-    }
-    let den = scale + va.dot(vb) * lc + va.dot(vc) * lb + vb.dot(vc) * la;
-    2.0 * num.atan2(den)
 }
 
 /// Euclidean distance from `p` to the closed triangle `(a, b, c)` (Ericson's closest point).
