@@ -130,9 +130,8 @@ pub fn read_input(
         InputFormat::Npy => {
             let file = std::fs::File::open(path).map_err(read_error)?;
             let sidecar = read_sidecar(path)?;
-            let reader = std::io::BufReader::with_capacity(1 << 20, file);
             let fractions =
-                vfgrid::npy::read_npy_limited(reader, sidecar.as_deref(), options.max_cells)
+                vfgrid::npy::read_npy_file(&file, sidecar.as_deref(), options.max_cells)
                     .map_err(|e| e.with_path(path))?;
             Ok(Input::Fractions(fractions))
         }

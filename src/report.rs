@@ -140,7 +140,7 @@ impl Run {
         let counts = [0u8, 1].map(|dim| d.inner().dim_slice(dim).len());
         let mut at_list: Vec<f64> = thresholds.to_vec();
         at_list.push(0.0); // every cell: the clamped fractions are >= 0
-        let ((widest, _), (betti, most_persistent, out_of_range)) = rayon::join(
+        let (widest, (betti, most_persistent, out_of_range)) = rayon::join(
             || d.widest_ranges(SUMMARY_RANGES),
             || {
                 (

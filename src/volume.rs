@@ -176,10 +176,13 @@ pub fn read_volume(
 ) -> Result<VolumeFractions3, Error> {
     let file = std::fs::File::open(path).map_err(read_error(path))?;
     let sidecar = crate::input::read_sidecar(path)?;
-    let reader = std::io::BufReader::with_capacity(1 << 20, file);
     match labels {
-        Some(labels) => vfgrid3d::npy::read_labels(reader, sidecar.as_deref(), labels),
-        None => vfgrid3d::npy::read_npy_limited(reader, sidecar.as_deref(), max_cells),
+        Some(labels) => vfgrid3d::npy::read_labels(
+            std::io::BufReader::with_capacity(1 << 20, file),
+            sidecar.as_deref(),
+            labels,
+        ),
+        None => vfgrid3d::npy::read_npy_file(&file, sidecar.as_deref(), max_cells),
     }
     .map_err(|e| invalid(path, e))
 }
@@ -741,7 +744,7 @@ impl Run3 {
         // millions); ties by the higher threshold. The rest runs beside the sweep.
         const WIDEST: usize = 8;
         let ((ranges, count), (betti_at, most_persistent)) = rayon::join(
-            || d.widest_ranges(WIDEST),
+            || rayon::join(|| d.widest_ranges(WIDEST), || d.range_count()),
             || {
                 let most_persistent: Vec<_> = (0u8..3)
                     .flat_map(|k| d.most_persistent(5, Some(k)))

@@ -270,11 +270,19 @@ impl VfDiagram {
     }
 
     /// The `k` widest of [`ranges`](VfDiagram::ranges), widest first, and the highest first
-    /// among equally wide ones: the ranges a user would pick; and the number of ranges. By
-    /// selection in parallel sweeps, never a sort of every range.
-    pub fn widest_ranges(&self, k: usize) -> (Vec<BettiRange>, usize) {
-        let (widest, count) = Events::<2>::new(&self.inner).widest(k);
-        (widest.into_iter().map(BettiRange::from).collect(), count)
+    /// among equally wide ones: the ranges a user would pick. Never a sort of every range:
+    /// usually one pass over the features into buckets of thresholds decides them; else the
+    /// deaths are sorted and swept in parallel (both in `sweep.rs`).
+    pub fn widest_ranges(&self, k: usize) -> Vec<BettiRange> {
+        crate::sweep::widest::<2>(&self.inner, k)
+            .into_iter()
+            .map(BettiRange::from)
+            .collect()
+    }
+
+    /// How many [`ranges`](VfDiagram::ranges) there are (a sort of the deaths and a sweep).
+    pub fn range_count(&self) -> usize {
+        Events::<2>::new(&self.inner).widest(0).1
     }
 
     /// The widest of [`ranges`](VfDiagram::ranges) with Betti numbers `(b0, b1)` (the

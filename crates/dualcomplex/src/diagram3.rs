@@ -258,11 +258,18 @@ impl VfDiagram3 {
         Events::<3>::new(&self.inner).for_each(|s| visit(s.into()));
     }
 
-    /// The `k` widest of [`ranges`](VfDiagram3::ranges), and the number of ranges, as
+    /// The `k` widest of [`ranges`](VfDiagram3::ranges), as
     /// [`crate::VfDiagram::widest_ranges`].
-    pub fn widest_ranges(&self, k: usize) -> (Vec<BettiRange3>, usize) {
-        let (widest, count) = Events::<3>::new(&self.inner).widest(k);
-        (widest.into_iter().map(BettiRange3::from).collect(), count)
+    pub fn widest_ranges(&self, k: usize) -> Vec<BettiRange3> {
+        crate::sweep::widest::<3>(&self.inner, k)
+            .into_iter()
+            .map(BettiRange3::from)
+            .collect()
+    }
+
+    /// How many [`ranges`](VfDiagram3::ranges) there are (a sort of the deaths and a sweep).
+    pub fn range_count(&self) -> usize {
+        Events::<3>::new(&self.inner).widest(0).1
     }
 
     /// The widest of [`ranges`](VfDiagram3::ranges) with Betti numbers `(b0, b1, b2)` (the

@@ -45,7 +45,7 @@ pub(crate) fn check_grid(
 /// NaN is an error naming the first such cell. The union-find path leaves this to
 /// `phom::grid2d`, which finds NaN while it reads the values anyway.
 pub(crate) fn check_not_nan(fractions: &[f64]) -> Result<(), Error> {
-    if let Some(cell) = fractions.par_iter().position_first(|v| v.is_nan()) {
+    if let Some(cell) = phom::first_nan(fractions) {
         return Err(ErrorKind::NotANumber { cell }.into());
     }
     Ok(())

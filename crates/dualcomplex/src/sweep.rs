@@ -238,6 +238,179 @@ impl<'a, const D: usize> Events<'a, D> {
     }
 }
 
+/// The `k` widest ranges of a diagram, widest first ([`Span::wider`]): by buckets when they
+/// decide it, else by sorting the deaths and sweeping ([`Events::widest`]). The same either
+/// way.
+pub(crate) fn widest<const D: usize>(inner: &Diagram, k: usize) -> Vec<Span<D>> {
+    widest_by_buckets(inner, k).unwrap_or_else(|| Events::<D>::new(inner).widest(k).0)
+}
+
+/// What one bucket of [`widest_by_buckets`] knows of the events whose fraction falls in it:
+/// their net change of the Betti numbers, and the lowest and highest of their values with the
+/// net change of the events at exactly that value.
+#[derive(Clone, Copy)]
+struct Bucket<const D: usize> {
+    net: [i64; D],
+    min: f64,
+    at_min: [i64; D],
+    max: f64,
+    at_max: [i64; D],
+}
+
+impl<const D: usize> Bucket<D> {
+    const EMPTY: Bucket<D> = Bucket {
+        net: [0; D],
+        min: f64::INFINITY,
+        at_min: [0; D],
+        max: f64::NEG_INFINITY,
+        at_max: [0; D],
+    };
+
+    fn add(&mut self, v: f64, dim: usize, change: i64) {
+        self.net[dim] += change;
+        if v < self.min {
+            self.min = v;
+            self.at_min = [0; D];
+        }
+        if v == self.min {
+            self.at_min[dim] += change;
+        }
+        if v > self.max {
+            self.max = v;
+            self.at_max = [0; D];
+        }
+        if v == self.max {
+            self.at_max[dim] += change;
+        }
+    }
+
+    fn merge(&mut self, o: &Bucket<D>) {
+        for d in 0..D {
+            self.net[d] += o.net[d];
+        }
+        let add = |a: &mut [i64; D], b: &[i64; D]| {
+            for d in 0..D {
+                a[d] += b[d];
+            }
+        };
+        if o.min < self.min {
+            (self.min, self.at_min) = (o.min, o.at_min);
+        } else if o.min == self.min {
+            add(&mut self.at_min, &o.at_min);
+        }
+        if o.max > self.max {
+            (self.max, self.at_max) = (o.max, o.at_max);
+        } else if o.max == self.max {
+            add(&mut self.at_max, &o.at_max);
+        }
+    }
+
+    fn is_empty(&self) -> bool {
+        self.min > self.max
+    }
+}
+
+/// Buckets per event at most, and in all at most, for [`widest_by_buckets`]: enough that the
+/// ranges inside a bucket are narrow on a noisy 4096² grid, few enough to stay in a core's
+/// cache.
+const EVENTS_PER_BUCKET: usize = 8;
+const MAX_BUCKETS: usize = 1 << 16;
+
+/// The `k` widest ranges ([`Span::wider`]) without sorting the events, when that can be
+/// decided; `None` when not (then [`Events::widest`] sorts).
+///
+/// The thresholds `(lo, hi]` are cut into equal buckets and one parallel pass over the
+/// intervals gives each bucket its events' net change and its lowest and highest value. A
+/// value bounds ranges when the events at it change the Betti numbers; if the lowest and
+/// highest value of every bucket do, the gap between the lowest value of a bucket and the
+/// highest of the next lower non-empty one is exactly a range (no event lies inside it),
+/// and so are the gaps to `hi` and `lo` at the ends. Every other range lies inside one
+/// bucket, no wider than its spread (highest − lowest value). So when the `k`-th widest gap
+/// is wider than every bucket's spread, the `k` widest gaps are the `k` widest ranges. Ties
+/// that cancel at a bucket's end (a feature born where another of the same dimension dies),
+/// fewer than `k` gaps, or gaps too narrow to decide give `None`.
+pub(crate) fn widest_by_buckets<const D: usize>(inner: &Diagram, k: usize) -> Option<Vec<Span<D>>> {
+    let (lo, hi) = THRESHOLDS;
+    let slices: [&[Interval]; D] = std::array::from_fn(|dim| inner.dim_slice(dim as u8));
+    let events: usize = slices.iter().map(|s| 2 * s.len()).sum();
+    let nb = (events / EVENTS_PER_BUCKET).clamp(1, MAX_BUCKETS);
+    let scale = nb as f64 / (hi - lo);
+    // Monotone in the value, which is all the argument above needs of it.
+    let bucket = |v: f64| (((v - lo) * scale) as usize).min(nb - 1);
+    // Per part of the intervals, the buckets and the events at or above `hi` (in force at
+    // every threshold); events at or below `lo` are never seen.
+    let parts = 2 * rayon::current_num_threads();
+    let tally = |dim: usize, part: &[Interval]| {
+        let mut buckets = vec![Bucket::<D>::EMPTY; nb];
+        let mut initial = [0i64; D];
+        let mut event = |inner_value: f64, change: i64| {
+            let v = -inner_value + 0.0;
+            if v >= hi {
+                initial[dim] += change;
+            } else if v > lo {
+                buckets[bucket(v)].add(v, dim, change);
+            }
+        };
+        for iv in part {
+            event(iv.birth(), 1);
+            if let Some(d) = iv.death() {
+                event(d, -1);
+            }
+        }
+        (buckets, initial)
+    };
+    let (buckets, initial) = (0..D)
+        .flat_map(|dim| {
+            let s = slices[dim];
+            let len = s.len().div_ceil(parts).max(1);
+            s.chunks(len).map(move |c| (dim, c))
+        })
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|(dim, part)| tally(dim, part))
+        .reduce(
+            || (vec![Bucket::<D>::EMPTY; nb], [0i64; D]),
+            |(mut a, mut ia), (b, ib)| {
+                for (x, y) in a.iter_mut().zip(&b) {
+                    x.merge(y);
+                }
+                for d in 0..D {
+                    ia[d] += ib[d];
+                }
+                (a, ia)
+            },
+        );
+    let changes = |net: &[i64; D]| net.iter().any(|&c| c != 0);
+    let mut betti = initial;
+    let mut top = hi;
+    let mut spread = 0.0f64;
+    let mut best: Vec<Span<D>> = Vec::with_capacity(k + 1);
+    let mut gaps = 0usize;
+    let mut gap = |at_most: f64, above: f64, betti: &[i64; D]| {
+        gaps += 1;
+        let span = Span {
+            at_most,
+            above,
+            betti: betti.map(|b| b.max(0) as usize),
+        };
+        keep_widest(&mut best, span, k);
+    };
+    for b in buckets.iter().rev().filter(|b| !b.is_empty()) {
+        if !changes(&b.at_min) || !changes(&b.at_max) {
+            return None;
+        }
+        gap(top, b.max, &betti);
+        for d in 0..D {
+            betti[d] += b.net[d];
+        }
+        spread = spread.max(b.max - b.min);
+        top = b.min;
+    }
+    gap(top, lo, &betti);
+    let decided = best.len() == k && best.last().is_some_and(|s| s.at_most - s.above > spread);
+    (decided || (gaps < k && spread == 0.0) || k == 0).then_some(best)
+}
+
 /// Inserts `s` into `best` (sorted by [`Span::wider`]) if it is among the `k` widest.
 fn keep_widest<const D: usize>(best: &mut Vec<Span<D>>, s: Span<D>, k: usize) {
     if best.len() < k || best.last().is_some_and(|last| s.wider(last).is_lt()) {
@@ -299,6 +472,61 @@ mod tests {
         }
     }
 
+    /// A diagram of continuous random values with features of every persistence (few ties).
+    fn smooth_and_noisy(seed: u64, n: usize) -> Diagram {
+        let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let values: Vec<f64> = (0..n * n)
+            .map(|c| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                let (i, j) = ((c % n) as f64 / n as f64, (c / n) as f64 / n as f64);
+                let bumps = 0.5 + 0.4 * (7.0 * i).sin() * (5.0 * j).cos();
+                let noise = ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.1;
+                (bumps + noise).clamp(0.0, 1.0)
+            })
+            .collect();
+        phom::grid2d::persistence_with(n, n, &values, phom::grid2d::Direction::Superlevel)
+            .expect("a valid grid")
+    }
+
+    #[test]
+    fn buckets_give_the_widest_ranges_whenever_they_decide() {
+        let mut decided = 0;
+        let mut cases = 0;
+        let mut check = |d: &Diagram, what: &str| {
+            let events = Events::<2>::new(d);
+            let mut all = Vec::new();
+            events.for_each(|s| all.push(s));
+            all.sort_by(Span::wider);
+            for k in [0, 1, 2, 5, all.len(), all.len() + 3] {
+                cases += 1;
+                if let Some(got) = widest_by_buckets::<2>(d, k) {
+                    decided += 1;
+                    let want: Vec<_> = all.iter().copied().take(k).collect();
+                    assert_eq!(got, want, "{what}, k {k}");
+                }
+                let want: Vec<_> = all.iter().copied().take(k).collect();
+                assert_eq!(widest::<2>(d, k), want, "{what}, k {k}");
+            }
+        };
+        // Ties, cancellations and few levels: the buckets often cannot decide.
+        for seed in 0..60 {
+            let (nx, ny) = (3 + seed as usize % 11, 2 + seed as usize % 7);
+            let levels = [1, 2, 3, 7, 50, 1 << 20][seed as usize % 6];
+            check(
+                &diagram(seed, nx, ny, levels),
+                &format!("levels {levels}, seed {seed}"),
+            );
+        }
+        // Continuous values at several sizes: they mostly can.
+        for (seed, n) in [(1, 8), (2, 16), (3, 32), (4, 64), (5, 128), (6, 200)] {
+            check(&smooth_and_noisy(seed, n), &format!("noisy {n}²"));
+        }
+        // The fast path is taken (else this test would check only the fallback).
+        assert!(decided * 4 >= cases, "decided {decided} of {cases}");
+    }
+
     #[test]
     fn constant_grid_is_one_range() {
         let d =
@@ -320,6 +548,8 @@ mod tests {
         let mut all = Vec::new();
         events.for_each(|s| all.push(s));
         assert_eq!(all, want);
-        assert_eq!(events.widest_in_chunks(5, 7), (want, 2));
+        assert_eq!(events.widest_in_chunks(5, 7), (want.clone(), 2));
+        // One value per bucket: the buckets see every range.
+        assert_eq!(widest_by_buckets::<2>(&d, 5), Some(want));
     }
 }

@@ -100,7 +100,7 @@ fn check(shape: [usize; 3], fractions: &[f64], limit: usize) -> Result<(), Error
         }
         .into());
     }
-    if let Some(cell) = fractions.par_iter().position_first(|v| v.is_nan()) {
+    if let Some(cell) = phom::first_nan(fractions) {
         return Err(ErrorKind::NotANumber { cell }.into());
     }
     Ok(())

@@ -33,8 +33,9 @@ fn check(nx: usize, ny: usize, f: &[f64]) {
     });
     for k in [1, 5, ranges.len() + 1] {
         let want = sorted[..k.min(sorted.len())].to_vec();
-        assert_eq!(d.widest_ranges(k), (want, ranges.len()));
+        assert_eq!(d.widest_ranges(k), want);
     }
+    assert_eq!(d.range_count(), ranges.len());
     // The ranges partition (0, 1], from the top down, each nonempty.
     assert_eq!(ranges[0].at_most, 1.0);
     assert_eq!(ranges.last().unwrap().above, 0.0);

@@ -167,8 +167,9 @@ fn check_summary(shape: [usize; 3], raw: &[f64]) {
     });
     for k in [1, 5, ranges.len() + 1] {
         let want = sorted[..k.min(sorted.len())].to_vec();
-        assert_eq!(d.widest_ranges(k), (want, ranges.len()));
+        assert_eq!(d.widest_ranges(k), want);
     }
+    assert_eq!(d.range_count(), ranges.len());
     assert_eq!(ranges[0].at_most, 1.0);
     assert_eq!(ranges.last().unwrap().above, 0.0);
     for w in ranges.windows(2) {

@@ -62,8 +62,6 @@
 //! (0.28 nonzero-persistence pairs per cell) the peak is 25–27 bytes per cell, input
 //! included.
 
-use rayon::prelude::*;
-
 use crate::diagram::Diagram;
 use crate::{Error, ErrorKind};
 
@@ -128,19 +126,21 @@ pub struct Hole {
 
 fn check(nx: usize, ny: usize, values: &[f64]) -> Result<(), Error> {
     check_shape(nx, ny, values)?;
-    // By chunks: an element-wise parallel search costs more than the whole of a tile's work.
-    let nan = |c: &[f64]| c.iter().fold(false, |a, v| a | v.is_nan());
-    if values.par_chunks(1 << 16).any(nan) {
-        return Err(first_nan(values));
+    match crate::first_nan(values) {
+        Some(index) => Err(ErrorKind::NotANumber {
+            what: "cell",
+            index,
+        }
+        .into()),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// The error for the first NaN in `values` (which has one).
-fn first_nan(values: &[f64]) -> Error {
+fn nan_error(values: &[f64]) -> Error {
     ErrorKind::NotANumber {
         what: "cell",
-        index: values.iter().position(|v| v.is_nan()).unwrap_or(0),
+        index: crate::first_nan(values).unwrap_or(0),
     }
     .into()
 }
@@ -298,7 +298,7 @@ pub fn persistence_tiled(
         .into());
     }
     tiled::persistence(nx, ny, values, dir, conn, tile_nx.min(nx), tile_ny.min(ny))
-        .ok_or_else(|| first_nan(values))
+        .ok_or_else(|| nan_error(values))
 }
 
 /// The untiled single-pass union-find over the whole grid (the algorithm before tiling):

@@ -62,3 +62,37 @@ pub use diagram::{Diagram, Interval};
 pub use error::{Error, ErrorKind};
 pub use matrix::{BoundaryMatrix, Builder};
 pub use reduce::{Algorithm, Pairing};
+
+use rayon::prelude::*;
+
+/// The index of the first NaN in `values`, by a parallel scan in chunks. (A search item by
+/// item, `par_iter().position_first`, consults the other threads' progress at every value:
+/// ten times slower on a 4096² grid than reading the grid from disk.)
+pub fn first_nan(values: &[f64]) -> Option<usize> {
+    const CHUNK: usize = 1 << 14;
+    let chunk = values
+        .par_chunks(CHUNK)
+        .position_first(|c| c.iter().fold(false, |nan, v| nan | v.is_nan()))?;
+    let start = chunk * CHUNK;
+    values[start..]
+        .iter()
+        .position(|v| v.is_nan())
+        .map(|k| start + k)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_first_nan_is_found_in_any_chunk() {
+        let n = 5 << 14;
+        for at in [0, 1, (1 << 14) - 1, 1 << 14, (3 << 14) + 5, n - 1] {
+            let mut values = vec![0.5; n];
+            values[at] = f64::NAN;
+            values[n - 1] = f64::NAN; // a later one too
+            values[0] = if at == 0 { f64::NAN } else { f64::INFINITY }; // infinity is a value
+            assert_eq!(super::first_nan(&values), Some(at), "at {at}");
+        }
+        assert_eq!(super::first_nan(&vec![0.0; n]), None);
+        assert_eq!(super::first_nan(&[]), None);
+    }
+}

@@ -111,16 +111,43 @@ pub fn read_npy_limited<R: Read>(
     max_cells: usize,
 ) -> Result<VolumeFractions3, Error> {
     let header = vfgrid::npy::read_header(&mut input)?;
-    let n = check_shape(&header, max_cells)?;
+    let (grid, method) = float_grid_of(&header, sidecar, max_cells)?;
+    let values = vfgrid::npy::read_f64_data(&mut input, grid.len())?;
+    fractions_of(grid, method, values)
+}
+
+/// [`read_npy_limited`] from a file, its values read in parallel
+/// ([`vfgrid::npy::read_f64_at`]).
+pub fn read_npy_file(
+    file: &std::fs::File,
+    sidecar: Option<&str>,
+    max_cells: usize,
+) -> Result<VolumeFractions3, Error> {
+    let (header, offset) = vfgrid::npy::read_header_sized(&mut std::io::BufReader::new(file))?;
+    let (grid, method) = float_grid_of(&header, sidecar, max_cells)?;
+    let values = vfgrid::npy::read_f64_at(file, offset, grid.len())?;
+    fractions_of(grid, method, values)
+}
+
+/// The grid of a float64 array's checked header and its sidecar.
+fn float_grid_of(
+    header: &vfgrid::npy::Header,
+    sidecar: Option<&str>,
+    max_cells: usize,
+) -> Result<(Grid3, Method), Error> {
+    let n = check_shape(header, max_cells)?;
     if header.descr != "<f8" {
         return Err(format_error(format!(
             "array dtype is {}; expected float64 ('<f8')",
             header.descr
         )));
     }
-    let (grid, method) = grid_of(sidecar, n)?;
-    let values = vfgrid::npy::read_f64_data(&mut input, grid.len())?;
-    if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+    grid_of(sidecar, n)
+}
+
+/// The fractions, once every value is checked finite.
+fn fractions_of(grid: Grid3, method: Method, values: Vec<f64>) -> Result<VolumeFractions3, Error> {
+    if let Some(k) = vfgrid::npy::first_non_finite(&values) {
         let (i, j, l) = grid.cell_coords(k);
         return Err(format_error(format!(
             "cell [{i}, {j}, {l}] (array index [{l}, {j}, {i}]) holds {}; fractions must be finite",

@@ -70,7 +70,7 @@ fn check(shape: [usize; 3], values: &[f64]) -> Result<(), Error> {
         }
         .into());
     }
-    if let Some(index) = values.par_iter().position_first(|v| v.is_nan()) {
+    if let Some(index) = crate::first_nan(values) {
         return Err(ErrorKind::NotANumber {
             what: "voxel",
             index,
