@@ -179,7 +179,8 @@ impl Run {
         let resolved =
             quadout::resolve_defects(grid, &mask, Some(self.fractions.values()), &request.defects)?;
         let (mesh, fit) = self.mesh_of(&resolved, request.fit.as_ref(), t)?;
-        let mesh_betti = mesh.betti();
+        // Independent reads of the mesh, each a pass over every element.
+        let (mesh_betti, quality) = rayon::join(|| mesh.betti(), || quadout::quality(&mesh));
         if let Some([b0, b1]) = request.keep
             && mesh_betti != [b0, b1]
         {
@@ -188,7 +189,6 @@ impl Run {
                 mesh_betti[0], mesh_betti[1]
             ));
         }
-        let quality = quadout::quality(&mesh);
         Ok(MeshOutcome {
             threshold: t,
             chosen_range,

@@ -210,7 +210,20 @@ impl QuadMesh {
             }));
         }
         let split = pinches == PinchMode::Split;
-        let retained = |i: usize, j: usize| i < nx && j < ny && mask[j * nx + i];
+        // The cell rows below and above the current node row, as plain flags (a bit lookup
+        // per corner per node was most of the cost), padded by a dropped cell at each end.
+        let mut below = vec![false; nx + 2];
+        let mut above = vec![false; nx + 2];
+        let fill_row = |flags: &mut Vec<bool>, row: usize| {
+            flags.clear();
+            flags.push(false);
+            if row < ny {
+                flags.extend(mask[row * nx..(row + 1) * nx].iter().by_vals());
+            } else {
+                flags.resize(nx + 1, false);
+            }
+            flags.push(false);
+        };
         // Sized up front: growing these by doubling copied (and page-faulted) each of them
         // several times over on a 4096² grid. A cell has 4 nodes (a split pinch point is the
         // only second copy of one), so the node bound is loose but only reserves address
@@ -226,11 +239,11 @@ impl QuadMesh {
         let mut prev = vec![[NONE; 2]; nx + 1];
         let mut cur = vec![[NONE; 2]; nx + 1];
         for j in 0..=ny {
+            std::mem::swap(&mut below, &mut above);
+            fill_row(&mut above, j);
             for i in 0..=nx {
-                let sw = i > 0 && j > 0 && retained(i - 1, j - 1);
-                let se = j > 0 && retained(i, j - 1);
-                let nw = i > 0 && retained(i - 1, j);
-                let ne = retained(i, j);
+                // Flag k + 1 is cell k of its row.
+                let (sw, se, nw, ne) = (below[i], below[i + 1], above[i], above[i + 1]);
                 cur[i] = if !(sw || se || nw || ne) {
                     [NONE; 2]
                 } else {
@@ -251,7 +264,7 @@ impl QuadMesh {
             if j > 0 {
                 let row = j - 1;
                 for i in 0..nx {
-                    if mask[row * nx + i] {
+                    if below[i + 1] {
                         // Bottom corners use the copy for the cell above them (index 1), top
                         // corners the copy for the cell below them (index 0).
                         quads.push([prev[i][1], prev[i + 1][1], cur[i + 1][0], cur[i][0]]);
@@ -474,22 +487,35 @@ impl QuadMesh {
 
     fn trace_loops(&self, mask: &BitSlice) -> Vec<BoundaryLoop> {
         let (nx, ny) = (self.grid.nx(), self.grid.ny());
-        let retained = |i: isize, j: isize| {
-            i >= 0 && j >= 0 && (i as usize) < nx && (j as usize) < ny && {
-                mask[j as usize * nx + i as usize]
+        // Rows of cells as plain flags, padded by a dropped cell at each end: flag `i + 1` is
+        // cell `i` (the elements come row by row, so each row is read once).
+        let row_flags = |row: Option<usize>, flags: &mut Vec<bool>| {
+            flags.clear();
+            flags.push(false);
+            match row {
+                Some(r) if r < ny => flags.extend(mask[r * nx..(r + 1) * nx].iter().by_vals()),
+                _ => flags.resize(nx + 1, false),
             }
+            flags.push(false);
         };
-        const STEP: [(isize, isize); 4] = [(0, -1), (1, 0), (0, 1), (-1, 0)];
+        let (mut below, mut here, mut above) = (Vec::new(), Vec::new(), Vec::new());
+        let mut row = usize::MAX;
         let mut edges: Vec<Side> = Vec::new();
         for (e, &cell) in self.elem_cell.iter().enumerate() {
             let (i, j) = self.grid.cell_coords(cell as usize);
-            for (s, (di, dj)) in STEP.iter().enumerate() {
-                if !retained(i as isize + di, j as isize + dj) {
-                    edges.push(Side {
-                        element: e as u32,
-                        side: s as u8,
-                    });
-                }
+            if j != row {
+                row = j;
+                row_flags(j.checked_sub(1), &mut below);
+                row_flags(Some(j), &mut here);
+                row_flags(Some(j + 1), &mut above);
+            }
+            // Sides 0 to 3: bottom, right, top, left.
+            let open = [!below[i + 1], !here[i + 2], !above[i + 1], !here[i]];
+            for (s, _) in open.iter().enumerate().filter(|(_, o)| **o) {
+                edges.push(Side {
+                    element: e as u32,
+                    side: s as u8,
+                });
             }
         }
         // Outgoing boundary edges per node: at most two (a kept pinch point).

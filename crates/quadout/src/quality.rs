@@ -1,6 +1,7 @@
 //! The quality report of a mesh, in the shape Sculpt prints.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::hex::HexMesh;
 use crate::mesh::QuadMesh;
@@ -95,70 +96,94 @@ pub fn hex_scaled_jacobian(p: [DVec3; 8]) -> f64 {
 /// [`hex_scaled_jacobian`] per element and the 12 edges of each hex.
 pub fn hex_quality(mesh: &HexMesh) -> QualityReport {
     let nodes = mesh.nodes();
-    let mut min_sj = f64::INFINITY;
-    let mut sum_sj = 0.0;
-    let mut bad = 0;
-    let mut min_edge_sq = f64::INFINITY;
-    for h in mesh.hexes() {
+    let tally = Tally::of(mesh.hexes(), |h| {
         let p = h.map(|n| nodes[n as usize]);
-        let sj = hex_scaled_jacobian(p);
-        min_sj = min_sj.min(sj);
-        sum_sj += sj;
-        if sj <= 0.0 {
-            bad += 1;
-        }
-        for [a, b] in crate::hex::HEX_EDGES {
-            min_edge_sq = min_edge_sq.min(p[a].distance_squared(p[b]));
-        }
-    }
-    let n = mesh.num_elements();
-    let sets = mesh.side_sets().len();
-    let some = |x: f64| (n > 0).then_some(x);
-    QualityReport {
-        nodes: mesh.num_nodes(),
-        elements: n,
-        blocks: usize::from(n > 0),
-        node_sets: sets,
-        side_sets: sets,
-        min_scaled_jacobian: some(min_sj),
-        avg_scaled_jacobian: some(sum_sj / n.max(1) as f64),
-        non_positive_jacobians: bad,
-        min_edge_length: some(min_edge_sq.sqrt()),
-    }
+        let edge = crate::hex::HEX_EDGES
+            .iter()
+            .map(|&[a, b]| p[a].distance_squared(p[b]))
+            .fold(f64::INFINITY, f64::min);
+        (hex_scaled_jacobian(p), edge)
+    });
+    tally.report(
+        mesh.num_nodes(),
+        mesh.num_elements(),
+        mesh.side_sets().len(),
+    )
 }
 
 /// The quality report of `mesh`.
 pub fn quality(mesh: &QuadMesh) -> QualityReport {
     let nodes = mesh.nodes();
-    let mut min_sj = f64::INFINITY;
-    let mut sum_sj = 0.0;
-    let mut bad = 0;
-    let mut min_edge_sq = f64::INFINITY;
-    for q in mesh.quads() {
+    let tally = Tally::of(mesh.quads(), |q| {
         let p = q.map(|n| nodes[n as usize]);
-        let sj = scaled_jacobian(p);
-        min_sj = min_sj.min(sj);
-        sum_sj += sj;
-        if sj <= 0.0 {
-            bad += 1;
-        }
-        for k in 0..4 {
-            min_edge_sq = min_edge_sq.min(p[k].distance_squared(p[(k + 1) % 4]));
-        }
+        let edge = (0..4)
+            .map(|k| p[k].distance_squared(p[(k + 1) % 4]))
+            .fold(f64::INFINITY, f64::min);
+        (scaled_jacobian(p), edge)
+    });
+    tally.report(
+        mesh.num_nodes(),
+        mesh.num_elements(),
+        mesh.side_sets().len(),
+    )
+}
+
+/// The element figures of a quality report, gathered over fixed chunks of elements in
+/// parallel and combined in chunk order: the same sums for any number of threads.
+#[derive(Clone, Copy)]
+struct Tally {
+    min_sj: f64,
+    sum_sj: f64,
+    bad: usize,
+    min_edge_sq: f64,
+}
+
+impl Tally {
+    const EMPTY: Tally = Tally {
+        min_sj: f64::INFINITY,
+        sum_sj: 0.0,
+        bad: 0,
+        min_edge_sq: f64::INFINITY,
+    };
+
+    /// `figures` gives an element's scaled Jacobian and its shortest squared edge.
+    fn of<E: Sync>(elements: &[E], figures: impl Fn(&E) -> (f64, f64) + Sync) -> Tally {
+        const CHUNK: usize = 1 << 14;
+        let parts: Vec<Tally> = elements
+            .par_chunks(CHUNK)
+            .map(|chunk| {
+                let mut t = Tally::EMPTY;
+                for e in chunk {
+                    let (sj, edge) = figures(e);
+                    t.min_sj = t.min_sj.min(sj);
+                    t.sum_sj += sj;
+                    t.bad += usize::from(sj <= 0.0);
+                    t.min_edge_sq = t.min_edge_sq.min(edge);
+                }
+                t
+            })
+            .collect();
+        parts.iter().fold(Tally::EMPTY, |a, b| Tally {
+            min_sj: a.min_sj.min(b.min_sj),
+            sum_sj: a.sum_sj + b.sum_sj,
+            bad: a.bad + b.bad,
+            min_edge_sq: a.min_edge_sq.min(b.min_edge_sq),
+        })
     }
-    let n = mesh.num_elements();
-    let sets = mesh.side_sets().len();
-    let some = |x: f64| (n > 0).then_some(x);
-    QualityReport {
-        nodes: mesh.num_nodes(),
-        elements: n,
-        blocks: usize::from(n > 0),
-        node_sets: sets,
-        side_sets: sets,
-        min_scaled_jacobian: some(min_sj),
-        avg_scaled_jacobian: some(sum_sj / n.max(1) as f64),
-        non_positive_jacobians: bad,
-        min_edge_length: some(min_edge_sq.sqrt()),
+
+    fn report(&self, nodes: usize, elements: usize, sets: usize) -> QualityReport {
+        let some = |x: f64| (elements > 0).then_some(x);
+        QualityReport {
+            nodes,
+            elements,
+            blocks: usize::from(elements > 0),
+            node_sets: sets,
+            side_sets: sets,
+            min_scaled_jacobian: some(self.min_sj),
+            avg_scaled_jacobian: some(self.sum_sj / elements.max(1) as f64),
+            non_positive_jacobians: self.bad,
+            min_edge_length: some(self.min_edge_sq.sqrt()),
+        }
     }
 }
 

@@ -12,6 +12,9 @@
 //! # Tolerance
 //! With `FAR = 5` and order 20, the truncation error is below `2·5^{−21}/(21·0.8) ≈ 3e-16`
 //! radians per chord and cell; shifting and averaging a polynomial are exact up to rounding.
+//! At a leaf, the trailing terms of the averaged polynomial whose sizes over the leaf add up
+//! to at most `ε/2 ≈ 1.1e-16` radians are dropped (most leaves are far from every chord, and
+//! need about half of the 21 terms): at most that much more per cell.
 
 use std::f64::consts::TAU;
 
@@ -22,6 +25,9 @@ use winding::{BBox, Segment};
 
 const ORDER: usize = 20;
 const FAR: f64 = 5.0;
+/// Terms of a leaf's averaged expansion that add up to at most this (radians) over the leaf
+/// are not evaluated: half an ulp of the angles themselves (a few radians).
+const TAIL: f64 = f64::EPSILON / 2.0;
 /// Tiles of at most this many cells per side are leaves.
 const LEAF: usize = 8;
 /// Rows of cells per parallel band, and the side of the root tiles.
@@ -127,7 +133,12 @@ impl Context<'_> {
     }
 
     fn leaf(&mut self, tile: Tile, centre: DVec2, near: &[u32], poly: Option<&[Complex64]>) {
-        let averaged = poly.map(|c| cell_average_operator(c, self.moments));
+        let reach = (0.5 * self.bounds(tile).size()).length();
+        let averaged = poly.map(|c| {
+            let mut q = cell_average_operator(c, self.moments);
+            q.truncate(needed_terms(&q, reach));
+            q
+        });
         for j in tile.j0..tile.j1 {
             for i in tile.i0..tile.i1 {
                 let cell = BBox::new(
@@ -198,6 +209,29 @@ fn cell_average_operator(c: &[Complex64], moments: &CellMoments) -> Vec<Complex6
         .collect()
 }
 
+/// How many leading terms of `q` to evaluate within `reach` of its centre: the dropped ones
+/// add up to at most [`TAIL`] there (`Σ |q_n| reach^n` over them). Far from every chord the
+/// terms fall off fast, and a leaf needs about half of them.
+fn needed_terms(q: &[Complex64], reach: f64) -> usize {
+    let mut power = 1.0;
+    let sizes: Vec<f64> = q
+        .iter()
+        .map(|c| {
+            let s = c.norm() * power;
+            power *= reach;
+            s
+        })
+        .collect();
+    let mut tail = 0.0;
+    for n in (1..sizes.len()).rev() {
+        tail += sizes[n];
+        if tail > TAIL {
+            return n + 1;
+        }
+    }
+    1
+}
+
 fn horner(c: &[Complex64], w: Complex64) -> Complex64 {
     c.iter()
         .rev()
@@ -222,6 +256,49 @@ mod tests {
             let direct = horner(&c, w + delta);
             let via = horner(&shifted, w);
             assert!((direct - via).norm() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn truncated_leaves_stay_within_the_tail_bound_everywhere_on_the_leaf() {
+        // Coefficients decaying like a chord's expansion at distance `d` from the centre,
+        // for every ratio reach/d from a far chord to the nearest a leaf admits (1/FAR).
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut unit = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for step in 0..=40 {
+            let ratio = (1.0 / FAR) * (step as f64 / 40.0).max(1e-3);
+            let reach = 0.7;
+            let d = reach / ratio;
+            let q: Vec<Complex64> = (0..=ORDER)
+                .map(|n| {
+                    let size = if n == 0 { 3.0 } else { 2.0 / (n as f64 * d.powi(n as i32)) };
+                    let angle = TAU * unit();
+                    Complex64::from_polar(size, angle)
+                })
+                .collect();
+            let keep = needed_terms(&q, reach);
+            assert!((1..=ORDER + 1).contains(&keep));
+            // The bound, and that it is tight: one term fewer would exceed it.
+            let size = |n: usize| q[n].norm() * reach.powi(n as i32);
+            let dropped: f64 = (keep..=ORDER).map(size).sum();
+            assert!(dropped <= TAIL, "ratio {ratio}: dropped {dropped}");
+            if keep > 1 {
+                assert!(dropped + size(keep - 1) > TAIL, "ratio {ratio}: kept too many");
+            }
+            // Values anywhere within reach, its rim included, move by at most the bound
+            // (and the rounding of a value of size about 3).
+            for k in 0..64 {
+                let r = reach * if k % 8 == 0 { 1.0 } else { unit() };
+                let w = Complex64::from_polar(r, TAU * unit());
+                let full = horner(&q, w).im;
+                let cut = horner(&q[..keep], w).im;
+                assert!((full - cut).abs() <= TAIL + 8.0 * f64::EPSILON, "ratio {ratio}");
+            }
         }
     }
 }
