@@ -276,7 +276,11 @@ mod tests {
             let d = reach / ratio;
             let q: Vec<Complex64> = (0..=ORDER)
                 .map(|n| {
-                    let size = if n == 0 { 3.0 } else { 2.0 / (n as f64 * d.powi(n as i32)) };
+                    let size = if n == 0 {
+                        3.0
+                    } else {
+                        2.0 / (n as f64 * d.powi(n as i32))
+                    };
                     let angle = TAU * unit();
                     Complex64::from_polar(size, angle)
                 })
@@ -288,7 +292,10 @@ mod tests {
             let dropped: f64 = (keep..=ORDER).map(size).sum();
             assert!(dropped <= TAIL, "ratio {ratio}: dropped {dropped}");
             if keep > 1 {
-                assert!(dropped + size(keep - 1) > TAIL, "ratio {ratio}: kept too many");
+                assert!(
+                    dropped + size(keep - 1) > TAIL,
+                    "ratio {ratio}: kept too many"
+                );
             }
             // Values anywhere within reach, its rim included, move by at most the bound
             // (and the rounding of a value of size about 3).
@@ -297,7 +304,10 @@ mod tests {
                 let w = Complex64::from_polar(r, TAU * unit());
                 let full = horner(&q, w).im;
                 let cut = horner(&q[..keep], w).im;
-                assert!((full - cut).abs() <= TAIL + 8.0 * f64::EPSILON, "ratio {ratio}");
+                assert!(
+                    (full - cut).abs() <= TAIL + 8.0 * f64::EPSILON,
+                    "ratio {ratio}"
+                );
             }
         }
     }
