@@ -126,21 +126,14 @@ pub struct Hole {
 
 fn check(nx: usize, ny: usize, values: &[f64]) -> Result<(), Error> {
     check_shape(nx, ny, values)?;
-    match crate::first_nan(values) {
-        Some(index) => Err(ErrorKind::NotANumber {
-            what: "cell",
-            index,
-        }
-        .into()),
-        None => Ok(()),
-    }
+    crate::first_nan(values).map_or(Ok(()), |index| Err(nan_error(index)))
 }
 
-/// The error for the first NaN in `values` (which has one).
-fn nan_error(values: &[f64]) -> Error {
+/// The error for a NaN at cell `index`.
+fn nan_error(index: usize) -> Error {
     ErrorKind::NotANumber {
         what: "cell",
-        index: crate::first_nan(values).unwrap_or(0),
+        index,
     }
     .into()
 }
@@ -298,7 +291,7 @@ pub fn persistence_tiled(
         .into());
     }
     tiled::persistence(nx, ny, values, dir, conn, tile_nx.min(nx), tile_ny.min(ny))
-        .ok_or_else(|| nan_error(values))
+        .ok_or_else(|| nan_error(crate::first_nan(values).unwrap_or(0)))
 }
 
 /// The untiled single-pass union-find over the whole grid (the algorithm before tiling):

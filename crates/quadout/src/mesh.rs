@@ -189,6 +189,18 @@ impl PartialEq for BettiCache {
     }
 }
 
+/// Row `row` of an `nx × ny` cell mask as flags into `flags`, padded by a dropped cell at
+/// each end (flag `i + 1` is cell `i`); a row outside the grid is all dropped.
+fn row_flags(mask: &BitSlice, nx: usize, ny: usize, row: Option<usize>, flags: &mut Vec<bool>) {
+    flags.clear();
+    flags.push(false);
+    match row {
+        Some(r) if r < ny => flags.extend(mask[r * nx..(r + 1) * nx].iter().by_vals()),
+        _ => flags.resize(nx + 1, false),
+    }
+    flags.push(false);
+}
+
 impl QuadMesh {
     /// The mesh of the cells of `grid` whose bit in `mask` is set (`mask[j * nx + i]` for cell
     /// `(i, j)`), with pinch points kept or split.
@@ -211,19 +223,9 @@ impl QuadMesh {
         }
         let split = pinches == PinchMode::Split;
         // The cell rows below and above the current node row, as plain flags (a bit lookup
-        // per corner per node was most of the cost), padded by a dropped cell at each end.
+        // per corner per node was most of the cost).
         let mut below = vec![false; nx + 2];
         let mut above = vec![false; nx + 2];
-        let fill_row = |flags: &mut Vec<bool>, row: usize| {
-            flags.clear();
-            flags.push(false);
-            if row < ny {
-                flags.extend(mask[row * nx..(row + 1) * nx].iter().by_vals());
-            } else {
-                flags.resize(nx + 1, false);
-            }
-            flags.push(false);
-        };
         // Sized up front: growing these by doubling copied (and page-faulted) each of them
         // several times over on a 4096² grid. A cell has 4 nodes (a split pinch point is the
         // only second copy of one), so the node bound is loose but only reserves address
@@ -240,7 +242,7 @@ impl QuadMesh {
         let mut cur = vec![[NONE; 2]; nx + 1];
         for j in 0..=ny {
             std::mem::swap(&mut below, &mut above);
-            fill_row(&mut above, j);
+            row_flags(mask, nx, ny, Some(j), &mut above);
             for i in 0..=nx {
                 // Flag k + 1 is cell k of its row.
                 let (sw, se, nw, ne) = (below[i], below[i + 1], above[i], above[i + 1]);
@@ -487,17 +489,8 @@ impl QuadMesh {
 
     fn trace_loops(&self, mask: &BitSlice) -> Vec<BoundaryLoop> {
         let (nx, ny) = (self.grid.nx(), self.grid.ny());
-        // Rows of cells as plain flags, padded by a dropped cell at each end: flag `i + 1` is
-        // cell `i` (the elements come row by row, so each row is read once).
-        let row_flags = |row: Option<usize>, flags: &mut Vec<bool>| {
-            flags.clear();
-            flags.push(false);
-            match row {
-                Some(r) if r < ny => flags.extend(mask[r * nx..(r + 1) * nx].iter().by_vals()),
-                _ => flags.resize(nx + 1, false),
-            }
-            flags.push(false);
-        };
+        // The rows below, at and above the element's, as flags (the elements come row by row,
+        // so each row is read once).
         let (mut below, mut here, mut above) = (Vec::new(), Vec::new(), Vec::new());
         let mut row = usize::MAX;
         let mut edges: Vec<Side> = Vec::new();
@@ -505,9 +498,9 @@ impl QuadMesh {
             let (i, j) = self.grid.cell_coords(cell as usize);
             if j != row {
                 row = j;
-                row_flags(j.checked_sub(1), &mut below);
-                row_flags(Some(j), &mut here);
-                row_flags(Some(j + 1), &mut above);
+                row_flags(mask, nx, ny, j.checked_sub(1), &mut below);
+                row_flags(mask, nx, ny, Some(j), &mut here);
+                row_flags(mask, nx, ny, Some(j + 1), &mut above);
             }
             // Sides 0 to 3: bottom, right, top, left.
             let open = [!below[i + 1], !here[i + 2], !above[i + 1], !here[i]];

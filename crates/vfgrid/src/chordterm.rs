@@ -117,7 +117,7 @@ impl Context<'_> {
         }
         let (w, h) = (tile.i1 - tile.i0, tile.j1 - tile.j0);
         if w <= LEAF && h <= LEAF {
-            self.leaf(tile, centre, &still_near, poly.as_deref());
+            self.leaf(tile, centre, radius, &still_near, poly.as_deref());
             return;
         }
         let im = if w > LEAF { tile.i0 + w / 2 } else { tile.i1 };
@@ -132,8 +132,15 @@ impl Context<'_> {
         }
     }
 
-    fn leaf(&mut self, tile: Tile, centre: DVec2, near: &[u32], poly: Option<&[Complex64]>) {
-        let reach = (0.5 * self.bounds(tile).size()).length();
+    /// `reach`: the leaf's half-diagonal, the farthest a cell centre is from `centre`.
+    fn leaf(
+        &mut self,
+        tile: Tile,
+        centre: DVec2,
+        reach: f64,
+        near: &[u32],
+        poly: Option<&[Complex64]>,
+    ) {
         let averaged = poly.map(|c| {
             let mut q = cell_average_operator(c, self.moments);
             q.truncate(needed_terms(&q, reach));
@@ -213,18 +220,9 @@ fn cell_average_operator(c: &[Complex64], moments: &CellMoments) -> Vec<Complex6
 /// add up to at most [`TAIL`] there (`Σ |q_n| reach^n` over them). Far from every chord the
 /// terms fall off fast, and a leaf needs about half of them.
 fn needed_terms(q: &[Complex64], reach: f64) -> usize {
-    let mut power = 1.0;
-    let sizes: Vec<f64> = q
-        .iter()
-        .map(|c| {
-            let s = c.norm() * power;
-            power *= reach;
-            s
-        })
-        .collect();
     let mut tail = 0.0;
-    for n in (1..sizes.len()).rev() {
-        tail += sizes[n];
+    for n in (1..q.len()).rev() {
+        tail += q[n].norm() * reach.powi(n as i32);
         if tail > TAIL {
             return n + 1;
         }
