@@ -2,7 +2,7 @@
 
 use glam::DVec3;
 use rayon::prelude::*;
-use winding3d::{BBox3, Lattice, Soup};
+use winding3d::{BBox3, CapSet, Lattice, Soup, point_triangle_distance};
 
 use crate::{Error, ErrorKind, Grid3, Method, VolumeFractions3};
 
@@ -21,7 +21,11 @@ impl VolumeFractions3 {
     ///   volume of surface ∩ cell with multiplicity. The cap part is
     ///   [`winding3d::CapIntegrator::grid_integrals`] (the cell integrals of
     ///   [`winding3d::CapIntegrator::box_integral`], tiles of cells sharing far-field
-    ///   expansions; bounds as there).
+    ///   expansions; bounds as there). Any surface bounded by the loops closes the soup, so
+    ///   a cell near the soup's own cone caps uses the cap set ([`Soup::lifted_caps`]) whose
+    ///   triangles stay farthest from it, with that set's crossing part: where a cap
+    ///   crosses a cell its integral is slow, where it passes at a few cell sizes it is
+    ///   cheap. Only cells near a boundary loop, which every cap reaches, keep a slow one.
     /// - [`Method::Sampled`]: the mean winding number at the centres of a `k × k × k` split
     ///   of each cell (fast exact point evaluation).
     ///
@@ -60,6 +64,10 @@ impl LocalPlanes {
         }
     }
 
+    fn cell_count(&self) -> usize {
+        self.p.iter().map(|p| p.len() - 1).product()
+    }
+
     fn cell(&self, i: usize, j: usize, k: usize) -> BBox3 {
         BBox3::new(
             DVec3::new(self.p[0][i], self.p[1][j], self.p[2][k]),
@@ -69,25 +77,129 @@ impl LocalPlanes {
 }
 
 fn exact(soup: &Soup, grid: &Grid3) -> Vec<f64> {
+    exact_choosing(soup, grid, choose_caps)
+}
+
+/// Which cap set each cell integrates (see [`choose_caps`]).
+type CapChoice = fn(&[[DVec3; 3]], &[CapSet], &LocalPlanes) -> Vec<u8>;
+
+/// [`exact`] with the cap set of each cell given by `choose`: the values are the same for
+/// any choice (within the cap tolerance); only the cost depends on it.
+fn exact_choosing(soup: &Soup, grid: &Grid3, choose: CapChoice) -> Vec<f64> {
     let planes = LocalPlanes::new(soup, grid);
     let tris: Vec<[DVec3; 3]> = soup
         .local_triangles()
         .chain(soup.local_caps().iter().copied())
         .collect();
     let mut values = column_volumes(&tris, &planes);
-    let caps = soup.cap_integrator();
-    let cap =
-        (!caps.is_empty()).then(|| caps.grid_integrals(&planes.p[0], &planes.p[1], &planes.p[2]));
+    let mut cap = vec![0.0; values.len()];
+    if !soup.local_caps().is_empty() {
+        let [xs, ys, zs] = &planes.p;
+        let lifted: Vec<CapSet> = LIFTS.iter().map(|&l| soup.lifted_caps(l)).collect();
+        let choice = choose(soup.local_caps(), &lifted, &planes);
+        cap = soup
+            .cap_integrator()
+            .grid_integrals_where(xs, ys, zs, &|c| choice[c] == 0);
+        for (s, set) in lifted.iter().enumerate() {
+            let id = s as u8 + 1;
+            if !choice.contains(&id) {
+                continue;
+            }
+            // The crossing part changes by this set's caps minus the soup's own.
+            let change: Vec<[DVec3; 3]> = set
+                .triangles()
+                .iter()
+                .copied()
+                .chain(soup.local_caps().iter().map(|t| [t[0], t[2], t[1]]))
+                .collect();
+            let crossing = column_volumes(&change, &planes);
+            let integrals = set
+                .integrator()
+                .grid_integrals_where(xs, ys, zs, &|c| choice[c] == id);
+            for (c, &chosen) in choice.iter().enumerate() {
+                if chosen == id {
+                    values[c] += crossing[c];
+                    cap[c] = integrals[c];
+                }
+            }
+        }
+    }
     let [nx, ny, _] = grid.counts();
     values.par_chunks_mut(nx).enumerate().for_each(|(r, row)| {
         let (j, k) = (r % ny, r / ny);
         for (i, v) in row.iter_mut().enumerate() {
             let s = planes.cell(i, j, k).size();
-            let c = cap.as_ref().map_or(0.0, |c| c[r * nx + i]);
-            *v = snap((*v - c / FOUR_PI) / (s.x * s.y * s.z));
+            *v = snap((*v - cap[r * nx + i] / FOUR_PI) / (s.x * s.y * s.z));
         }
     });
     values
+}
+
+/// Lifts of the cap sets that cells near the soup's own caps may use instead
+/// ([`Soup::lifted_caps`]): cones on either side of each loop.
+const LIFTS: [f64; 2] = [1.0, -1.0];
+
+/// Cells whose centre is within this many half-diagonals of a cap look for a cap set
+/// farther away; beyond it a cap costs little (a Gauss–Legendre rule of low order or a far
+/// expansion, see [`winding3d::CapIntegrator`]).
+const CLEARANCE: f64 = 4.0;
+
+/// For every cell, the cap set whose triangles stay farthest from its centre (in units of
+/// its half-diagonal, up to [`CLEARANCE`]): 0 for the soup's own caps, `s + 1` for
+/// `sets[s]`, ties to the lowest. Only the cost of the cell's cap integral depends on it.
+fn choose_caps(own: &[[DVec3; 3]], sets: &[CapSet], planes: &LocalPlanes) -> Vec<u8> {
+    let n = [0, 1, 2].map(|a| planes.p[a].len() - 1);
+    let mut choice = vec![0u8; planes.cell_count()];
+    let half = 0.5 * planes.cell(0, 0, 0).size().length();
+    let reach = CLEARANCE * half;
+    // The cells within `reach` of a triangle's bounding box, with their distance to it.
+    let near = |t: &[DVec3; 3]| -> Vec<(usize, f64)> {
+        let lo = t[0].min(t[1]).min(t[2]) - DVec3::splat(reach);
+        let hi = t[0].max(t[1]).max(t[2]) + DVec3::splat(reach);
+        let mut range = [(0, 0); 3];
+        for a in 0..3 {
+            let p = &planes.p[a];
+            if hi[a] <= p[0] || lo[a] >= p[n[a]] {
+                return Vec::new();
+            }
+            range[a] = (slab(p, lo[a]), slab(p, hi[a]));
+        }
+        let mut out = Vec::new();
+        for k in range[2].0..=range[2].1 {
+            for j in range[1].0..=range[1].1 {
+                for i in range[0].0..=range[0].1 {
+                    let centre = planes.cell(i, j, k).center();
+                    let d = point_triangle_distance(t[0], t[1], t[2], centre);
+                    if d < reach {
+                        out.push(((k * n[1] + j) * n[0] + i, d));
+                    }
+                }
+            }
+        }
+        out
+    };
+    // Per cap set, the nearest distance of the cells within reach, sorted by cell.
+    let nearest = |tris: &[[DVec3; 3]]| -> Vec<(usize, f64)> {
+        let mut pairs: Vec<(usize, f64)> = tris.par_iter().flat_map_iter(near).collect();
+        pairs.par_sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        pairs.dedup_by_key(|p| p.0);
+        pairs
+    };
+    let own_near = nearest(own);
+    let mut best: Vec<f64> = own_near.iter().map(|p| p.1).collect();
+    for (s, set) in sets.iter().enumerate() {
+        let set_near = nearest(set.triangles());
+        for (b, &(cell, _)) in best.iter_mut().zip(&own_near) {
+            let d = set_near
+                .binary_search_by_key(&cell, |p| p.0)
+                .map_or(reach, |at| set_near[at].1);
+            if d > *b {
+                *b = d;
+                choice[cell] = s as u8 + 1;
+            }
+        }
+    }
+    choice
 }
 
 /// Exact fractions within this of an integer are that integer (see [`snap`]).
@@ -297,6 +409,66 @@ fn sampled(soup: &Soup, grid: &Grid3, k: usize) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The unit cube without its top face (its loop, the top square, capped by a cone).
+    fn open_top_cube() -> Vec<[DVec3; 3]> {
+        let v = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+        let quads = [
+            [v(0., 0., 0.), v(0., 1., 0.), v(1., 1., 0.), v(1., 0., 0.)],
+            [v(0., 0., 0.), v(1., 0., 0.), v(1., 0., 1.), v(0., 0., 1.)],
+            [v(0., 1., 0.), v(0., 1., 1.), v(1., 1., 1.), v(1., 1., 0.)],
+            [v(0., 0., 0.), v(0., 0., 1.), v(0., 1., 1.), v(0., 1., 0.)],
+            [v(1., 0., 0.), v(1., 1., 0.), v(1., 1., 1.), v(1., 0., 1.)],
+        ];
+        quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect()
+    }
+
+    #[test]
+    fn the_fractions_do_not_depend_on_the_cap_each_cell_uses() {
+        // Cells crossed by the flat cap (z = 1, inside the cells) near its centre take a
+        // lifted cone instead; forcing any one cap set on every cell gives the same values.
+        let (soup, _) = Soup::from_triangles(&open_top_cube()).unwrap();
+        let grid = Grid3::new(
+            BBox3::new(DVec3::new(-0.3, -0.2, 0.55), DVec3::new(1.3, 1.25, 1.4)),
+            6,
+            5,
+            3,
+        )
+        .unwrap();
+        let planes = LocalPlanes::new(&soup, &grid);
+        let sets: Vec<CapSet> = LIFTS.iter().map(|&l| soup.lifted_caps(l)).collect();
+        let choice = choose_caps(soup.local_caps(), &sets, &planes);
+        let lifted = choice.iter().filter(|&&c| c != 0).count();
+        assert!(lifted > 0 && lifted < choice.len(), "{choice:?}");
+        let chosen = exact(&soup, &grid);
+        let forced: [CapChoice; 3] = [
+            |_, _, p| vec![0; p.cell_count()],
+            |_, _, p| vec![1; p.cell_count()],
+            |_, _, p| vec![2; p.cell_count()],
+        ];
+        for (set, force) in forced.into_iter().enumerate() {
+            let values = exact_choosing(&soup, &grid, force);
+            let worst = values
+                .iter()
+                .zip(&chosen)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-11, "cap set {set}: {worst}");
+        }
+        // And they are the cell averages of the winding number (fractional inside the open
+        // box too): against 32³ midpoint samples per cell, whose error where a face of the
+        // box crosses a cell is up to 1/(2·32).
+        let sampled = sampled(&soup, &grid, 32);
+        let off = sampled
+            .iter()
+            .zip(&chosen)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(off < 0.5 / 32.0 + 1e-3, "exact against sampled: {off}");
+    }
 
     #[test]
     fn a_sloped_triangle_column_volume_is_exact() {

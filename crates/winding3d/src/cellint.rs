@@ -166,7 +166,19 @@ impl CapIntegrator<'_> {
     /// (local frame), index `(k·ny + j)·nx + i`; tiles of cells share far-field expansions.
     /// Parallel, and the same for any number of threads.
     pub fn grid_integrals(&self, xs: &[f64], ys: &[f64], zs: &[f64]) -> Vec<f64> {
-        let mut v = self.on_sites([Axis::Cells(xs), Axis::Cells(ys), Axis::Cells(zs)]);
+        self.grid_integrals_where(xs, ys, zs, &|_| true)
+    }
+
+    /// [`Self::grid_integrals`] for the cells `c` with `keep(c)` only; the others are 0 and
+    /// cost nothing beyond the test (tiles of 8³ cells without a kept one are skipped).
+    pub fn grid_integrals_where(
+        &self,
+        xs: &[f64],
+        ys: &[f64],
+        zs: &[f64],
+        keep: &(dyn Fn(usize) -> bool + Sync),
+    ) -> Vec<f64> {
+        let mut v = self.on_sites_where([Axis::Cells(xs), Axis::Cells(ys), Axis::Cells(zs)], keep);
         let (nx, ny) = (xs.len() - 1, ys.len() - 1);
         for (s, value) in v.iter_mut().enumerate() {
             let (i, j, k) = (s % nx, (s / nx) % ny, s / (nx * ny));

@@ -55,6 +55,7 @@
 #![deny(missing_docs)]
 
 mod cap;
+mod capset;
 mod cellint;
 mod error;
 mod eval;
@@ -65,6 +66,7 @@ mod soup;
 mod tiles;
 
 pub use cap::{CAP_TOLERANCE, multipole_bound};
+pub use capset::CapSet;
 pub use cellint::{CapIntegrator, local_bound};
 pub use error::{Error, ErrorKind, Warning};
 pub use eval::Lattice;

@@ -473,7 +473,7 @@ impl Soup {
 }
 
 /// Exact collinearity of three points: every coordinate-plane projection has zero area.
-fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
+pub(crate) fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
     let p = |v: DVec3, k: usize| crate::geom::drop_axis(v, k);
     (0..3).all(|k| orient2d(p(a, k), p(b, k), p(c, k)) == 0.0)
 }
@@ -678,7 +678,7 @@ fn cone_caps(loops: &[Vec<u32>], vertices: &[DVec3]) -> Vec<[DVec3; 3]> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// The unit cube as 12 outward triangles.

@@ -167,6 +167,16 @@ impl CapIntegrator<'_> {
     /// `(k·ny + j)·nx + i`: cell averages for [`Axis::Cells`], point values for
     /// [`Axis::Points`] (all three axes of one kind). Parallel over tiles, deterministic.
     pub(crate) fn on_sites(&self, axes: [Axis<'_>; 3]) -> Vec<f64> {
+        self.on_sites_where(axes, &|_| true)
+    }
+
+    /// [`Self::on_sites`] at the sites `s` (index `(k·ny + j)·nx + i`) with `keep(s)`; the
+    /// others are 0, and tiles without a kept site cost nothing.
+    pub(crate) fn on_sites_where(
+        &self,
+        axes: [Axis<'_>; 3],
+        keep: &(dyn Fn(usize) -> bool + Sync),
+    ) -> Vec<f64> {
         let n = [axes[0].len(), axes[1].len(), axes[2].len()];
         let mut out = vec![0.0; n[0] * n[1] * n[2]];
         let field = self.field();
@@ -182,7 +192,7 @@ impl CapIntegrator<'_> {
             .collect();
         let results: Vec<Vec<f64>> = tiles
             .par_iter()
-            .map(|t| self.tile(&axes, n, *t, cells))
+            .map(|t| self.tile(&axes, n, *t, cells, keep))
             .collect();
         for (t, values) in tiles.iter().zip(results) {
             let lo = t.map(|v| v * TILE);
@@ -200,10 +210,76 @@ impl CapIntegrator<'_> {
         out
     }
 
-    fn tile(&self, axes: &[Axis<'_>; 3], n: [usize; 3], t: [usize; 3], cells: bool) -> Vec<f64> {
-        let field = self.field();
+    fn tile(
+        &self,
+        axes: &[Axis<'_>; 3],
+        n: [usize; 3],
+        t: [usize; 3],
+        cells: bool,
+        keep: &(dyn Fn(usize) -> bool + Sync),
+    ) -> Vec<f64> {
         let lo = t.map(|v| v * TILE);
         let hi = [0, 1, 2].map(|a| (lo[a] + TILE).min(n[a]));
+        let site = |i: usize, j: usize, k: usize| (k * n[1] + j) * n[0] + i;
+        let kept: Vec<bool> = (lo[2]..hi[2])
+            .flat_map(|k| (lo[1]..hi[1]).flat_map(move |j| (lo[0]..hi[0]).map(move |i| (i, j, k))))
+            .map(|(i, j, k)| keep(site(i, j, k)))
+            .collect();
+        let mut values = vec![0.0; kept.len()];
+        if !kept.contains(&true) {
+            return values;
+        }
+        let tile = Block {
+            axes,
+            origin: lo,
+            size: [0, 1, 2].map(|a| hi[a] - lo[a]),
+            cells,
+            kept: &kept,
+        };
+        let mut scratch = Vec::new();
+        self.block(&tile, lo, hi, &[0], &mut values, &mut scratch);
+        values
+    }
+
+    /// Adds the field of the subtrees at `roots` to the sites `lo..hi` of `tile`: the nodes
+    /// far from the whole block by one local expansion at its centre, the others by the
+    /// block's eight halves in turn (each a smaller block, so more nodes are far from it),
+    /// and at a single site by [`Self::box_average_from`] (cells) or the direct sum (points).
+    fn block(
+        &self,
+        tile: &Block<'_>,
+        lo: [usize; 3],
+        hi: [usize; 3],
+        roots: &[usize],
+        values: &mut [f64],
+        scratch: &mut Vec<f64>,
+    ) {
+        let field = self.field();
+        let axes = tile.axes;
+        let at = |i: usize, j: usize, k: usize| {
+            let o = tile.origin;
+            ((k - o[2]) * tile.size[1] + (j - o[1])) * tile.size[0] + (i - o[0])
+        };
+        let sites: Vec<(usize, usize, usize)> = (lo[2]..hi[2])
+            .flat_map(|k| (lo[1]..hi[1]).flat_map(move |j| (lo[0]..hi[0]).map(move |i| (i, j, k))))
+            .filter(|&(i, j, k)| tile.kept[at(i, j, k)])
+            .collect();
+        if sites.is_empty() {
+            return;
+        }
+        if sites.len() == 1 && (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]) == 1 {
+            let (i, j, k) = sites[0];
+            let (x0, x1) = axes[0].extent(i);
+            let (y0, y1) = axes[1].extent(j);
+            let (z0, z1) = axes[2].extent(k);
+            let b = crate::BBox3::new(DVec3::new(x0, y0, z0), DVec3::new(x1, y1, z1));
+            values[at(i, j, k)] += if tile.cells {
+                self.box_average_from(&b, roots, scratch)
+            } else {
+                field.angle_sum_from(b.min, roots, scratch)
+            };
+            return;
+        }
         let min = DVec3::new(
             axes[0].extent(lo[0]).0,
             axes[1].extent(lo[1]).0,
@@ -216,14 +292,12 @@ impl CapIntegrator<'_> {
         );
         let center = 0.5 * (min + max);
         let rho_t = 0.5 * (max - min).length();
-        let sites = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
         let budget = 4.0 * PI * CAP_TOLERANCE / field.total_area.max(f64::MIN_POSITIVE);
         let (binom, stride) = self.binomials();
         let mut local = vec![0.0; count(TILE_PL)];
-        let mut pl_used = 0;
+        let mut pl_used = None;
         let mut near: Vec<usize> = Vec::new();
-        let mut scratch = Vec::new();
-        let mut stack = vec![0usize];
+        let mut stack: Vec<usize> = roots.iter().rev().copied().collect();
         while let Some(k) = stack.pop() {
             let node = &field.nodes[k];
             let d = center.distance(node.center);
@@ -235,9 +309,9 @@ impl CapIntegrator<'_> {
                 budget * node.area,
                 TILE_PL,
                 false,
-            ) && (cells
+            ) && (tile.cells
                 || count(pm + 1) * count(pl)
-                    <= TERMS_PER_TRIANGLE * sites * (node.range.1 - node.range.0))
+                    <= TERMS_PER_TRIANGLE * sites.len() * (node.range.1 - node.range.0))
             {
                 add_local(
                     field,
@@ -248,10 +322,10 @@ impl CapIntegrator<'_> {
                         table: binom,
                         stride,
                     },
-                    &mut scratch,
+                    scratch,
                     &mut local,
                 );
-                pl_used = pl_used.max(pl);
+                pl_used = Some(pl_used.map_or(pl, |u: usize| u.max(pl)));
                 continue;
             }
             match node.children {
@@ -262,42 +336,55 @@ impl CapIntegrator<'_> {
                 _ => near.push(k),
             }
         }
-        let mom: [Vec<Vec<f64>>; 3] = [0, 1, 2].map(|a| {
-            (lo[a]..hi[a])
-                .map(|i| {
-                    let (x0, x1) = axes[a].extent(i);
-                    moments(x0, x1, center[a], pl_used)
-                })
-                .collect()
-        });
-        let mut values = Vec::with_capacity((hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]));
-        for k in lo[2]..hi[2] {
-            for j in lo[1]..hi[1] {
-                for i in lo[0]..hi[0] {
-                    let (mx, my, mz) = (&mom[0][i - lo[0]], &mom[1][j - lo[1]], &mom[2][k - lo[2]]);
-                    let mut v = 0.0;
-                    for m in 0..=pl_used {
-                        for_degree(m, |a, b, c| {
-                            v += local[idx(a, b, c)] * mx[a] * my[b] * mz[c]
-                        });
-                    }
-                    if !near.is_empty() {
-                        let (x0, x1) = axes[0].extent(i);
-                        let (y0, y1) = axes[1].extent(j);
-                        let (z0, z1) = axes[2].extent(k);
-                        let b = crate::BBox3::new(DVec3::new(x0, y0, z0), DVec3::new(x1, y1, z1));
-                        v += if cells {
-                            self.box_average_from(&b, &near, &mut scratch)
-                        } else {
-                            field.angle_sum_from(b.min, &near, &mut scratch)
-                        };
-                    }
-                    values.push(v);
+        if let Some(pl_used) = pl_used {
+            let mom: [Vec<Vec<f64>>; 3] = [0, 1, 2].map(|a| {
+                (lo[a]..hi[a])
+                    .map(|i| {
+                        let (x0, x1) = axes[a].extent(i);
+                        moments(x0, x1, center[a], pl_used)
+                    })
+                    .collect()
+            });
+            for &(i, j, k) in &sites {
+                let (mx, my, mz) = (&mom[0][i - lo[0]], &mom[1][j - lo[1]], &mom[2][k - lo[2]]);
+                let mut v = 0.0;
+                for m in 0..=pl_used {
+                    for_degree(m, |a, b, c| {
+                        v += local[idx(a, b, c)] * mx[a] * my[b] * mz[c]
+                    });
+                }
+                values[at(i, j, k)] += v;
+            }
+        }
+        if near.is_empty() {
+            return;
+        }
+        // The eight halves (fewer along an axis of one site).
+        let mid = [0, 1, 2].map(|a| lo[a] + (hi[a] - lo[a]).div_ceil(2));
+        let halves = |a: usize| {
+            if hi[a] - lo[a] > 1 {
+                vec![(lo[a], mid[a]), (mid[a], hi[a])]
+            } else {
+                vec![(lo[a], hi[a])]
+            }
+        };
+        for &(z0, z1) in &halves(2) {
+            for &(y0, y1) in &halves(1) {
+                for &(x0, x1) in &halves(0) {
+                    self.block(tile, [x0, y0, z0], [x1, y1, z1], &near, values, scratch);
                 }
             }
         }
-        values
     }
+}
+
+/// A tile of sites being evaluated: its axes, first site, extent and which sites are wanted.
+struct Block<'a> {
+    axes: &'a [Axis<'a>; 3],
+    origin: [usize; 3],
+    size: [usize; 3],
+    cells: bool,
+    kept: &'a [bool],
 }
 
 #[cfg(test)]
@@ -345,6 +432,33 @@ mod tests {
         // Rounding of the direct sum itself adds ~1e-14 for 600 terms.
         let bound = 4.0 * PI * CAP_TOLERANCE;
         assert!(worst <= bound + 1e-13, "{worst} > {bound}");
+    }
+
+    #[test]
+    fn masked_sites_are_zero_and_the_others_unchanged() {
+        let caps = caps(200);
+        let field = CapField::new(&caps);
+        let integ = CapIntegrator::for_field(&field);
+        let planes = |n: usize, lo: f64, h: f64| -> Vec<f64> {
+            (0..=n).map(|i| lo + h * i as f64).collect()
+        };
+        // Two tiles in x and y, one of them without a kept cell.
+        let (xs, ys, zs) = (
+            planes(12, -1.0, 0.5),
+            planes(9, -0.5, 0.6),
+            planes(3, 0.0, 0.9),
+        );
+        let axes = [Axis::Cells(&xs), Axis::Cells(&ys), Axis::Cells(&zs)];
+        let all = integ.on_sites(axes);
+        let keep = |s: usize| s % 7 == 3 && s % 12 < 8;
+        let some = integ.on_sites_where(axes, &keep);
+        for (s, (a, b)) in all.iter().zip(&some).enumerate() {
+            if keep(s) {
+                assert_eq!(a, b, "cell {s}");
+            } else {
+                assert_eq!(*b, 0.0, "cell {s}");
+            }
+        }
     }
 
     #[test]
