@@ -2,7 +2,7 @@
 
 use glam::DVec3;
 use rayon::prelude::*;
-use winding3d::{BBox3, CapSet, Lattice, Soup, point_triangle_distance};
+use winding3d::{BBox3, CapSet, Lattice, Soup};
 
 use crate::{Error, ErrorKind, Grid3, Method, VolumeFractions3};
 
@@ -68,6 +68,12 @@ impl LocalPlanes {
         self.p.iter().map(|p| p.len() - 1).product()
     }
 
+    /// The cell of index `(k·ny + j)·nx + i`.
+    fn cell_at(&self, c: usize) -> BBox3 {
+        let (nx, ny) = (self.p[0].len() - 1, self.p[1].len() - 1);
+        self.cell(c % nx, (c / nx) % ny, c / (nx * ny))
+    }
+
     fn cell(&self, i: usize, j: usize, k: usize) -> BBox3 {
         BBox3::new(
             DVec3::new(self.p[0][i], self.p[1][j], self.p[2][k]),
@@ -80,8 +86,8 @@ fn exact(soup: &Soup, grid: &Grid3) -> Vec<f64> {
     exact_choosing(soup, grid, choose_caps)
 }
 
-/// Which cap set each cell integrates (see [`choose_caps`]).
-type CapChoice = fn(&[[DVec3; 3]], &[CapSet], &LocalPlanes) -> Vec<u8>;
+/// Which cap set each cell integrates (see [`choose_caps`]): an index into the sets given.
+type CapChoice = fn(&[CapSet], &LocalPlanes) -> Vec<u8>;
 
 /// [`exact`] with the cap set of each cell given by `choose`: the values are the same for
 /// any choice (within the cap tolerance); only the cost depends on it.
@@ -95,13 +101,16 @@ fn exact_choosing(soup: &Soup, grid: &Grid3, choose: CapChoice) -> Vec<f64> {
     let mut cap = vec![0.0; values.len()];
     if !soup.local_caps().is_empty() {
         let [xs, ys, zs] = &planes.p;
-        let lifted: Vec<CapSet> = LIFTS.iter().map(|&l| soup.lifted_caps(l)).collect();
-        let choice = choose(soup.local_caps(), &lifted, &planes);
+        let sets: Vec<CapSet> = std::iter::once(0.0)
+            .chain(LIFTS)
+            .map(|l| soup.lifted_caps(l))
+            .collect();
+        let choice = choose(&sets, &planes);
         cap = soup
             .cap_integrator()
             .grid_integrals_where(xs, ys, zs, &|c| choice[c] == 0);
-        for (s, set) in lifted.iter().enumerate() {
-            let id = s as u8 + 1;
+        for (s, set) in sets.iter().enumerate().skip(1) {
+            let id = s as u8;
             if !choice.contains(&id) {
                 continue;
             }
@@ -138,6 +147,8 @@ fn exact_choosing(soup: &Soup, grid: &Grid3, choose: CapChoice) -> Vec<f64> {
 /// Lifts of the cap sets that cells near the soup's own caps may use instead
 /// ([`Soup::lifted_caps`]): cones on either side of each loop.
 const LIFTS: [f64; 2] = [1.0, -1.0];
+// Cap sets are numbered by a byte per cell.
+const _: () = assert!(LIFTS.len() < u8::MAX as usize);
 
 /// Cells whose centre is within this many half-diagonals of a cap look for a cap set
 /// farther away; beyond it a cap costs little (a Gauss–Legendre rule of low order or a far
@@ -145,61 +156,94 @@ const LIFTS: [f64; 2] = [1.0, -1.0];
 const CLEARANCE: f64 = 4.0;
 
 /// For every cell, the cap set whose triangles stay farthest from its centre (in units of
-/// its half-diagonal, up to [`CLEARANCE`]): 0 for the soup's own caps, `s + 1` for
-/// `sets[s]`, ties to the lowest. Only the cost of the cell's cap integral depends on it.
-fn choose_caps(own: &[[DVec3; 3]], sets: &[CapSet], planes: &LocalPlanes) -> Vec<u8> {
-    let n = [0, 1, 2].map(|a| planes.p[a].len() - 1);
+/// its half-diagonal, up to [`CLEARANCE`]): the index in `sets`, whose first is the soup's
+/// own caps; ties to the lowest. Only the cost of the cell's cap integral depends on it.
+fn choose_caps(sets: &[CapSet], planes: &LocalPlanes) -> Vec<u8> {
     let mut choice = vec![0u8; planes.cell_count()];
+    let Some((own, others)) = sets.split_first() else {
+        return choice;
+    };
     let half = 0.5 * planes.cell(0, 0, 0).size().length();
     let reach = CLEARANCE * half;
-    // The cells within `reach` of a triangle's bounding box, with their distance to it.
-    let near = |t: &[DVec3; 3]| -> Vec<(usize, f64)> {
-        let lo = t[0].min(t[1]).min(t[2]) - DVec3::splat(reach);
-        let hi = t[0].max(t[1]).max(t[2]) + DVec3::splat(reach);
-        let mut range = [(0, 0); 3];
-        for a in 0..3 {
-            let p = &planes.p[a];
-            if hi[a] <= p[0] || lo[a] >= p[n[a]] {
-                return Vec::new();
-            }
-            range[a] = (slab(p, lo[a]), slab(p, hi[a]));
-        }
-        let mut out = Vec::new();
-        for k in range[2].0..=range[2].1 {
-            for j in range[1].0..=range[1].1 {
-                for i in range[0].0..=range[0].1 {
-                    let centre = planes.cell(i, j, k).center();
-                    let d = point_triangle_distance(t[0], t[1], t[2], centre);
-                    if d < reach {
-                        out.push(((k * n[1] + j) * n[0] + i, d));
-                    }
-                }
-            }
-        }
-        out
-    };
-    // Per cap set, the nearest distance of the cells within reach, sorted by cell.
-    let nearest = |tris: &[[DVec3; 3]]| -> Vec<(usize, f64)> {
-        let mut pairs: Vec<(usize, f64)> = tris.par_iter().flat_map_iter(near).collect();
-        pairs.par_sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        pairs.dedup_by_key(|p| p.0);
-        pairs
-    };
-    let own_near = nearest(own);
-    let mut best: Vec<f64> = own_near.iter().map(|p| p.1).collect();
-    for (s, set) in sets.iter().enumerate() {
-        let set_near = nearest(set.triangles());
-        for (b, &(cell, _)) in best.iter_mut().zip(&own_near) {
-            let d = set_near
-                .binary_search_by_key(&cell, |p| p.0)
-                .map_or(reach, |at| set_near[at].1);
-            if d > *b {
-                *b = d;
-                choice[cell] = s as u8 + 1;
+    for (cell, own_distance) in cells_near(own, planes, reach) {
+        let centre = planes.cell_at(cell).center();
+        let mut best = own_distance;
+        for (s, set) in others.iter().enumerate() {
+            let d = set.distance_within(centre, reach);
+            if d > best {
+                best = d;
+                choice[cell] = (s + 1) as u8;
             }
         }
     }
     choice
+}
+
+/// The cells whose centre is within `reach` of a cap, with that distance, by cell index:
+/// blocks of cells are split in eight while their centre is within `reach` plus their
+/// half-diagonal of a cap, so the work follows the caps' surface, not their bounding boxes
+/// (a cone over a long loop can fill a box of the grid's size).
+fn cells_near(caps: &CapSet, planes: &LocalPlanes, reach: f64) -> Vec<(usize, f64)> {
+    let n = [0, 1, 2].map(|a| planes.p[a].len() - 1);
+    let block = |lo: [usize; 3], hi: [usize; 3]| {
+        BBox3::new(
+            DVec3::new(planes.p[0][lo[0]], planes.p[1][lo[1]], planes.p[2][lo[2]]),
+            DVec3::new(planes.p[0][hi[0]], planes.p[1][hi[1]], planes.p[2][hi[2]]),
+        )
+    };
+    fn descend(
+        caps: &CapSet,
+        reach: f64,
+        n: [usize; 3],
+        lo: [usize; 3],
+        hi: [usize; 3],
+        block: &impl Fn([usize; 3], [usize; 3]) -> BBox3,
+        out: &mut Vec<(usize, f64)>,
+    ) {
+        let b = block(lo, hi);
+        let spread = 0.5 * b.size().length();
+        let d = caps.distance_within(b.center(), reach + spread);
+        if d >= reach + spread {
+            return;
+        }
+        if (0..3).all(|a| hi[a] - lo[a] == 1) {
+            if d < reach {
+                out.push(((lo[2] * n[1] + lo[1]) * n[0] + lo[0], d));
+            }
+            return;
+        }
+        let mid = [0, 1, 2].map(|a| lo[a] + (hi[a] - lo[a]).div_ceil(2));
+        let halves = |a: usize| {
+            if hi[a] - lo[a] > 1 {
+                vec![(lo[a], mid[a]), (mid[a], hi[a])]
+            } else {
+                vec![(lo[a], hi[a])]
+            }
+        };
+        for &(z0, z1) in &halves(2) {
+            for &(y0, y1) in &halves(1) {
+                for &(x0, x1) in &halves(0) {
+                    descend(caps, reach, n, [x0, y0, z0], [x1, y1, z1], block, out);
+                }
+            }
+        }
+    }
+    // Blocks of 8³ cells in parallel, each descended alone.
+    const BLOCK: usize = 8;
+    let per = n.map(|v| v.div_ceil(BLOCK));
+    let mut cells: Vec<(usize, f64)> = (0..per[0] * per[1] * per[2])
+        .into_par_iter()
+        .flat_map_iter(|t| {
+            let at = [t % per[0], (t / per[0]) % per[1], t / (per[0] * per[1])];
+            let lo = at.map(|v| v * BLOCK);
+            let hi = [0, 1, 2].map(|a| (lo[a] + BLOCK).min(n[a]));
+            let mut out = Vec::new();
+            descend(caps, reach, n, lo, hi, &block, &mut out);
+            out
+        })
+        .collect();
+    cells.par_sort_unstable_by_key(|c| c.0);
+    cells
 }
 
 /// Exact fractions within this of an integer are that integer (see [`snap`]).
@@ -439,15 +483,37 @@ mod tests {
         )
         .unwrap();
         let planes = LocalPlanes::new(&soup, &grid);
-        let sets: Vec<CapSet> = LIFTS.iter().map(|&l| soup.lifted_caps(l)).collect();
-        let choice = choose_caps(soup.local_caps(), &sets, &planes);
-        let lifted = choice.iter().filter(|&&c| c != 0).count();
-        assert!(lifted > 0 && lifted < choice.len(), "{choice:?}");
+        let sets: Vec<CapSet> = [0.0, 1.0, -1.0]
+            .iter()
+            .map(|&l| soup.lifted_caps(l))
+            .collect();
+        let choice = choose_caps(&sets, &planes);
+        for id in 0..3 {
+            assert!(choice.contains(&id), "set {id} unused: {choice:?}");
+        }
+        // The choice is the farthest set (by brute force over the triangles), among the
+        // cells near the own caps.
+        let reach = CLEARANCE * 0.5 * planes.cell(0, 0, 0).size().length();
+        for (c, &chosen) in choice.iter().enumerate() {
+            let centre = planes.cell_at(c).center();
+            let clearance: Vec<f64> = sets
+                .iter()
+                .map(|set| {
+                    set.triangles()
+                        .iter()
+                        .map(|t| winding3d::point_triangle_distance(t[0], t[1], t[2], centre))
+                        .fold(reach, f64::min)
+                })
+                .collect();
+            let best = (0..3).fold(0, |b, s| if clearance[s] > clearance[b] { s } else { b });
+            let expected = if clearance[0] < reach { best } else { 0 };
+            assert_eq!(chosen as usize, expected, "cell {c}: {clearance:?}");
+        }
         let chosen = exact(&soup, &grid);
         let forced: [CapChoice; 3] = [
-            |_, _, p| vec![0; p.cell_count()],
-            |_, _, p| vec![1; p.cell_count()],
-            |_, _, p| vec![2; p.cell_count()],
+            |_, p| vec![0; p.cell_count()],
+            |_, p| vec![1; p.cell_count()],
+            |_, p| vec![2; p.cell_count()],
         ];
         for (set, force) in forced.into_iter().enumerate() {
             let values = exact_choosing(&soup, &grid, force);

@@ -22,7 +22,7 @@ pub struct CapSet {
 
 impl CapSet {
     /// The caps' triangles (local frame), oriented to close the soup as the soup's own caps
-    /// do.
+    /// do, in the order of the cap tree (not the loops').
     pub fn triangles(&self) -> &[[DVec3; 3]] {
         &self.field.tris
     }
@@ -32,13 +32,32 @@ impl CapSet {
         CapIntegrator::for_field(&self.field)
     }
 
-    /// `min_T dist(p, T)` over the caps, or infinity when there are none.
-    pub fn distance(&self, p: DVec3) -> f64 {
-        self.field
-            .tris
-            .iter()
-            .map(|t| point_triangle_distance(t[0], t[1], t[2], p))
-            .fold(f64::INFINITY, f64::min)
+    /// `min(reach, min_T dist(p, T))` over the caps (`reach` when there are none): the cap
+    /// tree skips every node whose bounding ball is `reach`, or the nearest triangle found so
+    /// far, away from `p`.
+    pub fn distance_within(&self, p: DVec3, reach: f64) -> f64 {
+        let nodes = &self.field.nodes;
+        let mut best = reach;
+        let mut stack = if nodes.is_empty() { vec![] } else { vec![0] };
+        while let Some(k) = stack.pop() {
+            let node = &nodes[k];
+            if p.distance(node.center) - node.radius >= best {
+                continue;
+            }
+            match node.children {
+                Some((l, r)) => {
+                    stack.push(r);
+                    stack.push(l);
+                }
+                None => {
+                    let (s, e) = node.range;
+                    for t in &self.field.tris[s..e] {
+                        best = best.min(point_triangle_distance(t[0], t[1], t[2], p));
+                    }
+                }
+            }
+        }
+        best
     }
 }
 
@@ -58,6 +77,8 @@ impl Soup {
             let area: DVec3 = (0..pts.len())
                 .map(|k| 0.5 * (pts[k] - c).cross(pts[(k + 1) % pts.len()] - c))
                 .sum();
+            // A loop that encloses (almost) no vector area, such as a path traversed forth
+            // and back, has no normal worth the name; any direction closes it as well.
             let n = if area.length() > 1e-6 * r * r {
                 area.normalize()
             } else {
@@ -87,24 +108,97 @@ mod tests {
 
     #[test]
     fn lifted_caps_close_the_soup_like_its_own() {
-        // A cube missing its top face: the loop is the top square. Any cap over it gives the
-        // same winding number once its crossings are counted, so Ω_caps differs between cap
-        // sets by 4π exactly where the crossing counts differ.
+        // A cube missing its top face: the loop is the top square.
         let mut tris = cube();
         tris.drain(2..4); // the top face
         let (soup, _) = Soup::from_triangles(&tris).unwrap();
         assert_eq!(soup.report().loops.len(), 1);
-        let own = soup.lifted_caps(0.0);
-        assert_eq!(own.triangles(), soup.local_caps());
+        let sorted = |t: &[[DVec3; 3]]| {
+            let mut v: Vec<[f64; 9]> = t
+                .iter()
+                .map(|t| {
+                    [t[0], t[1], t[2]]
+                        .map(|p| p.to_array())
+                        .concat()
+                        .try_into()
+                        .unwrap()
+                })
+                .collect();
+            v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            v
+        };
+        assert_eq!(
+            sorted(soup.lifted_caps(0.0).triangles()),
+            sorted(soup.local_caps())
+        );
+        let vector_area = |t: &[[DVec3; 3]]| -> DVec3 {
+            t.iter()
+                .map(|t| 0.5 * (t[1] - t[0]).cross(t[2] - t[0]))
+                .sum()
+        };
+        let own_area = vector_area(soup.local_caps());
+        let centre = soup.local_caps()[0][0];
+        let r = soup.local_loops()[0][0].distance(centre);
         for lift in [-1.0, 1.0] {
             let lifted = soup.lifted_caps(lift);
             assert_eq!(lifted.triangles().len(), 4);
-            // The apex is off the loop's plane by the loop's radius, on either side.
+            // Same boundary, so the same vector area.
+            assert!((vector_area(lifted.triangles()) - own_area).length() < 1e-12);
+            // The apex is off the loop's centre by its radius, on the side `lift` says of the
+            // loop's vector area (minus the own caps': a cap runs against its loop).
             let apex = lifted.triangles()[0][0];
-            let plane = soup.local_caps()[0][0];
-            let r = soup.local_loops()[0][0].distance(plane);
-            assert!(((apex - plane).length() - r).abs() < 1e-12);
-            assert!(lifted.distance(plane) > 0.5 * r);
+            let side = (apex - centre).dot(-own_area.normalize());
+            assert!((side - lift * r).abs() < 1e-12, "{side}");
+            // Soup + lifted caps is closed: its solid angles add up to 4π times an integer.
+            for p in [
+                DVec3::new(0.1, -0.2, 0.05),
+                DVec3::new(0.3, 0.1, 0.45),
+                DVec3::new(-0.1, 0.2, 0.9),
+                DVec3::new(0.7, 0.6, -0.2),
+            ] {
+                let caps: f64 = lifted
+                    .triangles()
+                    .iter()
+                    .map(|t| crate::solid_angle(t[0], t[1], t[2], p))
+                    .sum();
+                let w = soup.winding_number_direct(p + soup.origin());
+                let turns = w + caps / (4.0 * std::f64::consts::PI);
+                assert!((turns - turns.round()).abs() < 1e-12, "{p}: {turns}");
+            }
+            assert!(lifted.distance_within(centre, 10.0) > 0.5 * r);
+        }
+    }
+
+    #[test]
+    fn distance_within_is_the_nearest_triangle_up_to_the_reach() {
+        // A loop of 40 edges (a wavy ring), so that the cap tree has several levels.
+        let ring: Vec<DVec3> = (0..40)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 40.0;
+                DVec3::new(a.cos(), a.sin(), 0.2 * (3.0 * a).sin())
+            })
+            .collect();
+        let tris: Vec<[DVec3; 3]> = (0..40)
+            .map(|k| [DVec3::new(0.0, 0.0, -1.0), ring[k], ring[(k + 1) % 40]])
+            .collect();
+        let (soup, _) = Soup::from_triangles(&tris).unwrap();
+        for lift in [-1.0, 0.0, 1.0] {
+            let caps = soup.lifted_caps(lift);
+            for i in 0..200 {
+                let p = DVec3::new(
+                    (i as f64 * 0.37).sin() * 1.5,
+                    (i as f64 * 0.73).cos() * 1.5,
+                    (i as f64 * 0.11).sin(),
+                );
+                let brute = caps
+                    .triangles()
+                    .iter()
+                    .map(|t| point_triangle_distance(t[0], t[1], t[2], p))
+                    .fold(f64::INFINITY, f64::min);
+                for reach in [0.1, 0.5, 10.0] {
+                    assert_eq!(caps.distance_within(p, reach), brute.min(reach));
+                }
+            }
         }
     }
 }

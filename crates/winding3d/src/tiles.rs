@@ -1,12 +1,13 @@
 //! The cap field on a whole tensor grid of sites (cells or points) at once: tiles of 8³
 //! sites share one local expansion of every cap-tree node that is far from the whole tile
-//! (one multipole-to-local translation per tile and node, a polynomial per site); only the
-//! nodes near a tile are evaluated site by site. A one-level fast multipole method.
+//! (one multipole-to-local translation per tile and node, a polynomial per site); the nodes
+//! too near a tile go to its eight halves, each with its own expansion of the nodes far from
+//! it, and so on down to single sites, where the rest is evaluated directly.
 //!
 //! # Tolerance
-//! A node enters a tile's expansion only when [`crate::local_bound`] with the tile's radius
-//! keeps its error below its share of [`crate::CAP_TOLERANCE`]; nodes near the tile go to
-//! the per-site evaluations with their own bounds. The total stays within
+//! A node enters a block's expansion only when [`crate::local_bound`] with the block's
+//! radius keeps its error below its share of [`crate::CAP_TOLERANCE`]; nodes near a single
+//! site go to the per-site evaluations with their own bounds. The total stays within
 //! [`crate::CAP_TOLERANCE`] (plus the estimated part of exchanged integrals for cells cut
 //! by caps, see [`crate::CapIntegrator`]).
 
@@ -171,7 +172,9 @@ impl CapIntegrator<'_> {
     }
 
     /// [`Self::on_sites`] at the sites `s` (index `(k·ny + j)·nx + i`) with `keep(s)`; the
-    /// others are 0, and tiles without a kept site cost nothing.
+    /// others are 0, and tiles without a kept site cost nothing. For cells the kept values
+    /// are those of [`Self::on_sites`] bit for bit; for points, whether a node is expanded
+    /// depends on how many sites need it, so they agree within the tolerance.
     pub(crate) fn on_sites_where(
         &self,
         axes: [Axis<'_>; 3],
@@ -229,7 +232,7 @@ impl CapIntegrator<'_> {
         if !kept.contains(&true) {
             return values;
         }
-        let tile = Block {
+        let tile = Tile {
             axes,
             origin: lo,
             size: [0, 1, 2].map(|a| hi[a] - lo[a]),
@@ -247,7 +250,7 @@ impl CapIntegrator<'_> {
     /// and at a single site by [`Self::box_average_from`] (cells) or the direct sum (points).
     fn block(
         &self,
-        tile: &Block<'_>,
+        tile: &Tile<'_>,
         lo: [usize; 3],
         hi: [usize; 3],
         roots: &[usize],
@@ -379,7 +382,7 @@ impl CapIntegrator<'_> {
 }
 
 /// A tile of sites being evaluated: its axes, first site, extent and which sites are wanted.
-struct Block<'a> {
+struct Tile<'a> {
     axes: &'a [Axis<'a>; 3],
     origin: [usize; 3],
     size: [usize; 3],
@@ -455,6 +458,18 @@ mod tests {
         for (s, (a, b)) in all.iter().zip(&some).enumerate() {
             if keep(s) {
                 assert_eq!(a, b, "cell {s}");
+                // And both are the cell's own box integral, by the single-box path.
+                let (i, j, k) = (s % 12, (s / 12) % 9, s / 108);
+                let cell = crate::BBox3::new(
+                    DVec3::new(xs[i], ys[j], zs[k]),
+                    DVec3::new(xs[i + 1], ys[j + 1], zs[k + 1]),
+                );
+                let size = cell.size();
+                let single = integ.box_integral(&cell) / (size.x * size.y * size.z);
+                assert!(
+                    (single - b).abs() <= 2.0 * 4.0 * PI * (CAP_TOLERANCE + 1e-12),
+                    "cell {s}: {b} vs {single}"
+                );
             } else {
                 assert_eq!(*b, 0.0, "cell {s}");
             }
