@@ -208,7 +208,8 @@ impl<'a> Checker<'a> {
             dirty_edges = (0..self.edges.len() as u32).collect();
         }
         let index = edge_index(&self.edges, pos, self.cell);
-        let found = edge_crossings(&self.edges, pos, index.as_ref(), &dirty_edges);
+        let gap = BOUNDARY_CLEARANCE * self.cell;
+        let found = edge_crossings(&self.edges, pos, index.as_ref(), &dirty_edges, gap);
         if self.checked {
             let is_dirty = |k: u32| dirty_edges.binary_search(&k).is_ok();
             self.crossing.retain(|&(i, j)| !is_dirty(i) && !is_dirty(j));
@@ -261,7 +262,8 @@ pub(crate) fn check_all(
     let edges = work.boundary_edges();
     let index = edge_index(&edges, pos, cell);
     let all: Vec<u32> = (0..edges.len() as u32).collect();
-    let crossing_edges = edge_crossings(&edges, pos, index.as_ref(), &all)
+    let gap = BOUNDARY_CLEARANCE * cell;
+    let crossing_edges = edge_crossings(&edges, pos, index.as_ref(), &all, gap)
         .into_iter()
         .map(|(i, j)| (edges[i as usize], edges[j as usize]))
         .collect();
@@ -302,17 +304,43 @@ fn edge_index(edges: &[[u32; 2]], pos: &[DVec2], cell: f64) -> Option<SegmentInd
     ))
 }
 
-/// True when boundary edges `e` and `f` (node pairs) meet where they must not: anywhere when
-/// they share no node; along a line when they share one (meeting at it is fine); always when
-/// they share both.
-fn edges_meet(e: [u32; 2], f: [u32; 2], pos: &[DVec2]) -> bool {
+/// Boundary edges that share no node and pass closer than this many cell sizes count as
+/// meeting. Exact predicates alone let a node sit on another boundary edge to rounding: two
+/// sides of a thin part projected onto one input segment, their nodes interleaved along it.
+/// The boundary then touches itself, whatever sign the rounding gives the orientation.
+pub(crate) const BOUNDARY_CLEARANCE: f64 = 1e-6;
+
+/// The distance between the closed segments `ab` and `cd` (0 when they meet).
+fn segment_distance(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> f64 {
+    if segments_meet(a, b, c, d) {
+        return 0.0;
+    }
+    let to_segment = |p: DVec2, s: DVec2, t: DVec2| {
+        let e = t - s;
+        let u = if e == DVec2::ZERO {
+            0.0
+        } else {
+            ((p - s).dot(e) / e.length_squared()).clamp(0.0, 1.0)
+        };
+        p.distance(s + u * e)
+    };
+    to_segment(a, c, d)
+        .min(to_segment(b, c, d))
+        .min(to_segment(c, a, b))
+        .min(to_segment(d, a, b))
+}
+
+/// True when boundary edges `e` and `f` (node pairs) meet where they must not: anywhere,
+/// or closer than `gap`, when they share no node; along a line when they share one (meeting
+/// at it is fine); always when they share both.
+fn edges_meet(e: [u32; 2], f: [u32; 2], pos: &[DVec2], gap: f64) -> bool {
     let [a, b] = e;
     let [c, d] = f;
     let (pa, pb) = (pos[a as usize], pos[b as usize]);
     let (pc, pd) = (pos[c as usize], pos[d as usize]);
     let shared = [a, b].iter().filter(|v| **v == c || **v == d).count();
     match shared {
-        0 => segments_meet(pa, pb, pc, pd),
+        0 => segment_distance(pa, pb, pc, pd) < gap,
         1 => {
             let (s, x, y) = if a == c {
                 (pa, pb, pd)
@@ -336,6 +364,7 @@ fn edge_crossings(
     pos: &[DVec2],
     index: Option<&SegmentIndex>,
     of: &[u32],
+    gap: f64,
 ) -> Vec<(u32, u32)> {
     let Some(index) = index else {
         return Vec::new();
@@ -347,7 +376,11 @@ fn edge_crossings(
         .map_init(Vec::new, |near, &i| {
             let [a, b] = edges[i as usize];
             let (pa, pb) = (pos[a as usize], pos[b as usize]);
-            index.query(pa.min(pb), pa.max(pb), near);
+            index.query(
+                pa.min(pb) - DVec2::splat(gap),
+                pa.max(pb) + DVec2::splat(gap),
+                near,
+            );
             let mut out = Vec::new();
             for &j in near.iter() {
                 // Each pair once: from its smaller edge when both are listed.
@@ -355,7 +388,7 @@ fn edge_crossings(
                     continue;
                 }
                 let (lo, hi) = (i.min(j), i.max(j));
-                if edges_meet(edges[lo as usize], edges[hi as usize], pos) {
+                if edges_meet(edges[lo as usize], edges[hi as usize], pos, gap) {
                     out.push((lo, hi));
                 }
             }
@@ -532,7 +565,7 @@ mod tests {
 
     /// The guarantees checked the slow way: every element, every pair of boundary edges,
     /// the winding number of every edge of the other components.
-    fn brute_force(work: &Work, pos: &[DVec2], floor: f64) -> (Problems, Vec<u32>) {
+    fn brute_force(work: &Work, pos: &[DVec2], cell: f64, floor: f64) -> (Problems, Vec<u32>) {
         let corners = |e: usize| work.quads[e].map(|v| pos[v as usize]);
         let bad_elements = (0..work.quads.len())
             .filter(|&e| !element_ok(corners(e)))
@@ -546,7 +579,7 @@ mod tests {
         let mut crossing_edges = Vec::new();
         for i in 0..edges.len() {
             for j in i + 1..edges.len() {
-                if edges_meet(edges[i], edges[j], pos) {
+                if edges_meet(edges[i], edges[j], pos, BOUNDARY_CLEARANCE * cell) {
                     crossing_edges.push((edges[i], edges[j]));
                 }
             }
@@ -655,7 +688,7 @@ mod tests {
                 }
             }
             let (got, poor) = checker.check(&pos);
-            let (want, want_poor) = brute_force(&work, &pos, floor);
+            let (want, want_poor) = brute_force(&work, &pos, 1.0, floor);
             assert_eq!(got, want, "round {round}");
             assert_eq!(poor, want_poor, "round {round}");
             let (all, sjs, _) = check_all(&work, &pos, 1.0, &comps);

@@ -64,7 +64,7 @@ fn check(staircase: &QuadMesh, fitted: &QuadMesh, fractions: &[f64]) {
             if shared == 0 {
                 assert!(
                     !segments_touch(a, b, c, d),
-                    "boundary edges {e:?} and {f:?} meet"
+                    "boundary edges {e:?} and {f:?} meet: {a} {b} {c} {d}"
                 );
             }
         }
@@ -150,6 +150,67 @@ proptest! {
             prop_assert_eq!(fitted.report.pillow_elements, stair.loops().iter().map(|l| l.sides.len()).sum::<usize>());
         }
     }
+}
+
+// A case the property test found in CI (2026-12-23): two overlapping rings, the second
+// open, on a 25 × 25 grid; the fitted boundary crossed itself.
+#[test]
+fn overlapping_rings_keep_a_simple_boundary() {
+    let rings: Vec<Vec<DVec2>> = vec![
+        vec![
+            DVec2::new(0.8575254538672603, 0.7401763532032047),
+            DVec2::new(0.9740204977596938, 1.5809148573032639),
+            DVec2::new(0.13328199365963464, 1.2980080397235607),
+            DVec2::new(-0.5893765018247632, 1.4628348486876028),
+            DVec2::new(-1.0120787088174379, 0.7401763532032049),
+            DVec2::new(-0.6831115216630357, -0.07621716211946528),
+            DVec2::new(0.13328199365963442, -0.3574233635420664),
+            DVec2::new(0.8526878319322855, 0.020770514930553485),
+        ],
+        vec![
+            DVec2::new(1.2886878383565794, 0.42679028730482815),
+            DVec2::new(0.6441747645837272, 0.6503389189993117),
+            DVec2::new(1.0960261850698554, 1.3647537967481476),
+            DVec2::new(0.34296728595228276, 0.9807477835087122),
+            DVec2::new(0.1334420194303746, 1.1424192720673312),
+            DVec2::new(-0.2506473311777689, 1.5436590450001755),
+            DVec2::new(-0.7329564700781734, 1.4862749768656456),
+            DVec2::new(-0.7486411046949701, 0.9318938929447012),
+            DVec2::new(-0.7181231091994571, 0.5735793890968053),
+            DVec2::new(-1.0599672487957243, 0.21609944106080708),
+            DVec2::new(-0.7414453275239372, -0.07385788174062724),
+            DVec2::new(-0.30945890176355567, -0.07189298988302328),
+            DVec2::new(-0.25057210252679035, -0.6898140691077823),
+            DVec2::new(0.1648555067849129, -0.6278442150312915),
+            DVec2::new(0.5079245880074807, -0.4584461296541077),
+            DVec2::new(0.7328542183701285, -0.18009822945730947),
+            DVec2::new(0.6441747645837272, 0.20324165561034452),
+            DVec2::new(1.2886878383565794, 0.42679028730482815),
+        ],
+    ];
+    let (soup, _) = Soup::from_polylines(&rings).unwrap();
+    let (n, shift, t) = (
+        24,
+        (0.8823466286995975, 0.35405863528179304),
+        0.4363138415410345,
+    );
+    let h = 5.0 / n as f64;
+    let grid = Grid::from_origin(
+        DVec2::new(-2.5, -2.5) - DVec2::new(shift.0, shift.1) * h,
+        DVec2::splat(h),
+        n + 1,
+        n + 1,
+    )
+    .unwrap();
+    let (stair, vf) = staircase(&soup, &grid, t, PinchResolution::Keep);
+    let iface = SoupInterface::new(&soup, &grid);
+    let options = FitOptions {
+        pillow: false,
+        hausdorff: false,
+        ..FitOptions::default()
+    };
+    let fitted = meshfit::fit(&stair, &iface, &options).unwrap();
+    check(&stair, &fitted.mesh, vf.values());
 }
 
 // The same mesh, bit for bit, with one thread and with three.
