@@ -1,6 +1,7 @@
 //! The guarantees, checked on every mesh returned: elements strictly convex and counter-
 //! clockwise, the boundary embedded (no two boundary edges meet except consecutive ones at
-//! their shared node, pinch wedges apart, no component inside another's material).
+//! their shared node, nor pass within [`BOUNDARY_CLEARANCE`] cell sizes of each other;
+//! pinch wedges apart, no component inside another's material).
 //!
 //! Together these make the mesh an embedding of its cell complex: with every element
 //! positively oriented, the number of elements covering a point is the winding number of
