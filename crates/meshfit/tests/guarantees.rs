@@ -114,6 +114,19 @@ fn staircase(
     (mesh, vf)
 }
 
+/// The property tests' grid: `(n + 1)²` cells of side `5/n` over [−2.5, 2.5]², shifted
+/// down-left by `shift` cells.
+fn shifted_grid(n: usize, shift: (f64, f64)) -> Grid {
+    let h = 5.0 / n as f64;
+    Grid::from_origin(
+        DVec2::new(-2.5, -2.5) - DVec2::new(shift.0, shift.1) * h,
+        DVec2::splat(h),
+        n + 1,
+        n + 1,
+    )
+    .unwrap()
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
@@ -131,14 +144,7 @@ proptest! {
         pillow in any::<bool>(),
     ) {
         let (soup, _) = Soup::from_polylines(&rings).unwrap();
-        let h = 5.0 / n as f64;
-        let grid = Grid::from_origin(
-            DVec2::new(-2.5, -2.5) - DVec2::new(shift.0, shift.1) * h,
-            DVec2::splat(h),
-            n + 1,
-            n + 1,
-        )
-        .unwrap();
+        let grid = shifted_grid(n, shift);
         let (stair, vf) = staircase(&soup, &grid, t, pinches);
         prop_assume!(!stair.is_empty());
         let iface = SoupInterface::new(&soup, &grid);
@@ -194,14 +200,7 @@ fn overlapping_rings_keep_a_simple_boundary() {
         (0.8823466286995975, 0.35405863528179304),
         0.4363138415410345,
     );
-    let h = 5.0 / n as f64;
-    let grid = Grid::from_origin(
-        DVec2::new(-2.5, -2.5) - DVec2::new(shift.0, shift.1) * h,
-        DVec2::splat(h),
-        n + 1,
-        n + 1,
-    )
-    .unwrap();
+    let grid = shifted_grid(n, shift);
     let (stair, vf) = staircase(&soup, &grid, t, PinchResolution::Keep);
     let iface = SoupInterface::new(&soup, &grid);
     let options = FitOptions {

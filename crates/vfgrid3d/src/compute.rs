@@ -165,7 +165,8 @@ fn choose_caps(sets: &[CapSet], planes: &LocalPlanes) -> Vec<u8> {
     };
     let half = 0.5 * planes.cell(0, 0, 0).size().length();
     let reach = CLEARANCE * half;
-    for (cell, own_distance) in cells_near(own, planes, reach) {
+    let [xs, ys, zs] = &planes.p;
+    for (cell, own_distance) in own.cells_near([xs, ys, zs], reach) {
         let centre = planes.cell_at(cell).center();
         let mut best = own_distance;
         for (s, set) in others.iter().enumerate() {
@@ -177,73 +178,6 @@ fn choose_caps(sets: &[CapSet], planes: &LocalPlanes) -> Vec<u8> {
         }
     }
     choice
-}
-
-/// The cells whose centre is within `reach` of a cap, with that distance, by cell index:
-/// blocks of cells are split in eight while their centre is within `reach` plus their
-/// half-diagonal of a cap, so the work follows the caps' surface, not their bounding boxes
-/// (a cone over a long loop can fill a box of the grid's size).
-fn cells_near(caps: &CapSet, planes: &LocalPlanes, reach: f64) -> Vec<(usize, f64)> {
-    let n = [0, 1, 2].map(|a| planes.p[a].len() - 1);
-    let block = |lo: [usize; 3], hi: [usize; 3]| {
-        BBox3::new(
-            DVec3::new(planes.p[0][lo[0]], planes.p[1][lo[1]], planes.p[2][lo[2]]),
-            DVec3::new(planes.p[0][hi[0]], planes.p[1][hi[1]], planes.p[2][hi[2]]),
-        )
-    };
-    fn descend(
-        caps: &CapSet,
-        reach: f64,
-        n: [usize; 3],
-        lo: [usize; 3],
-        hi: [usize; 3],
-        block: &impl Fn([usize; 3], [usize; 3]) -> BBox3,
-        out: &mut Vec<(usize, f64)>,
-    ) {
-        let b = block(lo, hi);
-        let spread = 0.5 * b.size().length();
-        let d = caps.distance_within(b.center(), reach + spread);
-        if d >= reach + spread {
-            return;
-        }
-        if (0..3).all(|a| hi[a] - lo[a] == 1) {
-            if d < reach {
-                out.push(((lo[2] * n[1] + lo[1]) * n[0] + lo[0], d));
-            }
-            return;
-        }
-        let mid = [0, 1, 2].map(|a| lo[a] + (hi[a] - lo[a]).div_ceil(2));
-        let halves = |a: usize| {
-            if hi[a] - lo[a] > 1 {
-                vec![(lo[a], mid[a]), (mid[a], hi[a])]
-            } else {
-                vec![(lo[a], hi[a])]
-            }
-        };
-        for &(z0, z1) in &halves(2) {
-            for &(y0, y1) in &halves(1) {
-                for &(x0, x1) in &halves(0) {
-                    descend(caps, reach, n, [x0, y0, z0], [x1, y1, z1], block, out);
-                }
-            }
-        }
-    }
-    // Blocks of 8³ cells in parallel, each descended alone.
-    const BLOCK: usize = 8;
-    let per = n.map(|v| v.div_ceil(BLOCK));
-    let mut cells: Vec<(usize, f64)> = (0..per[0] * per[1] * per[2])
-        .into_par_iter()
-        .flat_map_iter(|t| {
-            let at = [t % per[0], (t / per[0]) % per[1], t / (per[0] * per[1])];
-            let lo = at.map(|v| v * BLOCK);
-            let hi = [0, 1, 2].map(|a| (lo[a] + BLOCK).min(n[a]));
-            let mut out = Vec::new();
-            descend(caps, reach, n, lo, hi, &block, &mut out);
-            out
-        })
-        .collect();
-    cells.par_sort_unstable_by_key(|c| c.0);
-    cells
 }
 
 /// Exact fractions within this of an integer are that integer (see [`snap`]).

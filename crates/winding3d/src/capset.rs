@@ -7,12 +7,14 @@
 //! [`crate::CapIntegrator`]); the choice of cap per box only moves the cost.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::Soup;
 use crate::cap::CapField;
 use crate::cellint::CapIntegrator;
 use crate::geom::point_triangle_distance;
 use crate::soup::collinear;
+use crate::tiles::octants;
 
 /// A set of cone caps over a soup's boundary loops, in the soup's local frame.
 #[derive(Clone, Debug)]
@@ -58,6 +60,61 @@ impl CapSet {
             }
         }
         best
+    }
+
+    /// The cells between the planes `planes` (local frame, index `(k·ny + j)·nx + i`) whose
+    /// centre is within `reach` of a cap, with that distance, by cell index. Blocks of cells
+    /// are split in eight while their centre is within `reach` plus their half-diagonal of
+    /// a cap, so the work follows the caps' surface, not their bounding boxes (a cone over a
+    /// long loop can fill a box of the grid's size). Parallel over blocks of 8³ cells.
+    pub fn cells_near(&self, planes: [&[f64]; 3], reach: f64) -> Vec<(usize, f64)> {
+        const BLOCK: usize = 8;
+        let n = planes.map(|p| p.len().saturating_sub(1));
+        if n.contains(&0) {
+            return Vec::new();
+        }
+        let per = n.map(|v| v.div_ceil(BLOCK));
+        let mut cells: Vec<(usize, f64)> = (0..per[0] * per[1] * per[2])
+            .into_par_iter()
+            .flat_map_iter(|t| {
+                let at = [t % per[0], (t / per[0]) % per[1], t / (per[0] * per[1])];
+                let lo = at.map(|v| v * BLOCK);
+                let hi = [0, 1, 2].map(|a| (lo[a] + BLOCK).min(n[a]));
+                let mut out = Vec::new();
+                self.descend(planes, n, reach, lo, hi, &mut out);
+                out
+            })
+            .collect();
+        cells.par_sort_unstable_by_key(|c| c.0);
+        cells
+    }
+
+    fn descend(
+        &self,
+        planes: [&[f64]; 3],
+        n: [usize; 3],
+        reach: f64,
+        lo: [usize; 3],
+        hi: [usize; 3],
+        out: &mut Vec<(usize, f64)>,
+    ) {
+        let corner =
+            |at: [usize; 3]| DVec3::new(planes[0][at[0]], planes[1][at[1]], planes[2][at[2]]);
+        let (min, max) = (corner(lo), corner(hi));
+        let spread = 0.5 * min.distance(max);
+        let d = self.distance_within(0.5 * (min + max), reach + spread);
+        if d >= reach + spread {
+            return;
+        }
+        if (0..3).all(|a| hi[a] - lo[a] == 1) {
+            if d < reach {
+                out.push(((lo[2] * n[1] + lo[1]) * n[0] + lo[0], d));
+            }
+            return;
+        }
+        for (l, h) in octants(lo, hi) {
+            self.descend(planes, n, reach, l, h, out);
+        }
     }
 }
 
@@ -198,6 +255,39 @@ mod tests {
                 for reach in [0.1, 0.5, 10.0] {
                     assert_eq!(caps.distance_within(p, reach), brute.min(reach));
                 }
+            }
+            // The cells near the caps: every cell centre within reach, and no other, on a
+            // grid of 19 × 13 × 11 cells (blocks of 8³ cells and their halves, cut short).
+            let planes = |n: usize, lo: f64, hi: f64| -> Vec<f64> {
+                (0..=n)
+                    .map(|i| lo + (hi - lo) * i as f64 / n as f64)
+                    .collect()
+            };
+            let (xs, ys, zs) = (
+                planes(19, -1.6, 1.7),
+                planes(13, -1.5, 1.4),
+                planes(11, -1.2, 0.9),
+            );
+            let reach = 0.3;
+            let near = caps.cells_near([&xs, &ys, &zs], reach);
+            let mut expected = Vec::new();
+            for k in 0..11 {
+                for j in 0..13 {
+                    for i in 0..19 {
+                        let c = 0.5
+                            * DVec3::new(xs[i] + xs[i + 1], ys[j] + ys[j + 1], zs[k] + zs[k + 1]);
+                        let d = caps.distance_within(c, reach);
+                        if d < reach {
+                            expected.push(((k * 13 + j) * 19 + i, d));
+                        }
+                    }
+                }
+            }
+            assert!(expected.len() > 50 && expected.len() < 19 * 13 * 11 / 2);
+            assert_eq!(near.len(), expected.len());
+            for (a, b) in near.iter().zip(&expected) {
+                assert_eq!(a.0, b.0);
+                assert!((a.1 - b.1).abs() < 1e-15, "{a:?} {b:?}");
             }
         }
     }

@@ -362,23 +362,32 @@ impl CapIntegrator<'_> {
         if near.is_empty() {
             return;
         }
-        // The eight halves (fewer along an axis of one site).
-        let mid = [0, 1, 2].map(|a| lo[a] + (hi[a] - lo[a]).div_ceil(2));
-        let halves = |a: usize| {
-            if hi[a] - lo[a] > 1 {
-                vec![(lo[a], mid[a]), (mid[a], hi[a])]
-            } else {
-                vec![(lo[a], hi[a])]
-            }
-        };
-        for &(z0, z1) in &halves(2) {
-            for &(y0, y1) in &halves(1) {
-                for &(x0, x1) in &halves(0) {
-                    self.block(tile, [x0, y0, z0], [x1, y1, z1], &near, values, scratch);
-                }
+        for (l, h) in octants(lo, hi) {
+            self.block(tile, l, h, &near, values, scratch);
+        }
+    }
+}
+
+/// The eight halves of the index box `lo..hi` (fewer along an axis one index wide), the
+/// lower half first, z slowest.
+pub(crate) fn octants(lo: [usize; 3], hi: [usize; 3]) -> Vec<([usize; 3], [usize; 3])> {
+    let halves = |a: usize| {
+        let mid = lo[a] + (hi[a] - lo[a]).div_ceil(2);
+        if hi[a] - lo[a] > 1 {
+            vec![(lo[a], mid), (mid, hi[a])]
+        } else {
+            vec![(lo[a], hi[a])]
+        }
+    };
+    let mut out = Vec::with_capacity(8);
+    for &(z0, z1) in &halves(2) {
+        for &(y0, y1) in &halves(1) {
+            for &(x0, x1) in &halves(0) {
+                out.push(([x0, y0, z0], [x1, y1, z1]));
             }
         }
     }
+    out
 }
 
 /// A tile of sites being evaluated: its axes, first site, extent and which sites are wanted.
