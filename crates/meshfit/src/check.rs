@@ -13,6 +13,7 @@ use rayon::prelude::*;
 
 use crate::index::{SegmentIndex, bucket_grid};
 use crate::interface::soup::orient;
+use crate::report::point_segment_distance;
 use crate::smooth::sj;
 use crate::topology::{Incidences, Work};
 
@@ -311,24 +312,21 @@ fn edge_index(edges: &[[u32; 2]], pos: &[DVec2], cell: f64) -> Option<SegmentInd
 /// The boundary then touches itself, whatever sign the rounding gives the orientation.
 pub(crate) const BOUNDARY_CLEARANCE: f64 = 1e-6;
 
-/// The distance between the closed segments `ab` and `cd` (0 when they meet).
-fn segment_distance(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> f64 {
+/// True when the closed segments `ab` and `cd` meet (exact) or pass closer than `gap`.
+fn segments_within(a: DVec2, b: DVec2, c: DVec2, d: DVec2, gap: f64) -> bool {
     if segments_meet(a, b, c, d) {
-        return 0.0;
+        return true;
     }
-    let to_segment = |p: DVec2, s: DVec2, t: DVec2| {
-        let e = t - s;
-        let u = if e == DVec2::ZERO {
-            0.0
-        } else {
-            ((p - s).dot(e) / e.length_squared()).clamp(0.0, 1.0)
-        };
-        p.distance(s + u * e)
-    };
-    to_segment(a, c, d)
-        .min(to_segment(b, c, d))
-        .min(to_segment(c, a, b))
-        .min(to_segment(d, a, b))
+    // Most candidate pairs from the index are far apart: their boxes say so.
+    let (lo1, hi1, lo2, hi2) = (a.min(b), a.max(b), c.min(d), c.max(d));
+    if (lo2 - hi1).max_element() >= gap || (lo1 - hi2).max_element() >= gap {
+        return false;
+    }
+    point_segment_distance(a, c, d)
+        .min(point_segment_distance(b, c, d))
+        .min(point_segment_distance(c, a, b))
+        .min(point_segment_distance(d, a, b))
+        < gap
 }
 
 /// True when boundary edges `e` and `f` (node pairs) meet where they must not: anywhere,
@@ -341,7 +339,7 @@ fn edges_meet(e: [u32; 2], f: [u32; 2], pos: &[DVec2], gap: f64) -> bool {
     let (pc, pd) = (pos[c as usize], pos[d as usize]);
     let shared = [a, b].iter().filter(|v| **v == c || **v == d).count();
     match shared {
-        0 => segment_distance(pa, pb, pc, pd) < gap,
+        0 => segments_within(pa, pb, pc, pd, gap),
         1 => {
             let (s, x, y) = if a == c {
                 (pa, pb, pd)

@@ -127,6 +127,12 @@ impl Soup {
     /// either side: a point on the flat cap at distance `δ` from the loop is `δ / √2` from
     /// one of them.
     pub fn lifted_caps(&self, lift: f64) -> CapSet {
+        if lift == 0.0 {
+            // The soup's own caps: their field (tree and moments) is built already.
+            return CapSet {
+                field: self.cap_field().clone(),
+            };
+        }
         let mut caps = Vec::new();
         for pts in self.local_loops() {
             let c = pts.iter().copied().sum::<DVec3>() / pts.len() as f64;

@@ -270,7 +270,7 @@ impl CapIntegrator<'_> {
         if sites.is_empty() {
             return;
         }
-        if sites.len() == 1 && (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]) == 1 {
+        if (0..3).all(|a| hi[a] - lo[a] == 1) {
             let (i, j, k) = sites[0];
             let (x0, x1) = axes[0].extent(i);
             let (y0, y1) = axes[1].extent(j);
