@@ -159,7 +159,9 @@ pub enum Command {
 #[derive(Args, Clone, Debug)]
 pub struct FitArgs {
     /// Write the staircase of cells, not fitted to the geometry.
-    #[arg(long, conflicts_with_all = ["pillow", "no_pillow", "smooth_iters", "min_quality"])]
+    #[arg(long, conflicts_with_all = [
+        "pillow", "no_pillow", "refine_boundary", "no_refine_boundary", "smooth_iters", "min_quality"
+    ])]
     pub stair: bool,
     /// A layer of elements along the boundary before projecting (the default).
     #[arg(long, conflicts_with = "no_pillow")]
@@ -167,6 +169,13 @@ pub struct FitArgs {
     /// No pillow layer.
     #[arg(long)]
     pub no_pillow: bool,
+    /// Split every boundary side of the cells in three, so the boundary has a node every
+    /// third of a cell side (the default).
+    #[arg(long, conflicts_with = "no_refine_boundary")]
+    pub refine_boundary: bool,
+    /// One boundary node per cell side (faster, coarser).
+    #[arg(long)]
+    pub no_refine_boundary: bool,
     /// Smoothing passes at most [default: 30].
     #[arg(long, value_name = "N")]
     pub smooth_iters: Option<usize>,

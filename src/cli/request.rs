@@ -279,6 +279,9 @@ pub fn mesh_request(
             pillow: !fit.no_pillow,
             ..Default::default()
         };
+        if fit.refine_boundary || fit.no_refine_boundary {
+            options.refine_boundary = fit.refine_boundary;
+        }
         if let Some(n) = fit.smooth_iters {
             options.smooth_iters = n;
         }

@@ -445,9 +445,15 @@ pub fn hex_request(
     min_cells: usize,
     fit: &FitArgs,
 ) -> anyhow::Result<HexRequest> {
-    if fit.pillow || fit.no_pillow || fit.smooth_iters.is_some() || fit.min_quality.is_some() {
+    if fit.pillow
+        || fit.no_pillow
+        || fit.refine_boundary
+        || fit.no_refine_boundary
+        || fit.smooth_iters.is_some()
+        || fit.min_quality.is_some()
+    {
         bail!(
-            "--pillow, --no-pillow, --smooth-iters and --min-quality fit planar meshes; a hex mesh is the voxels themselves (--stair)"
+            "--pillow, --no-pillow, --refine-boundary, --no-refine-boundary, --smooth-iters and --min-quality fit planar meshes; a hex mesh is the voxels themselves (--stair)"
         );
     }
     let triple = |b: &Betti, option: &str| -> anyhow::Result<[usize; 3]> {

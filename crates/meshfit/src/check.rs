@@ -635,7 +635,7 @@ mod tests {
     fn incremental_checks_agree_with_brute_force() {
         let mesh = picture_mesh(PICTURE, PinchMode::Keep);
         let info = BoundaryInfo::new(&mesh);
-        let work = Work::new(&mesh, info, true);
+        let work = Work::new(&mesh, info, true, 0.8);
         assert_eq!(work.pinch_wedges.len(), 1, "the picture has one kept pinch");
         let incid = work.incidences();
         let comps = Components::new(&work);

@@ -23,7 +23,7 @@ pub enum ErrorKind {
         /// Why it is refused.
         reason: &'static str,
     },
-    /// Occurs when even the fully relaxed mesh (the pillowed staircase) fails a guarantee;
+    /// Occurs when even the fully relaxed mesh (the pillowed staircase, refined or not) fails a guarantee;
     /// it never should, and no mesh is returned rather than a broken one.
     #[error("no valid fitted mesh: {0}")]
     GuaranteeFailed(String),

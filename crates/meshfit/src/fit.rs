@@ -14,7 +14,7 @@ use crate::report::{
     AreaReport, BoundaryReport, FitReport, NodeNote, Quality, Shortfall, distance_along, hausdorff,
 };
 use crate::smooth::{Motion, Smoother, sj};
-use crate::topology::{BoundaryInfo, NONE, Role, Work};
+use crate::topology::{BoundaryInfo, NONE, Role, SAFE_INSET, Work};
 
 /// Options of [`fit`]. The defaults are what `vfmesh mesh` uses.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,13 +24,23 @@ pub struct FitOptions {
     /// pillowing, `-p`), so that cells with two or three boundary sides get interior nodes.
     /// Default `true`.
     pub pillow: bool,
+    /// Split every boundary side of the cells in three before pillowing (all-quad templates
+    /// inside the boundary cells), so that the fitted boundary has a node every third of a
+    /// cell side and follows the interface between the cells' corners. Cells whose template
+    /// would have an element below a scaled Jacobian of 0.35 (with the pillow's insets)
+    /// stay whole. About twice the elements along the boundary and twice the fitting time;
+    /// on the glyphs the 99th percentile of the boundary's distance to the curves falls from
+    /// 0.14 h to 0.006 h. Default `true`.
+    pub refine_boundary: bool,
     /// At most this many optimisation passes (each over every node near an element below
     /// the target). Default 30.
     pub smooth_iters: usize,
     /// The quality floor (Sculpt's guaranteed quality, `--min-quality`): where smoothing
     /// leaves an element below this scaled Jacobian, the boundary nodes around it move back
     /// toward their staircase positions until it is not (fidelity gives way to quality).
-    /// Guaranteed when the fully relaxed mesh (the pillowed staircase, 0.66) meets it;
+    /// Guaranteed when the fully relaxed mesh meets it (the pillowed staircase, 0.66; with
+    /// the boundary refinement its templates are kept at 0.35 or more with the pillow's
+    /// insets, 0.46 on messy Chesapeake at 1024²);
     /// elements still below are reported ([`FitReport::shortfalls`]). In `(−1, 1]`.
     /// Default 0.3.
     pub min_quality: f64,
@@ -56,6 +66,7 @@ impl Default for FitOptions {
     fn default() -> Self {
         FitOptions {
             pillow: true,
+            refine_boundary: true,
             smooth_iters: 30,
             min_quality: 0.3,
             target_quality: 0.5,
@@ -129,6 +140,14 @@ const RELAX_PASSES: usize = 3;
 /// Fits `staircase` (the mesh of retained cells, [`QuadMesh::extract`] or
 /// [`quadout::build_mesh`], any pinch mode) to `interface`.
 ///
+/// 0. **Refine** (with [`FitOptions::refine_boundary`]): every boundary side of a cell is
+///    split in three by an all-quad template inside the cell (chosen by which of its sides
+///    are on the boundary), the template's interior nodes placed for the best worst scaled
+///    Jacobian in the cell's shape; a cell whose template stays below 0.35 is left whole.
+///    The steps below then work on this mesh; the nodes added on a split side are projected
+///    after the others, from their place on the chord between where the side's ends went,
+///    along the chord's normal, and relax toward that chord (so a refined side never does
+///    worse than an unrefined one before its ends move).
 /// 1. **Pillow** (with [`FitOptions::pillow`]): every boundary node gets one copy per
 ///    wedge of elements around it (two at a kept pinch point, one at each copy of a split
 ///    one); the elements use the copies, and each boundary side `a → b` gets a new element
@@ -158,7 +177,7 @@ const RELAX_PASSES: usize = 3;
 ///    around it) move back toward their staircase positions in steps of a quarter, the
 ///    free nodes around them re-optimised, for up to thirty rounds; then whole
 ///    neighbourhoods go home at once for up to thirty more; then, if ever needed, every
-///    node (the pillowed staircase, valid by construction). Every element is checked once
+///    node (the pillowed staircase, refined or not, valid by construction). Every element is checked once
 ///    more at the end, and the Betti numbers compared with the staircase's.
 ///
 /// Cell and node fields of `staircase` are carried over by provenance (a pillow element
@@ -186,12 +205,29 @@ fn fit_in_pool<I: Interface>(
     let h = grid.cell_size();
     let radius = h.length();
     let cell = h.x.max(h.y);
+    // The safe offsets of a refined mesh are a third as large: its smallest elements are.
+    let inset = h.x.min(h.y) / if options.refine_boundary { 3.0 } else { 1.0 };
+    let refined = if options.refine_boundary {
+        let pillow_inset = if options.pillow {
+            SAFE_INSET * inset
+        } else {
+            0.0
+        };
+        Some(crate::refine::refine_boundary(staircase, pillow_inset)?)
+    } else {
+        None
+    };
+    let refined_sides = refined.as_ref().map_or(0, |r| r.split_sides);
+    let base = refined.as_ref().map_or(staircase, |r| &r.mesh);
     // The staircase's Betti numbers (the fitted mesh must have them) alongside the working
     // mesh: both are serial passes over the whole mesh.
     let (mut work, expected) = rayon::join(
-        || Work::new(staircase, BoundaryInfo::new(staircase), options.pillow),
+        || Work::new(base, BoundaryInfo::new(base), options.pillow, inset),
         || staircase.betti(),
     );
+    if let Some(r) = refined {
+        work.chords = r.chords;
+    }
     let n0 = work.staircase_nodes;
     let n = work.num_nodes();
 
@@ -208,6 +244,8 @@ fn fit_in_pool<I: Interface>(
     } else {
         Vec::new()
     };
+    // The nodes on split sides first, so that corners can take them too.
+    project::project_chords(&work, &mut targets, interface, radius);
     let (_, missed) = project::snap_corners(&work, &mut targets, &corners, radius, 0.5 * radius);
     // The working positions start at the safe ones (the staircase, copies inset).
     let mut pos = std::mem::take(&mut work.pos);
@@ -347,6 +385,15 @@ fn fit_in_pool<I: Interface>(
             }
             home.extend_from_slice(&q);
             for &v in &q {
+                // A node on a split side is home on the chord of the side's ends: those move
+                // back too, or the chord (and the element) would never reach the safe mesh.
+                if let Some([a, b]) = work.chord_ends(v) {
+                    if hard {
+                        home.extend([a, b]);
+                    } else {
+                        relax.extend([a, b].into_iter().filter(|&u| is_boundary(u)));
+                    }
+                }
                 for (f, _) in incid.get(v) {
                     let around = work.quads[f as usize];
                     if hard {
@@ -385,8 +432,10 @@ fn fit_in_pool<I: Interface>(
         for &v in &relax {
             set_alpha(v, &|a| (a + RELAX_STEP).min(1.0));
         }
+        // In node order: the ends of a split side (staircase nodes) come before the nodes
+        // added on it, whose home is on the chord between the ends' new positions.
         for (&v, &(a, f)) in &relaxed {
-            pos[v as usize] = f.lerp(work.safe[v as usize], a);
+            pos[v as usize] = f.lerp(work.home(v, &pos), a);
         }
         // Re-optimise the free nodes, boundary held: from a tangle the search raises the
         // worst element around each node; a valid neighbourhood never becomes invalid.
@@ -508,6 +557,7 @@ fn fit_in_pool<I: Interface>(
     }
     let report = FitReport {
         pillow: options.pillow,
+        refined_sides,
         nodes: mesh.num_nodes(),
         elements: mesh.num_elements(),
         pillow_elements,

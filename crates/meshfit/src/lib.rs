@@ -5,7 +5,8 @@
 //! `quadout` meshes the retained cells as they are, a staircase. [`fit`] turns that mesh
 //! into one an analyst would run, as Sculpt does after choosing its cells: a layer of
 //! elements along the boundary (pillowing), boundary nodes on the interface (with corners
-//! kept), smoothing until every element passes a scaled-Jacobian target. The interface is
+//! kept, every boundary side split in three), smoothing until every element passes a
+//! scaled-Jacobian target. The interface is
 //! the level set `w = ½` of the generalized winding number of the input soup
 //! ([`SoupInterface`]) or, for a fraction grid without geometry, the one reconstructed from
 //! the fractions ([`FractionInterface`]).
@@ -27,10 +28,13 @@
 //!   interface ([`Interface::level`]).
 //! - Lengths relative to "the cell" use the grid's cell size `(hx, hy)`; the projection
 //!   radius is the cell diagonal `|(hx, hy)|` (`h√2` for square cells).
-//! - Node and element numbering: the staircase's nodes and elements keep their ids; pillow
-//!   copies follow the staircase nodes (by node, then wedge), pillow elements follow the
-//!   staircase elements (loop by loop, side by side). Provenance (the grid node of every
-//!   node, the grid cell of every element) is the staircase's.
+//! - Node and element numbering: the staircase's nodes and elements keep their ids; with
+//!   the boundary refinement, the nodes and elements of the cells' templates follow them
+//!   (cell by cell; a refined cell's first template element keeps the cell's element id);
+//!   pillow copies follow all these nodes (by node, then wedge), pillow elements follow
+//!   the elements (loop by loop, side by side). Provenance (the grid node of every node,
+//!   the grid cell of every element) is the staircase's; a template node comes from the
+//!   grid node of its cell's nearest corner.
 //! - Results do not depend on the number of rayon threads.
 //!
 //! # Example
@@ -79,6 +83,7 @@ mod fit;
 mod index;
 pub mod interface;
 mod project;
+mod refine;
 mod report;
 mod smooth;
 mod topology;

@@ -67,13 +67,17 @@ impl Targets {
 /// Projects every boundary node of `work` (positions = staircase) onto the interface:
 /// along its outward normal first, then along the normal turned by ±45°, each within
 /// `radius` of the node. The nearest point found wins.
+/// Nodes added on split sides (a refined boundary) are left for [`project_chords`].
 pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Targets {
     let nodes: Vec<u32> = (0..work.staircase_nodes as u32)
         .filter(|&v| work.role[v as usize] == Role::Boundary)
         .collect();
-    let targets = nodes
+    let targets: Vec<Target> = nodes
         .par_iter()
         .map(|&v| {
+            if work.chord_ends(v).is_some() {
+                return Target::None;
+            }
             let v = v as usize;
             let (prev, next) = (work.prev[v], work.next[v]);
             if prev == NONE || next == NONE {
@@ -97,6 +101,43 @@ pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Targe
         })
         .collect();
     Targets { nodes, targets }
+}
+
+/// Projects the nodes added on split sides (a refined boundary), once the other boundary
+/// nodes have their targets (before corners are kept, which may take these nodes too):
+/// each starts from its place on the chord
+/// between where the side's two ends went and is projected along the chord's normal (so
+/// the nodes of a side stay in order along it, as the ends do), within `radius` of its own
+/// staircase position. One that finds no interface stays on the chord.
+pub(crate) fn project_chords(
+    work: &Work,
+    targets: &mut Targets,
+    iface: &impl Interface,
+    radius: f64,
+) {
+    let at = |v: u32| match targets.get(v) {
+        Target::Projected(p) | Target::Corner(p) => p,
+        _ => work.pos[v as usize],
+    };
+    let found: Vec<(u32, Target)> = work
+        .chords
+        .par_iter()
+        .map(|&(v, [a, b], t)| {
+            let (pa, pb) = (at(a), at(b));
+            let start = pa.lerp(pb, t);
+            let d = pb - pa;
+            let normal = DVec2::new(d.y, -d.x).normalize_or_zero();
+            let home = work.pos[v as usize];
+            let target = iface
+                .project_along(start, normal, radius)
+                .filter(|p| p.distance(home) <= radius)
+                .unwrap_or(start);
+            (v, Target::Projected(target))
+        })
+        .collect();
+    for (v, t) in found {
+        targets.set(v, t);
+    }
 }
 
 /// Puts the corners of the interface on boundary nodes: each corner goes to the boundary

@@ -135,6 +135,8 @@ pub struct AreaReport {
 pub struct FitReport {
     /// Whether a pillow layer was inserted.
     pub pillow: bool,
+    /// Boundary sides of the cells split in three (`FitOptions::refine_boundary`; 0 without).
+    pub refined_sides: usize,
     /// Nodes of the fitted mesh.
     pub nodes: usize,
     /// Elements of the fitted mesh.
@@ -162,7 +164,7 @@ pub struct FitReport {
     pub smoothing_passes: usize,
     /// Relaxation rounds needed to meet the guarantees (0 when the smoothed mesh met them).
     pub relax_rounds: usize,
-    /// True when the relaxation fell back to the fully relaxed mesh (the pillowed staircase).
+    /// True when the relaxation fell back to the fully relaxed mesh (the pillowed staircase, refined or not).
     pub fell_back: bool,
 }
 
@@ -175,6 +177,13 @@ impl std::fmt::Display for FitReport {
             "  Fitted mesh:          {} nodes, {} elements ({} pillow)",
             self.nodes, self.elements, self.pillow_elements
         )?;
+        if self.refined_sides > 0 {
+            writeln!(
+                f,
+                "  Boundary refinement:  {} cell sides split in three",
+                self.refined_sides
+            )?;
+        }
         writeln!(f, "  Min Scaled Jacobian:  {}", opt(q.min_scaled_jacobian))?;
         writeln!(f, "  Avg Scaled Jacobian:  {}", opt(q.avg_scaled_jacobian))?;
         writeln!(

@@ -139,6 +139,8 @@ pub(crate) struct Work {
     pub staircase_elements: usize,
     /// Kept pinch nodes with each wedge's `(incoming from, outgoing to)` boundary neighbours.
     pub pinch_wedges: Vec<(u32, Vec<(u32, u32)>)>,
+    /// The nodes a boundary refinement added on split sides, by node (empty without).
+    pub chords: Vec<crate::refine::Chord>,
 }
 
 /// Offset of a pillow copy from its boundary node in the fully relaxed (safe) mesh, in
@@ -156,24 +158,25 @@ fn with_room<T>(room: usize, items: impl ExactSizeIterator<Item = T>) -> Vec<T> 
 }
 
 impl Work {
-    /// The working mesh of `mesh` with one layer of pillow elements along every loop when
-    /// `pillow`, else the staircase itself. Positions start at the safe positions.
-    pub(crate) fn new(mesh: &QuadMesh, info: BoundaryInfo, pillow: bool) -> Work {
-        let grid = mesh.grid();
-        let hmin = grid.cell_size().x.min(grid.cell_size().y);
+    /// The working mesh of `mesh` (a staircase, or one refined along its boundary) with one
+    /// layer of pillow elements along every loop when `pillow`, else the mesh itself.
+    /// Positions start at the safe positions. `inset` is the length the safe offsets
+    /// ([`SAFE_INSET`], [`SAFE_SPLIT`]) are measured in: the smaller cell side, a third of it
+    /// for a refined mesh (whose smallest elements are a third of a cell).
+    pub(crate) fn new(mesh: &QuadMesh, info: BoundaryInfo, pillow: bool, inset: f64) -> Work {
+        let hmin = inset;
         let n0 = mesh.num_nodes();
         let m0 = mesh.num_elements();
         let quads0 = mesh.quads();
-        let grid_pos = |v: usize| {
-            let (i, j) = mesh.node_grid_coords(v as u32);
-            grid.node(i, j)
-        };
+        let grid_pos = |v: usize| mesh.nodes()[v];
         // Node -> (element, corner) incidences of the boundary nodes (the fans need no more).
         let incid = Incidences::new(quads0, n0, |v| info.visits[v as usize] > 0);
         // Split pinch copies: boundary nodes sharing their grid node with another node.
         let mut split = vec![false; n0];
         for v in 1..n0 {
-            if mesh.node_grid_indices()[v] == mesh.node_grid_indices()[v - 1] {
+            if mesh.node_grid_indices()[v] == mesh.node_grid_indices()[v - 1]
+                && mesh.nodes()[v] == mesh.nodes()[v - 1]
+            {
                 split[v] = true;
                 split[v - 1] = true;
             }
@@ -372,6 +375,29 @@ impl Work {
             staircase_nodes: n0,
             staircase_elements: m0,
             pinch_wedges,
+            chords: Vec::new(),
+        }
+    }
+
+    /// The ends of the split side node `v` was added on, if it was.
+    pub(crate) fn chord_ends(&self, v: u32) -> Option<[u32; 2]> {
+        self.chords
+            .binary_search_by_key(&v, |c| c.0)
+            .ok()
+            .map(|k| self.chords[k].1)
+    }
+
+    /// Where node `v` relaxes to at positions `pos`: a node added on a split side goes to
+    /// its place on the chord between the side's two ends (where the unrefined mesh would
+    /// have its boundary), any other node to its safe position. Once the ends are home, so is
+    /// the chord: the fully relaxed mesh is the safe one either way.
+    pub(crate) fn home(&self, v: u32, pos: &[DVec2]) -> DVec2 {
+        match self.chords.binary_search_by_key(&v, |c| c.0) {
+            Ok(k) => {
+                let (_, [a, b], t) = self.chords[k];
+                pos[a as usize].lerp(pos[b as usize], t)
+            }
+            Err(_) => self.safe[v as usize],
         }
     }
 
@@ -513,7 +539,7 @@ pub(crate) mod tests {
             for pillow in [false, true] {
                 let mesh = picture_mesh(PICTURE, pinches);
                 let info = BoundaryInfo::new(&mesh);
-                let work = Work::new(&mesh, info, pillow);
+                let work = Work::new(&mesh, info, pillow, 0.8);
                 let n = work.num_nodes();
                 let incid = work.incidences();
                 for v in 0..n as u32 {

@@ -30,7 +30,8 @@ fn glyph_topology(lines: &[Vec<DVec2>]) -> [usize; 2] {
 // wide) to 480 x 120, each at the threshold --betti chooses for the clean topology (0.5
 // there), and on 120 x 30 (the pipeline tests' grid), where the widest range with the
 // clean topology is around 0.33: cells a third full are kept, the hole wedges of & @ g %
-// close up in the staircase and the fitted boundary must leave them (weaker bounds below).
+// close up in the staircase and the fitted boundary must leave them (a weaker area bound
+// below).
 #[test]
 fn glyphs_at_the_clean_topology() {
     let path = util::fixture("glyphs_sans_clean.txt");
@@ -71,7 +72,10 @@ fn glyphs_at_the_clean_topology() {
         if min_sj < 0.3 {
             failures.push(format!("{nx}x{ny}: min SJ {min_sj}"));
         }
-        let (p99_bound, area_bound) = if coarse { (0.25, 0.01) } else { (0.15, 0.003) };
+        // The issue's 0.15 h everywhere (the boundary refinement reaches it on 120 x 30 too);
+        // the area within 0.3 % but on the coarse grid, whose threshold keeps cells a third
+        // full.
+        let (p99_bound, area_bound) = if coarse { (0.15, 0.01) } else { (0.15, 0.003) };
         if fitted.p99 > p99_bound {
             failures.push(format!("{nx}x{ny}: p99 {} h", fitted.p99));
         }
@@ -100,10 +104,13 @@ fn chesapeake(messy: &str, clean: &str, n: usize) -> (util::Fidelity, util::Fide
     let min_sj = report.quality.min_scaled_jacobian.unwrap();
     println!(
         "{messy} {n}x{n}: min SJ {min_sj:.3}, Betti {:?}, p99 {:.3} h (staircase {:.3} h), \
+         {:.1}% within 0.15 h (staircase {:.1}%), \
          area {:+.3}% (staircase {:+.3}%), relaxed {} of {} boundary nodes",
         report.betti,
         fitted.p99,
         stair.p99,
+        100.0 * fitted.within,
+        100.0 * stair.within,
         100.0 * fitted.area_error,
         100.0 * stair.area_error,
         report.boundary.relaxed_total,
@@ -123,7 +130,8 @@ fn chesapeake_lite_messy() {
         256,
     );
     // Closer to the clean coast than the staircase, area within 0.3 %. The 0.15 h target
-    // is not met at this resolution (see the crate README).
+    // at the 99th percentile is not met (see the crate README): 87 % of the samples are
+    // within it (a guard, measured 2026-12-24 with the boundary refinement; 78 % without).
     assert!(
         fitted.p99 < 0.8 * stair.p99,
         "{} vs {}",
@@ -135,6 +143,7 @@ fn chesapeake_lite_messy() {
         "area {}",
         fitted.area_error
     );
+    assert!(fitted.within >= 0.85, "{} within 0.15 h", fitted.within);
 }
 
 // The target size: the full coastline on 1024² cells. Slow in the debug profile:
@@ -154,4 +163,6 @@ fn chesapeake_messy_1024() {
         "area {}",
         fitted.area_error
     );
+    // 94.7 % within 0.15 h with the boundary refinement, 87.3 % without (2026-12-24).
+    assert!(fitted.within >= 0.93, "{} within 0.15 h", fitted.within);
 }

@@ -5,7 +5,7 @@
 
 use bitvec::vec::BitVec;
 use glam::DVec2;
-use meshfit::{FitOptions, SoupInterface};
+use meshfit::{FitOptions, Fitted, SoupInterface};
 use proptest::prelude::*;
 use quadout::{DefectOptions, FieldData, PinchResolution, QuadMesh};
 use vfgrid::{BBox, Grid, Method, VolumeFractions};
@@ -35,7 +35,9 @@ fn segments_touch(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
 }
 
 /// Every property a fitted mesh must have, against the staircase it came from.
-fn check(staircase: &QuadMesh, fitted: &QuadMesh, fractions: &[f64]) {
+fn check(staircase: &QuadMesh, fitted: &Fitted, fractions: &[f64]) {
+    let refined_sides = fitted.report.refined_sides;
+    let fitted = &fitted.mesh;
     let nodes = fitted.nodes();
     for (e, q) in fitted.quads().iter().enumerate() {
         let p = q.map(|v| nodes[v as usize]);
@@ -69,14 +71,26 @@ fn check(staircase: &QuadMesh, fitted: &QuadMesh, fractions: &[f64]) {
             }
         }
     }
-    // Sets: same names, same sizes, in the same order.
+    // Sets: same names in the same order, the same sizes but for the sides split in three
+    // (each two more).
     let names = |m: &QuadMesh| {
         m.side_sets()
             .into_iter()
             .map(|s| (s.name, s.sides.len()))
             .collect::<Vec<_>>()
     };
-    assert_eq!(names(fitted), names(staircase));
+    let (got, want) = (names(fitted), names(staircase));
+    assert_eq!(got.len(), want.len());
+    let mut added = 0;
+    for ((name, n), (want_name, m)) in got.iter().zip(&want) {
+        assert_eq!(name, want_name);
+        assert!(
+            n >= m && (n - m) % 2 == 0,
+            "side set {name}: {n} sides from {m}"
+        );
+        added += n - m;
+    }
+    assert_eq!(added, 2 * refined_sides);
     let node_names = |m: &QuadMesh| {
         m.node_sets()
             .into_iter()
@@ -142,18 +156,25 @@ proptest! {
             Just(PinchResolution::Fill)
         ],
         pillow in any::<bool>(),
+        refine_boundary in any::<bool>(),
     ) {
         let (soup, _) = Soup::from_polylines(&rings).unwrap();
         let grid = shifted_grid(n, shift);
         let (stair, vf) = staircase(&soup, &grid, t, pinches);
         prop_assume!(!stair.is_empty());
         let iface = SoupInterface::new(&soup, &grid);
-        let options = FitOptions { pillow, hausdorff: false, ..FitOptions::default() };
+        let options =
+            FitOptions { pillow, refine_boundary, hausdorff: false, ..FitOptions::default() };
         let fitted = meshfit::fit(&stair, &iface, &options).unwrap();
-        check(&stair, &fitted.mesh, vf.values());
+        check(&stair, &fitted, vf.values());
         prop_assert_eq!(fitted.report.quality.non_positive, 0);
+        if !refine_boundary {
+            prop_assert_eq!(fitted.report.refined_sides, 0);
+        }
         if pillow {
-            prop_assert_eq!(fitted.report.pillow_elements, stair.loops().iter().map(|l| l.sides.len()).sum::<usize>());
+            // One pillow element per boundary side, a split side being three.
+            let sides = stair.loops().iter().map(|l| l.sides.len()).sum::<usize>();
+            prop_assert_eq!(fitted.report.pillow_elements, sides + 2 * fitted.report.refined_sides);
         }
     }
 }
@@ -209,7 +230,7 @@ fn overlapping_rings_keep_a_simple_boundary() {
         ..FitOptions::default()
     };
     let fitted = meshfit::fit(&stair, &iface, &options).unwrap();
-    check(&stair, &fitted.mesh, vf.values());
+    check(&stair, &fitted, vf.values());
 }
 
 // The same mesh, bit for bit, with one thread and with three.
@@ -247,7 +268,7 @@ fn fraction_interface_fits_with_the_guarantees() {
     let (stair, vf) = staircase(&soup, &grid, 0.5, PinchResolution::Keep);
     let iface = meshfit::FractionInterface::new(&vf);
     let fitted = meshfit::fit(&stair, &iface, &FitOptions::default()).unwrap();
-    check(&stair, &fitted.mesh, vf.values());
+    check(&stair, &fitted, vf.values());
     assert!(fitted.report.quality.min_scaled_jacobian.unwrap() >= 0.5);
     assert!(fitted.report.boundary.max_distance < 1e-9);
 }

@@ -224,6 +224,8 @@ pub struct Fidelity {
     pub p99: f64,
     pub max: f64,
     pub area_error: f64,
+    /// The share of the samples within 0.15 h of the clean curves (the bound).
+    pub within: f64,
 }
 
 pub fn fidelity(mesh: &QuadMesh, clean: &Curves, clean_area: f64, h: f64) -> Fidelity {
@@ -232,6 +234,7 @@ pub fn fidelity(mesh: &QuadMesh, clean: &Curves, clean_area: f64, h: f64) -> Fid
         p99: quantile(&d, 0.99) / h,
         max: d.iter().copied().fold(0.0, f64::max) / h,
         area_error: (area(mesh) - clean_area) / clean_area,
+        within: d.iter().filter(|&&x| x <= 0.15 * h).count() as f64 / d.len() as f64,
     }
 }
 
