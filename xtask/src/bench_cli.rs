@@ -7,7 +7,8 @@
 //!   `computePH_T(1 - f, maxdim=1)` and GUDHI's `CubicalComplex` (GUDHI up to 4096²,
 //!   CubicalRipser up to 4096²: at 16384² it needs about 50 GB), whose pairs are compared
 //!   with vfmesh's (identical or the run fails);
-//! - `vfmesh fractions`, `vfmesh mesh --threshold 0.5 -o m.vtu` (fitted, up to 4096²) and
+//! - `vfmesh fractions`, `vfmesh mesh --threshold 0.5 -o m.vtu` (fitted, with and without
+//!   `--no-refine-boundary`, up to 4096²) and
 //!   `mesh --stair` of the messy Chesapeake text; at 4096² `mesh --stair` to every format
 //!   against meshio writing the same mesh;
 //! - `vfmesh sweep` of the messy Chesapeake lite.
@@ -178,6 +179,26 @@ pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
                     &cells,
                     "--threshold",
                     "0.5",
+                    "-o",
+                    &out,
+                    "-q",
+                ],
+                n,
+                repeat,
+            )?;
+            // The same without the boundary refinement (one node per cell side).
+            b.time_vfmesh(
+                &format!(
+                    "mesh chesapeake_messy.txt --cells {n} --threshold 0.5 --no-refine-boundary -o m.vtu (fitted)"
+                ),
+                &[
+                    "mesh",
+                    &messy,
+                    "--cells",
+                    &cells,
+                    "--threshold",
+                    "0.5",
+                    "--no-refine-boundary",
                     "-o",
                     &out,
                     "-q",
