@@ -553,13 +553,26 @@ fn i12_fitted_by_default_staircase_on_request() {
         assert_eq!(r.status.code(), Some(2), "--min-quality {bad}");
         assert!(stderr(&r).contains("--min-quality"), "{}", stderr(&r));
     }
+    // The boundary refinement is the default: every split side adds two boundary sides,
+    // each with its pillow element; --no-refine-boundary gives one node per cell side.
+    let sides = |r: &serde_json::Value| r["fit"]["pillow_elements"].as_u64().unwrap();
+    let refined = report["refined_sides"].as_u64().unwrap();
+    assert!(refined > 0, "{report}");
     let mut args = base.to_vec();
-    args.extend(["--stair", "--no-pillow"]);
-    assert_eq!(
-        run(&args).status.code(),
-        Some(2),
-        "--stair with fitting options"
-    );
+    args.push("--no-refine-boundary");
+    let unrefined = ok_json(&args);
+    assert_eq!(unrefined["fit"]["refined_sides"], 0);
+    assert_eq!(sides(&fitted), sides(&unrefined) + 2 * refined);
+    assert_eq!(unrefined["mesh_betti"], stair["mesh_betti"]);
+    for conflict in [
+        &["--stair", "--no-pillow"][..],
+        &["--stair", "--no-refine-boundary"],
+        &["--refine-boundary", "--no-refine-boundary"],
+    ] {
+        let mut args = base.to_vec();
+        args.extend_from_slice(conflict);
+        assert_eq!(run(&args).status.code(), Some(2), "{conflict:?}");
+    }
 }
 
 // See: issue 10. The diagram as a `.npy` array that numpy loads in one call.
