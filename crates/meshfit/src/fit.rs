@@ -30,7 +30,7 @@ pub struct FitOptions {
     /// would have an element below a scaled Jacobian of 0.35 (with the pillow's insets)
     /// stay whole. About twice the elements along the boundary and twice the fitting time;
     /// on the glyphs the 99th percentile of the boundary's distance to the curves falls from
-    /// 0.14 h to 0.006 h. Default `true`.
+    /// 0.14 h to 0.007 h. Default `true`.
     pub refine_boundary: bool,
     /// At most this many optimisation passes (each over every node near an element below
     /// the target). Default 30.
@@ -146,8 +146,8 @@ const RELAX_PASSES: usize = 3;
 ///    Jacobian in the cell's shape; a cell whose template stays below 0.35 is left whole.
 ///    The steps below then work on this mesh; the nodes added on a split side are projected
 ///    after the others, from their place on the chord between where the side's ends went,
-///    along the chord's normal, and relax toward that chord (so a refined side never does
-///    worse than an unrefined one before its ends move).
+///    along the chord's normal, and relax toward that chord (where the unrefined side would
+///    be).
 /// 1. **Pillow** (with [`FitOptions::pillow`]): every boundary node gets one copy per
 ///    wedge of elements around it (two at a kept pinch point, one at each copy of a split
 ///    one); the elements use the copies, and each boundary side `a → b` gets a new element
@@ -205,7 +205,8 @@ fn fit_in_pool<I: Interface>(
     let h = grid.cell_size();
     let radius = h.length();
     let cell = h.x.max(h.y);
-    // The safe offsets of a refined mesh are a third as large: its smallest elements are.
+    // The safe offsets of a refined mesh are a third as large, as its smallest elements are
+    // (for every cell, split or not: one scale keeps the pillow uniform).
     let inset = h.x.min(h.y) / if options.refine_boundary { 3.0 } else { 1.0 };
     let refined = if options.refine_boundary {
         let pillow_inset = if options.pillow {
@@ -250,7 +251,7 @@ fn fit_in_pool<I: Interface>(
     // The working positions start at the safe ones (the staircase, copies inset).
     let mut pos = std::mem::take(&mut work.pos);
     for (v, t) in targets.iter() {
-        if let Target::Projected(p) | Target::Corner(p) = t {
+        if let Target::Projected(p) | Target::Corner(p) | Target::OnChord(p) = t {
             pos[v as usize] = p;
         }
     }
@@ -398,6 +399,8 @@ fn fit_in_pool<I: Interface>(
                     let around = work.quads[f as usize];
                     if hard {
                         home.extend_from_slice(&around);
+                        // Their chord nodes go to chords whose ends go home with them.
+                        home.extend(around.iter().filter_map(|&u| work.chord_ends(u)).flatten());
                     } else {
                         relax.extend(around.iter().copied().filter(|&u| is_boundary(u)));
                     }
@@ -641,7 +644,7 @@ fn boundary_report<I: Interface>(
             match targets.get(v) {
                 Target::Projected(_) => projected += 1,
                 Target::Corner(_) => on_corners += 1,
-                Target::Unprojected => {
+                Target::Unprojected | Target::OnChord(_) => {
                     if unprojected.len() < options.max_listed {
                         unprojected.push(note);
                     }

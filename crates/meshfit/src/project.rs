@@ -17,6 +17,8 @@ pub(crate) enum Target {
     Corner(DVec2),
     /// No interface within the radius: stays at its staircase position.
     Unprojected,
+    /// A node on a split side that found no interface: stays on its side's chord, here.
+    OnChord(DVec2),
 }
 
 /// The outward unit normal of the boundary at node `v` from its loop neighbours (the mean
@@ -108,7 +110,9 @@ pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Targe
 /// each starts from its place on the chord
 /// between where the side's two ends went and is projected along the chord's normal (so
 /// the nodes of a side stay in order along it, as the ends do), within `radius` of its own
-/// staircase position. One that finds no interface stays on the chord.
+/// staircase position. One that finds no interface stays on the chord
+/// ([`Target::OnChord`]). Corners are kept afterwards and may move an end, and with it the
+/// chord its nodes were projected from.
 pub(crate) fn project_chords(
     work: &Work,
     targets: &mut Targets,
@@ -116,7 +120,7 @@ pub(crate) fn project_chords(
     radius: f64,
 ) {
     let at = |v: u32| match targets.get(v) {
-        Target::Projected(p) | Target::Corner(p) => p,
+        Target::Projected(p) | Target::Corner(p) | Target::OnChord(p) => p,
         _ => work.pos[v as usize],
     };
     let found: Vec<(u32, Target)> = work
@@ -131,8 +135,8 @@ pub(crate) fn project_chords(
             let target = iface
                 .project_along(start, normal, radius)
                 .filter(|p| p.distance(home) <= radius)
-                .unwrap_or(start);
-            (v, Target::Projected(target))
+                .map_or(Target::OnChord(start), Target::Projected);
+            (v, target)
         })
         .collect();
     for (v, t) in found {

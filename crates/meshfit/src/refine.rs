@@ -117,10 +117,28 @@ fn side_points(k: usize) -> [P; 4] {
 
 const CORNERS: [P; 4] = [(0, 0), (6, 0), (6, 6), (0, 6)];
 
+/// Where the safe mesh puts the pillow copy of template point `p` (split sides `mask`),
+/// relative to the point, in the template's frame: `inset` along the inward unit bisector
+/// of the split sides it lies on (the boundary's bisector where the boundary runs straight
+/// on, or turns convexly at a corner of the cell; a reflex turn into a neighbouring cell is
+/// not modelled, so the quality with insets is that of the common cases).
+fn inset_offset((u, v): P, mask: u8, inset: f64) -> DVec2 {
+    let on = [v == 0, u == 6, v == 6, u == 0];
+    let inward = [DVec2::Y, DVec2::NEG_X, DVec2::NEG_Y, DVec2::X];
+    (0..4)
+        .filter(|&k| on[k] && mask >> k & 1 == 1)
+        .map(|k| inward[k])
+        .sum::<DVec2>()
+        .normalize_or_zero()
+        * inset
+}
+
 /// A template fitted to one cell shape: its points (in units of the cell, `[0, 1]²`, the
 /// four corners first), its elements as point indices, and its worst scaled Jacobian.
 struct Shaped {
     pattern: &'static [[P; 4]],
+    /// The cell's sides along the template's bottom, then up.
+    size: DVec2,
     points: Vec<DVec2>,
     elements: Vec<[usize; 4]>,
     quality: f64,
@@ -150,24 +168,9 @@ impl Shaped {
         let free: Vec<usize> = (0..keys.len())
             .filter(|&k| !matches!(keys[k], (0 | 6, _) | (_, 0 | 6)))
             .collect();
-        // Element qualities, worst first: compared in that order, so that raising one of
-        // two equally bad elements counts as progress.
-        // Where the pillow copies of the points on split sides sit in the safe mesh: moved
-        // into the cell by `inset` off each split side they lie on (the boundary's inward
-        // bisector where the boundary runs straight on or turns at a corner of the cell).
-        let offsets: Vec<DVec2> = keys
-            .iter()
-            .map(|&(u, v)| {
-                let on = [v == 0, u == 6, v == 6, u == 0];
-                let inward = [DVec2::Y, DVec2::NEG_X, DVec2::NEG_Y, DVec2::X];
-                (0..4)
-                    .filter(|&k| on[k] && mask >> k & 1 == 1)
-                    .map(|k| inward[k])
-                    .sum::<DVec2>()
-                    * inset
-            })
-            .collect();
-        // The elements' scaled Jacobians with and without the insets, worst first.
+        let offsets: Vec<DVec2> = keys.iter().map(|&p| inset_offset(p, mask, inset)).collect();
+        // The elements' scaled Jacobians with and without the insets, worst first: compared
+        // in that order, so that raising one of two equally bad elements counts as progress.
         let qualities = |points: &[DVec2]| {
             let mut q: Vec<f64> = Vec::with_capacity(2 * elements.len());
             for shift in [false, true] {
@@ -240,6 +243,7 @@ impl Shaped {
         let quality = best[0];
         Shaped {
             pattern,
+            size,
             points,
             elements,
             quality,
@@ -300,9 +304,7 @@ pub(crate) fn refine_boundary(mesh: &QuadMesh, inset: f64) -> Result<Refined, Er
         if mask == 0 {
             continue;
         }
-        let Some((r, pattern)) = oriented(mask) else {
-            continue;
-        };
+        let (r, pattern) = oriented(mask).expect("every set of sides has a pattern");
         let at_shape = match shaped.iter().position(|s| s.0 == pattern && s.1 == r % 2) {
             Some(k) => k,
             None => {
@@ -333,7 +335,7 @@ pub(crate) fn refine_boundary(mesh: &QuadMesh, inset: f64) -> Result<Refined, Er
             nodes.push(bottom.lerp(top, p.y));
             let nearest = (0..4)
                 .min_by(|&a, &b| {
-                    let d = |k: usize| tpl.points[k].distance_squared(*p);
+                    let d = |k: usize| ((tpl.points[k] - *p) * tpl.size).length_squared();
                     d(a).total_cmp(&d(b))
                 })
                 .expect("four corners");
@@ -443,11 +445,9 @@ mod tests {
                 let element_mask = (0..4).fold(0u8, |m, k| m | ((mask >> k) & 1) << ((k + r) % 4));
                 let (found_r, found) = oriented(element_mask).expect("a pattern");
                 assert_eq!(found, mask, "mask {element_mask:04b}");
-                // The rotation found maps the element's sides back onto the pattern.
-                let back = (0..4).fold(0u8, |m, k| {
-                    m | ((element_mask >> ((k + found_r) % 4)) & 1) << k
-                });
-                assert_eq!(back, mask);
+                // Whether the rotation puts the pattern on the right sides is checked by
+                // geometry in `refined_staircases_keep_their_curves_and_topology`.
+                let _ = found_r;
             }
             for aspect in (-24..=24).map(|k| 2f64.powf(k as f64 / 8.0)) {
                 let size = DVec2::new(aspect, 1.0);
@@ -460,15 +460,12 @@ mod tests {
                     for quad in tpl {
                         for shift in [false, true] {
                             let c = quad.map(|q| {
-                                let mut c = at(q) * size;
-                                let on = [q.1 == 0, q.0 == 6, q.1 == 6, q.0 == 0];
-                                let inward = [DVec2::Y, DVec2::NEG_X, DVec2::NEG_Y, DVec2::X];
-                                for side in 0..4 {
-                                    if shift && on[side] && mask >> side & 1 == 1 {
-                                        c += inset * inward[side];
+                                at(q) * size
+                                    + if shift {
+                                        inset_offset(q, mask, inset)
+                                    } else {
+                                        DVec2::ZERO
                                     }
-                                }
-                                c
                             });
                             worst = worst.min(sj(c));
                         }
@@ -607,26 +604,35 @@ mod tests {
 
     /// A one-side template on a side much longer than its cell is deep would have elements
     /// below the bound: such cells stay whole, the others are refined, and the mesh is valid.
+    /// Along x and along y (the template turned a quarter).
     #[test]
     fn long_thin_cells_stay_whole() {
         for (aspect, middle_refined) in [(2.0, true), (8.0, false)] {
-            // Two rows of four cells `aspect` wide and 1 deep, all retained: the middle
-            // cells of each row have one boundary side, along their long side.
-            let grid =
-                Grid::new(BBox::new(DVec2::ZERO, DVec2::new(4.0 * aspect, 2.0)), 4, 2).unwrap();
-            let mask: BitVec = BitVec::repeat(true, 8);
-            let mesh = QuadMesh::extract(&grid, &mask, PinchMode::Keep).unwrap();
-            let refined = refine_boundary(&mesh, test_inset(mesh.grid().cell_size()))
-                .unwrap()
-                .mesh;
-            assert_eq!(refined.betti(), [1, 0]);
-            for e in [1, 2, 5, 6] {
-                let whole = refined.quads()[e] == mesh.quads()[e];
-                assert_eq!(whole, !middle_refined, "element {e} at aspect {aspect}");
-            }
-            for q in refined.quads() {
-                let q = sj(q.map(|v| refined.nodes()[v as usize]));
-                assert!(q >= REFINE_MIN_QUALITY, "{q} at aspect {aspect}");
+            for along_y in [false, true] {
+                // Two rows of four cells `aspect` long and 1 deep, all retained (or two
+                // columns of four, turned): the middle cells of each row have one boundary
+                // side, along their long side.
+                let (size, nx, ny) = if along_y {
+                    (DVec2::new(2.0, 4.0 * aspect), 2, 4)
+                } else {
+                    (DVec2::new(4.0 * aspect, 2.0), 4, 2)
+                };
+                let grid = Grid::new(BBox::new(DVec2::ZERO, size), nx, ny).unwrap();
+                let mask: BitVec = BitVec::repeat(true, 8);
+                let mesh = QuadMesh::extract(&grid, &mask, PinchMode::Keep).unwrap();
+                let refined = refine_boundary(&mesh, test_inset(mesh.grid().cell_size()))
+                    .unwrap()
+                    .mesh;
+                assert_eq!(refined.betti(), [1, 0]);
+                let middle: [usize; 4] = if along_y { [2, 3, 4, 5] } else { [1, 2, 5, 6] };
+                for e in middle {
+                    let whole = refined.quads()[e] == mesh.quads()[e];
+                    assert_eq!(whole, !middle_refined, "element {e} at aspect {aspect}");
+                }
+                for q in refined.quads() {
+                    let q = sj(q.map(|v| refined.nodes()[v as usize]));
+                    assert!(q >= REFINE_MIN_QUALITY, "{q} at aspect {aspect}");
+                }
             }
         }
     }

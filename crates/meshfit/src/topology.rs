@@ -144,8 +144,8 @@ pub(crate) struct Work {
 }
 
 /// Offset of a pillow copy from its boundary node in the fully relaxed (safe) mesh, in
-/// units of the smaller cell side: small enough (< 1/4) that every staircase element with
-/// inset corners stays convex.
+/// units of `Work::new`'s `inset` (the smaller cell side, a third of it for a refined mesh):
+/// small enough (< 1/4) that every staircase element with inset corners stays convex.
 pub(crate) const SAFE_INSET: f64 = 0.2;
 /// Offset of the two copies of a split pinch node into their own cells in the safe mesh.
 pub(crate) const SAFE_SPLIT: f64 = 0.04;
@@ -171,7 +171,8 @@ impl Work {
         let grid_pos = |v: usize| mesh.nodes()[v];
         // Node -> (element, corner) incidences of the boundary nodes (the fans need no more).
         let incid = Incidences::new(quads0, n0, |v| info.visits[v as usize] > 0);
-        // Split pinch copies: boundary nodes sharing their grid node with another node.
+        // Split pinch copies: consecutive nodes on one grid node at one position (the nodes a
+        // boundary refinement adds share their corner's grid node, never its position).
         let mut split = vec![false; n0];
         for v in 1..n0 {
             if mesh.node_grid_indices()[v] == mesh.node_grid_indices()[v - 1]
@@ -379,25 +380,34 @@ impl Work {
         }
     }
 
-    /// The ends of the split side node `v` was added on, if it was.
-    pub(crate) fn chord_ends(&self, v: u32) -> Option<[u32; 2]> {
+    /// The chord of node `v` if a boundary refinement added it on a split side.
+    fn chord(&self, v: u32) -> Option<crate::refine::Chord> {
         self.chords
             .binary_search_by_key(&v, |c| c.0)
             .ok()
-            .map(|k| self.chords[k].1)
+            .map(|k| self.chords[k])
+    }
+
+    /// The ends of the split side node `v` was added on, if it was.
+    pub(crate) fn chord_ends(&self, v: u32) -> Option<[u32; 2]> {
+        self.chord(v).map(|c| c.1)
     }
 
     /// Where node `v` relaxes to at positions `pos`: a node added on a split side goes to
     /// its place on the chord between the side's two ends (where the unrefined mesh would
-    /// have its boundary), any other node to its safe position. Once the ends are home, so is
-    /// the chord: the fully relaxed mesh is the safe one either way.
+    /// have its boundary), any other node (pillow copies included: letting the copies of
+    /// chord nodes follow the chord relaxed more nodes on Chesapeake, 6 938 against 6 675)
+    /// to its safe position. The chord is taken relative to the ends' safe positions, so it
+    /// is exactly the safe position once both ends are home: the fully relaxed mesh is the
+    /// safe one either way.
     pub(crate) fn home(&self, v: u32, pos: &[DVec2]) -> DVec2 {
-        match self.chords.binary_search_by_key(&v, |c| c.0) {
-            Ok(k) => {
-                let (_, [a, b], t) = self.chords[k];
-                pos[a as usize].lerp(pos[b as usize], t)
+        let safe = &self.safe;
+        match self.chord(v) {
+            Some((_, [a, b], t)) => {
+                let (a, b) = (a as usize, b as usize);
+                safe[v as usize] + (pos[a] - safe[a]).lerp(pos[b] - safe[b], t)
             }
-            Err(_) => self.safe[v as usize],
+            None => safe[v as usize],
         }
     }
 
@@ -532,6 +542,49 @@ pub(crate) mod tests {
         "...####.......",
         "..............",
     ];
+
+    /// The home of a node added on a split side is on the chord of its side's ends, and
+    /// exactly its safe position when the ends are home.
+    #[test]
+    fn homes_follow_the_chords_and_end_at_the_safe_mesh() {
+        for pinches in [PinchMode::Keep, PinchMode::Split] {
+            let mesh = picture_mesh(PICTURE, pinches);
+            let inset = 0.8 / 3.0;
+            let refined = crate::refine::refine_boundary(&mesh, SAFE_INSET * inset).unwrap();
+            let info = BoundaryInfo::new(&refined.mesh);
+            let mut work = Work::new(&refined.mesh, info, true, inset);
+            work.chords = refined.chords.clone();
+            assert!(!work.chords.is_empty());
+            for v in 0..work.num_nodes() as u32 {
+                assert_eq!(work.home(v, &work.safe), work.safe[v as usize], "node {v}");
+            }
+            // Move every staircase node; the chord nodes' homes follow their ends.
+            let mut pos = work.safe.clone();
+            for (k, p) in pos.iter_mut().enumerate().take(mesh.num_nodes()) {
+                *p += DVec2::new(0.01 * k as f64, -0.02 * (k % 7) as f64);
+            }
+            for &(v, [a, b], t) in &work.chords {
+                let shift = |u: u32| pos[u as usize] - work.safe[u as usize];
+                let want = work.safe[v as usize] + shift(a).lerp(shift(b), t);
+                assert_eq!(work.home(v, &pos), want);
+                // On the chord of the moved ends, to rounding, but for the offset of a split
+                // pinch end's safe position.
+                let on = pos[a as usize].lerp(pos[b as usize], t);
+                let offset =
+                    work.safe[v as usize] - work.safe[a as usize].lerp(work.safe[b as usize], t);
+                assert!(work.home(v, &pos).distance(on + offset) < 1e-12);
+                if pinches == PinchMode::Keep {
+                    assert!(offset.length() < 1e-12);
+                }
+            }
+            // Every other node's home is its safe position, wherever the nodes are.
+            for v in 0..work.num_nodes() as u32 {
+                if work.chord_ends(v).is_none() {
+                    assert_eq!(work.home(v, &pos), work.safe[v as usize]);
+                }
+            }
+        }
+    }
 
     #[test]
     fn incidences_neighbours_and_rings_agree_with_brute_force() {

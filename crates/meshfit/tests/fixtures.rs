@@ -69,6 +69,8 @@ fn glyphs_at_the_clean_topology() {
         );
         assert_eq!(report.betti, target);
         assert_eq!(case.fitted.mesh.betti(), target);
+        // Relaxation converged locally (the fallback to the safe mesh would pass the rest).
+        assert!(!report.fell_back, "{nx}x{ny}: fell back to the safe mesh");
         if min_sj < 0.3 {
             failures.push(format!("{nx}x{ny}: min SJ {min_sj}"));
         }
@@ -118,6 +120,7 @@ fn chesapeake(messy: &str, clean: &str, n: usize) -> (util::Fidelity, util::Fide
     );
     assert_eq!(report.betti, case.staircase.betti());
     assert!(min_sj >= 0.3, "min SJ {min_sj}");
+    assert!(!report.fell_back, "fell back to the safe mesh");
     (fitted, stair, min_sj)
 }
 
@@ -130,7 +133,7 @@ fn chesapeake_lite_messy() {
         256,
     );
     // Closer to the clean coast than the staircase, area within 0.3 %. The 0.15 h target
-    // at the 99th percentile is not met (see the crate README): 87 % of the samples are
+    // at the 99th percentile is not met (see the crate README): 86.6 % of the samples are
     // within it (a guard, measured 2026-12-24 with the boundary refinement; 78 % without).
     assert!(
         fitted.p99 < 0.8 * stair.p99,
@@ -163,6 +166,6 @@ fn chesapeake_messy_1024() {
         "area {}",
         fitted.area_error
     );
-    // 94.7 % within 0.15 h with the boundary refinement, 87.3 % without (2026-12-24).
+    // 94.2 % within 0.15 h with the boundary refinement, 87.3 % without (2026-12-24).
     assert!(fitted.within >= 0.93, "{} within 0.15 h", fitted.within);
 }
