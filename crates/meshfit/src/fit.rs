@@ -40,7 +40,8 @@ pub struct FitOptions {
     /// toward their staircase positions until it is not (fidelity gives way to quality).
     /// Guaranteed when the fully relaxed mesh meets it (the pillowed staircase, 0.66; with
     /// the boundary refinement its templates are kept at 0.35 or more with the pillow's
-    /// insets, 0.46 on messy Chesapeake at 1024²);
+    /// insets where the boundary runs straight or turns convexly at a cell's corners, the
+    /// cases the templates model; 0.46 on messy Chesapeake at 1024²);
     /// elements still below are reported ([`FitReport::shortfalls`]). In `(−1, 1]`.
     /// Default 0.3.
     pub min_quality: f64,
