@@ -168,11 +168,11 @@ pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
             &["vtu"]
         };
         if n <= 4096 {
-            // The default mesh, fitted to the geometry (issue 12: at most 3× the staircase).
+            // The default mesh, fitted to the geometry (issue 12: at most 3× the staircase),
+            // and the same without the boundary refinement (one node per cell side).
             let out = b.dir.join(format!("fitted{n}.vtu")).display().to_string();
-            b.time_vfmesh(
-                &format!("mesh chesapeake_messy.txt --cells {n} --threshold 0.5 -o m.vtu (fitted)"),
-                &[
+            for extra in [None, Some("--no-refine-boundary")] {
+                let mut args = vec![
                     "mesh",
                     &messy,
                     "--cells",
@@ -182,30 +182,18 @@ pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
                     "-o",
                     &out,
                     "-q",
-                ],
-                n,
-                repeat,
-            )?;
-            // The same without the boundary refinement (one node per cell side).
-            b.time_vfmesh(
-                &format!(
-                    "mesh chesapeake_messy.txt --cells {n} --threshold 0.5 --no-refine-boundary -o m.vtu (fitted)"
-                ),
-                &[
-                    "mesh",
-                    &messy,
-                    "--cells",
-                    &cells,
-                    "--threshold",
-                    "0.5",
-                    "--no-refine-boundary",
-                    "-o",
-                    &out,
-                    "-q",
-                ],
-                n,
-                repeat,
-            )?;
+                ];
+                args.extend(extra);
+                let flag = extra.map_or(String::new(), |f| format!(" {f}"));
+                b.time_vfmesh(
+                    &format!(
+                        "mesh chesapeake_messy.txt --cells {n} --threshold 0.5{flag} -o m.vtu (fitted)"
+                    ),
+                    &args,
+                    n,
+                    repeat,
+                )?;
+            }
         }
         for ext in formats {
             let out = b.dir.join(format!("m{n}.{ext}")).display().to_string();
