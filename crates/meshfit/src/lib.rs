@@ -17,8 +17,9 @@
 //! embedded boundary (no two boundary edges meet except consecutive ones at their shared
 //! node; pinch wedges apart; no component inside another), and the Betti numbers of the
 //! cells it was fitted to. Where smoothing cannot give that, nodes move back toward their
-//! staircase positions and the report says which; the fully relaxed mesh (the pillowed
-//! staircase) always qualifies. Quality targets are targets: elements below are reported
+//! staircase positions (nodes added on split sides toward their side's chord) and the
+//! report says which; the fully relaxed mesh (the pillowed staircase, refined or not)
+//! always qualifies. Quality targets are targets: elements below are reported
 //! with their position and shortfall.
 //!
 //! # Conventions
