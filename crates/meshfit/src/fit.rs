@@ -219,7 +219,7 @@ fn fit_in_pool<I: Interface>(
     } else {
         None
     };
-    let refined_sides = refined.as_ref().map_or(0, |r| r.split_sides);
+    let refined_sides = refined.as_ref().map_or(0, |r| r.split_sides());
     let base = refined.as_ref().map_or(staircase, |r| &r.mesh);
     // The staircase's Betti numbers (the fitted mesh must have them) alongside the working
     // mesh: both are serial passes over the whole mesh.

@@ -131,10 +131,10 @@ pub(crate) fn project_chords(
             let start = pa.lerp(pb, t);
             let d = pb - pa;
             let normal = DVec2::new(d.y, -d.x).normalize_or_zero();
-            let home = work.pos[v as usize];
+            let staircase = work.pos[v as usize];
             let target = iface
                 .project_along(start, normal, radius)
-                .filter(|p| p.distance(home) <= radius)
+                .filter(|p| p.distance(staircase) <= radius)
                 .map_or(Target::OnChord(start), Target::Projected);
             (v, target)
         })

@@ -136,7 +136,8 @@ fn inset_offset((u, v): P, mask: u8, inset: f64) -> DVec2 {
 /// A template fitted to one cell shape: its points (in units of the cell, `[0, 1]²`, the
 /// four corners first), its elements as point indices, and its worst scaled Jacobian.
 struct Shaped {
-    pattern: &'static [[P; 4]],
+    /// The pattern's points, in the order of `points`.
+    keys: Vec<P>,
     /// The cell's sides along the template's bottom, then up.
     size: DVec2,
     points: Vec<DVec2>,
@@ -175,12 +176,7 @@ impl Shaped {
             let mut q: Vec<f64> = Vec::with_capacity(2 * elements.len());
             for shift in [false, true] {
                 q.extend(elements.iter().map(|e| {
-                    let c =
-                        e.map(|k| points[k] * size + if shift { offsets[k] } else { DVec2::ZERO });
-                    // A degenerate element (two points on one spot) has no scaled Jacobian:
-                    // the worst there is.
-                    let q = sj(c);
-                    if q.is_nan() { f64::NEG_INFINITY } else { q }
+                    sj(e.map(|k| points[k] * size + if shift { offsets[k] } else { DVec2::ZERO }))
                 }));
             }
             q.sort_by(f64::total_cmp);
@@ -242,7 +238,7 @@ impl Shaped {
         let points = best_points;
         let quality = best[0];
         Shaped {
-            pattern,
+            keys,
             size,
             points,
             elements,
@@ -252,10 +248,9 @@ impl Shaped {
 
     /// The index of template point `p` of the pattern.
     fn index(&self, p: P) -> usize {
-        self.pattern
+        self.keys
             .iter()
-            .zip(&self.elements)
-            .find_map(|(q, e)| q.iter().position(|&x| x == p).map(|k| e[k]))
+            .position(|&k| k == p)
             .expect("a point of the pattern")
     }
 }
@@ -266,10 +261,15 @@ pub(crate) type Chord = (u32, [u32; 2], f64);
 /// A staircase refined along its boundary.
 pub(crate) struct Refined {
     pub mesh: QuadMesh,
-    /// Boundary sides split in three.
-    pub split_sides: usize,
-    /// The nodes added on the split sides, by node.
+    /// The nodes added on the split sides (two per side), by node.
     pub chords: Vec<Chord>,
+}
+
+impl Refined {
+    /// Boundary sides split in three.
+    pub(crate) fn split_sides(&self) -> usize {
+        self.chords.len() / 2
+    }
 }
 
 /// The staircase `mesh` with its boundary sides split in three by the templates of the
@@ -385,7 +385,6 @@ pub(crate) fn refine_boundary(mesh: &QuadMesh, inset: f64) -> Result<Refined, Er
             chords.push((ids[tpl.index(pts[2])], ends, 2.0 / 3.0));
         }
     }
-    let split_sides = split.len();
     chords.sort_unstable_by_key(|c| c.0);
     split.sort_unstable_by_key(|&(e, s, _)| (e, s));
     let loops: Vec<BoundaryLoop> = mesh
@@ -415,7 +414,6 @@ pub(crate) fn refine_boundary(mesh: &QuadMesh, inset: f64) -> Result<Refined, Er
     })?;
     Ok(Refined {
         mesh: refined,
-        split_sides,
         chords,
     })
 }
@@ -557,11 +555,12 @@ mod tests {
     fn refined_staircases_keep_their_curves_and_topology() {
         for pinches in [PinchMode::Keep, PinchMode::Split] {
             let mesh = picture_mesh(PICTURE, pinches);
+            let result = refine_boundary(&mesh, test_inset(mesh.grid().cell_size())).unwrap();
+            let split = result.split_sides();
             let Refined {
                 mesh: refined,
-                split_sides: split,
                 chords,
-            } = refine_boundary(&mesh, test_inset(mesh.grid().cell_size())).unwrap();
+            } = result;
             assert_eq!(refined.betti(), mesh.betti());
             let area = |m: &QuadMesh| -> f64 {
                 m.quads()
@@ -575,7 +574,7 @@ mod tests {
             assert!((area(&refined) - area(&mesh)).abs() < 1e-9);
             let sides: usize = mesh.loops().iter().map(|l| l.sides.len()).sum();
             assert_eq!(split, sides, "every side of the picture is split");
-            assert_eq!(chords.len(), 2 * split);
+            assert_eq!(chords.len(), 2 * sides, "two nodes added on every side");
             assert_eq!(refined.loops().len(), mesh.loops().len());
             for (l, r) in mesh.loops().iter().zip(refined.loops()) {
                 assert_eq!(r.sides.len(), 3 * l.sides.len());

@@ -164,11 +164,10 @@ impl Work {
     /// ([`SAFE_INSET`], [`SAFE_SPLIT`]) are measured in: the smaller cell side, a third of it
     /// for a refined mesh (whose smallest elements are a third of a cell).
     pub(crate) fn new(mesh: &QuadMesh, info: BoundaryInfo, pillow: bool, inset: f64) -> Work {
-        let hmin = inset;
         let n0 = mesh.num_nodes();
         let m0 = mesh.num_elements();
         let quads0 = mesh.quads();
-        let grid_pos = |v: usize| mesh.nodes()[v];
+        let node_pos = |v: usize| mesh.nodes()[v];
         // Node -> (element, corner) incidences of the boundary nodes (the fans need no more).
         let incid = Incidences::new(quads0, n0, |v| info.visits[v as usize] > 0);
         // Split pinch copies: consecutive nodes on one grid node at one position (the nodes a
@@ -267,8 +266,8 @@ impl Work {
             Some((inc?, out?))
         };
         let bisector = |v: usize, a: u32, w: u32| -> DVec2 {
-            let d1 = (grid_pos(a as usize) - grid_pos(v)).normalize_or_zero();
-            let d2 = (grid_pos(w as usize) - grid_pos(v)).normalize_or_zero();
+            let d1 = (node_pos(a as usize) - node_pos(v)).normalize_or_zero();
+            let d2 = (node_pos(w as usize) - node_pos(v)).normalize_or_zero();
             // Material sector: from d2 counter-clockwise to d1.
             let mut ang = d2.perp_dot(d1).atan2(d2.dot(d1));
             if ang <= 0.0 {
@@ -297,10 +296,10 @@ impl Work {
         } else {
             (0, 0)
         };
-        let mut safe: Vec<DVec2> = with_room(copies, (0..n0).map(grid_pos));
+        let mut safe: Vec<DVec2> = with_room(copies, (0..n0).map(node_pos));
         for v in 0..n0 {
             if split[v] && fans_at[v] == 1 {
-                safe[v] += SAFE_SPLIT * hmin * fan_bisector(v, 0);
+                safe[v] += SAFE_SPLIT * inset * fan_bisector(v, 0);
             }
         }
         let mut role: Vec<Role> = with_room(
@@ -324,7 +323,7 @@ impl Work {
                 if fans_at[v] > 0 {
                     first_copy[v] = next_id;
                     for f in 0..fans_at[v] {
-                        safe.push(grid_pos(v) + SAFE_INSET * hmin * fan_bisector(v, f));
+                        safe.push(node_pos(v) + SAFE_INSET * inset * fan_bisector(v, f));
                         node_grid.push(mesh.node_grid_indices()[v]);
                         role.push(Role::Copy);
                         copy_of.push(v as u32);
