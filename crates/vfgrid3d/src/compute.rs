@@ -404,6 +404,65 @@ mod tests {
             .collect()
     }
 
+    // A notched tetrahedron whose open loop lies in the grid's bottom plane: its cone cap's
+    // apex (the loop's centroid) comes out one ulp above that plane at some scales (0.7)
+    // and exactly in it at others (1). Each cell's cap integral split the nearly flat cap by
+    // the cell's faces; the corners in the face plane made a second, flat part, and the cap
+    // counted twice there (0.023 off in a bottom cell). The fractions are those of the unit
+    // shape at every scale, and those of sampling.
+    #[test]
+    fn a_cap_one_ulp_off_a_cell_face_counts_once() {
+        let corners = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.25, 0.25, 0.0],
+        ];
+        let faces = [[0, 2, 4], [2, 1, 4], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        let fractions = |scale: f64| {
+            let tris: Vec<[DVec3; 3]> = faces
+                .iter()
+                .map(|f| f.map(|v| DVec3::from(corners[v]) * scale))
+                .collect();
+            let (soup, _) = Soup::from_triangles(&tris).unwrap();
+            let grid = Grid3::new(BBox3::new(DVec3::ZERO, DVec3::splat(scale)), 6, 6, 6).unwrap();
+            let apex_z = soup.local_caps()[0][0].z + soup.origin().z;
+            (exact(&soup, &grid), soup, grid, apex_z)
+        };
+        let (unit, ..) = fractions(1.0);
+        let (scaled, soup, grid, apex_z) = fractions(0.7);
+        assert!(
+            apex_z != 0.0,
+            "the case: the apex off the plane ({apex_z:e})"
+        );
+        for (c, (a, b)) in unit.iter().zip(&scaled).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-10,
+                "cell {c}: {a} at scale 1, {b} at 0.7"
+            );
+        }
+        // The bottom cell over the loop against 40³ midpoint samples.
+        let b = grid.cell_bbox(1, 1, 0);
+        let n = 40;
+        let mut sum = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                for k in 0..n {
+                    let f = (DVec3::new(i as f64, j as f64, k as f64) + 0.5) / n as f64;
+                    sum += soup.winding_number(b.min + f * b.size());
+                }
+            }
+        }
+        let sampled = sum / (n * n * n) as f64;
+        let c = grid.cell_index(1, 1, 0);
+        assert!(
+            (scaled[c] - sampled).abs() <= 1e-6,
+            "{} vs sampled {sampled}",
+            scaled[c]
+        );
+    }
+
     #[test]
     fn the_fractions_do_not_depend_on_the_cap_each_cell_uses() {
         // Cells crossed by the flat cap (z = 1, inside the cells) near its centre take a

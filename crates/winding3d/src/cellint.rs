@@ -554,10 +554,17 @@ fn fan(poly: &[DVec3]) -> Vec<[DVec3; 3]> {
 }
 
 /// The parts of a convex polygon below and above the plane `x[axis] = plane` (empty parts
-/// and parts of fewer than three vertices left out). A polygon lying in the plane is one
-/// part, not one on each side: a cap triangle in a box face counts once.
+/// and parts of fewer than three vertices left out), which cover it once. The corners in
+/// the plane belong to both parts, so where they span an area the parts would overlap
+/// there: a polygon lying in the plane (a cap triangle in a box face), one that touches it
+/// from one side only, and one so nearly parallel to it that its corners in the plane are
+/// not on one line (a cone cap whose apex rounds one ulp off a cell face, split by the
+/// other faces first; the parts' areas then add up to more than the polygon's) stay one
+/// part.
 fn split(poly: &[DVec3], axis: usize, plane: f64) -> Vec<Vec<DVec3>> {
-    if poly.iter().all(|p| p[axis] == plane) {
+    let strictly_below = poly.iter().any(|p| p[axis] < plane);
+    let strictly_above = poly.iter().any(|p| p[axis] > plane);
+    if !(strictly_below && strictly_above) {
         return vec![poly.to_vec()];
     }
     let mut below = Vec::new();
@@ -578,10 +585,16 @@ fn split(poly: &[DVec3], axis: usize, plane: f64) -> Vec<Vec<DVec3>> {
             above.push(x);
         }
     }
-    [below, above]
+    let parts: Vec<Vec<DVec3>> = [below, above]
         .into_iter()
         .filter(|v| v.len() >= 3)
-        .collect()
+        .collect();
+    let area = |p: &[DVec3]| -> f64 { fan(p).iter().map(tri_area).sum() };
+    // A proper split adds up to the polygon's area to rounding (1e-15 of it).
+    if parts.iter().map(|p| area(p)).sum::<f64>() > area(poly) * (1.0 + 1e-12) {
+        return vec![poly.to_vec()];
+    }
+    parts
 }
 
 fn tri_area(t: &[DVec3; 3]) -> f64 {
@@ -710,6 +723,59 @@ mod tests {
             }
         }
         best.map(|(q, _)| q)
+    }
+
+    // The parts of splits cover the polygon once: their areas add up to its area for
+    // triangles across the plane, touching it at a corner or an edge, lying in it, and
+    // nearly in it (corners in the plane, one a tiny height off: a cone cap whose apex
+    // rounds one ulp off a cell face), split by a plane of x and then of z.
+    #[test]
+    fn split_parts_cover_the_polygon_once() {
+        let poly_area = |p: &[DVec3]| -> f64 { fan(p).iter().map(tri_area).sum() };
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for case in 0..4000 {
+            let mut t = [0; 3].map(|_| DVec3::new(next(), next(), next()));
+            let plane = 0.1;
+            // Corners in the plane, and the others across it, on one side, or a hair off.
+            let on = case % 4;
+            for v in t.iter_mut().take(on) {
+                v.z = plane;
+            }
+            if case % 3 == 0 {
+                for v in t.iter_mut().skip(on) {
+                    v.z = plane + 1e-17 * next().signum();
+                }
+            }
+            let whole = poly_area(&t);
+            // Across a plane of x first (as the box's faces split in turn): its cut points
+            // round into the z plane, so the pieces can have several corners there.
+            let x_cut = 0.5 * next();
+            let parts: Vec<Vec<DVec3>> = split(&t, 0, x_cut)
+                .into_iter()
+                .flat_map(|p| split(&p, 2, plane))
+                .collect();
+            let sum: f64 = parts.iter().map(|p| poly_area(p)).sum();
+            assert!(
+                (sum - whole).abs() <= 1e-12 * whole.max(1e-300),
+                "{t:?}: parts {sum} of {whole}"
+            );
+            // Each part on one side, but for rounding: a polygon left whole lies in the
+            // plane to within its corners' last bits.
+            for p in &parts {
+                let off = |below: bool| {
+                    p.iter()
+                        .map(|v| if below { v.z - plane } else { plane - v.z })
+                        .fold(0.0, f64::max)
+                };
+                assert!(off(true).min(off(false)) <= 1e-15, "{t:?}: part {p:?}");
+            }
+        }
     }
 
     // The orders meet the bound with the fewest points, over distances from touching to far,
