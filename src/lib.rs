@@ -82,7 +82,7 @@ pub use vfreport;
 pub use winding;
 pub use winding3d;
 
-pub use frame::Frame;
+pub use frame::{Frame, Frame3};
 pub use mesh::{MeshOutcome, MeshRequest, ThresholdChoice};
 
 /// An error of the pipeline: what failed, with the file and line where one is concerned.

@@ -49,7 +49,7 @@ use glam::DVec3;
 use vfgrid3d::{BBox3, Grid3, Method, VolumeFractions3};
 use winding3d::Soup;
 
-use crate::{Error, Limits, check_threshold, number};
+use crate::{Error, Frame3, Limits, check_threshold, number};
 
 /// Bytes per voxel that each 3D workflow needs at its peak, with a margin: the estimates
 /// checked against [`Limits::max_memory`].
@@ -71,8 +71,12 @@ pub mod memory {
 /// A surface read from a file, as a soup.
 #[derive(Debug)]
 pub struct Surface {
-    /// The soup (welded, degenerate triangles dropped; see its report).
+    /// The soup (welded, degenerate triangles dropped; see its report), in the local
+    /// coordinates of `frame`.
     pub soup: Soup,
+    /// The similarity from the file's coordinates to the soup's: the soup is built at about
+    /// unit size, so that any finite input of positive extent works (see [`Frame3`]).
+    pub frame: Frame3,
     /// What the soup found: duplicated, opposed and flipped triangles, boundary loops.
     pub warnings: Vec<winding3d::Warning>,
     /// The format detected.
@@ -136,7 +140,13 @@ pub fn read_surface(path: &Path, max_triangles: u64) -> Result<Surface, Error> {
         _ => winding3d::io::read_stl_limited(&bytes, &limits),
     }
     .map_err(|e| invalid(path, e))?;
-    let (soup, warnings) = Soup::from_triangles(&list.triangles).map_err(|e| invalid(path, e))?;
+    let frame = Frame3::of_points(list.triangles.iter().flatten().copied());
+    let local: Vec<[DVec3; 3]> = list
+        .triangles
+        .iter()
+        .map(|t| t.map(|p| frame.to_local(p)))
+        .collect();
+    let (soup, warnings) = Soup::from_triangles(&local).map_err(|e| invalid(path, e))?;
     if soup.is_empty() {
         return Err(invalid(
             path,
@@ -152,6 +162,7 @@ pub fn read_surface(path: &Path, max_triangles: u64) -> Result<Surface, Error> {
     }
     Ok(Surface {
         soup,
+        frame,
         warnings,
         format: list.format,
     })
@@ -208,6 +219,7 @@ enum Source3 {
 #[derive(Debug)]
 pub struct Pipeline3 {
     source: Source3,
+    frame: Frame3,
     grid: Grid3Spec,
     method: Method,
     bbox: Option<BBox3>,
@@ -222,8 +234,11 @@ pub struct Pipeline3 {
 /// Everything the 3D pipeline computed. The diagram is computed when first asked for.
 #[derive(Debug)]
 pub struct Run3 {
-    /// The soup (`None` when the input was a grid).
+    /// The soup (`None` when the input was a grid), in the local coordinates of `frame`.
     pub soup: Option<Soup>,
+    /// The similarity from user coordinates to the soup's (the identity for a grid input
+    /// or a soup given in user units). The fractions' grid is in user units.
+    pub frame: Frame3,
     /// Raw volume fractions.
     pub fractions: VolumeFractions3,
     diagram: OnceLock<dualcomplex::VfDiagram3>,
@@ -235,6 +250,14 @@ impl Pipeline3 {
         Pipeline3::with_source(Source3::Surface(Box::new(soup)), grid, Method::Exact)
     }
 
+    /// A pipeline over a surface read by [`read_surface`]: its soup is in the local frame
+    /// the surface carries; the grid options and the results are in the file's units.
+    pub fn from_surface(surface: Surface, grid: Grid3Spec) -> Pipeline3 {
+        let mut p = Pipeline3::new(surface.soup, grid);
+        p.frame = surface.frame;
+        p
+    }
+
     /// A pipeline over fractions computed elsewhere.
     pub fn from_fractions(fractions: VolumeFractions3) -> Pipeline3 {
         let grid = Grid3Spec::Given(*fractions.grid());
@@ -244,6 +267,7 @@ impl Pipeline3 {
     fn with_source(source: Source3, grid: Grid3Spec, method: Method) -> Pipeline3 {
         Pipeline3 {
             source,
+            frame: Frame3::IDENTITY,
             grid,
             method,
             bbox: None,
@@ -337,6 +361,7 @@ impl Pipeline3 {
                 };
                 Ok(Run3 {
                     soup: None,
+                    frame: Frame3::IDENTITY,
                     fractions,
                     diagram: OnceLock::new(),
                 })
@@ -374,8 +399,28 @@ impl Pipeline3 {
         let soup = if self.flip { soup.flipped() } else { *soup };
         let fractions = VolumeFractions3::compute(&soup, &grid, self.method)
             .map_err(|e| Error::Request(format!("{}: {e}", self.name)))?;
+        let in_user_units = |e: Error| match e {
+            Error::Unrepresentable(m) => Error::Unrepresentable(format!("{}: {m}", self.name)),
+            other => other,
+        };
+        // Never expected (the frame keeps the crates' arithmetic in range), but a value that
+        // is not a number would pass every range check and be written as a fraction.
+        if let Some(k) = fractions.values().iter().position(|v| !v.is_finite()) {
+            let (i, j, kk) = grid.cell_coords(k);
+            return Err(Error::Unrepresentable(format!(
+                "{}: the fraction of cell ({i}, {j}, {kk}) came out {} (not a finite number); \
+                 nothing was written",
+                self.name,
+                fractions.values()[k]
+            )));
+        }
+        let user_grid = self.frame.grid_to_user(&grid).map_err(in_user_units)?;
+        let method = fractions.method();
+        let fractions = VolumeFractions3::from_values(user_grid, method, fractions.into_values())
+            .map_err(|e| Error::Request(format!("{}: {e}", self.name)))?;
         Ok(Run3 {
             soup: Some(soup),
+            frame: self.frame,
             fractions,
             diagram: OnceLock::new(),
         })
@@ -388,16 +433,21 @@ impl Pipeline3 {
         }
     }
 
-    /// The grid from the spec, in input units.
+    /// The grid from the spec (in user units) in the soup's local frame.
     fn grid_of(&self) -> Result<Grid3, Error> {
+        let frame = &self.frame;
         if let Grid3Spec::Given(g) = self.grid {
-            return Ok(g);
+            return frame.grid_to_local(&g);
         }
-        let b = self.bbox.unwrap_or_else(|| self.soup_box());
+        let b = match self.bbox {
+            Some(user) => frame.box_to_local(&user),
+            None => self.soup_box(),
+        };
         let pad = b.size() * self.bbox_expand;
         let bbox = BBox3::new(b.min - pad, b.max + pad);
         let size = bbox.size();
         if !(bbox.min.is_finite() && bbox.max.is_finite()) || size.min_element() <= 0.0 {
+            let b = frame.box_to_user(&b);
             return Err(Error::Request(format!(
                 "the grid box [{}, {}, {}, {}, {}, {}] has no volume (the surface is flat); give --bbox",
                 number(b.min.x),
@@ -413,13 +463,14 @@ impl Pipeline3 {
                 self.check_size(n)?;
                 Grid3::new(bbox, n[0], n[1], n[2])
             }
-            Grid3Spec::CellSize(h) => {
-                if !(h.is_finite() && h.min_element() > 0.0) {
+            Grid3Spec::CellSize(user_h) => {
+                if !(user_h.is_finite() && user_h.min_element() > 0.0) {
                     return Err(Error::Request(format!(
                         "cell size {} x {} x {} is not finite and positive",
-                        h.x, h.y, h.z
+                        user_h.x, user_h.y, user_h.z
                     )));
                 }
+                let h = frame.length_to_local(user_h);
                 let counts = (size / h).ceil();
                 if counts.x * counts.y * counts.z > self.limits.max_cells as f64 {
                     return Err(Error::TooManyCells3 {
@@ -433,7 +484,7 @@ impl Pipeline3 {
             Grid3Spec::Given(_) => unreachable!("handled above"),
         }
         .map_err(|e| Error::Request(e.to_string()))?;
-        Ok(grid.shifted(self.offset))
+        Ok(grid.shifted(frame.length_to_local(self.offset)))
     }
 
     /// Refuses a grid over the cell limit or whose estimated peak memory exceeds the limit.
@@ -570,6 +621,24 @@ impl Run3 {
     pub fn betti_of_cells(&self, t: f64) -> Result<[usize; 3], Error> {
         let mask = self.retained(t)?;
         Ok(quadout::cell_betti3(&self.voxel_grid()?, &mask)?)
+    }
+
+    /// The soup's report in user units (`None` for a grid input): lengths, boxes, area,
+    /// volume and the weld tolerance taken back from the local frame.
+    pub fn surface_report(&self) -> Option<winding3d::SoupReport> {
+        let f = &self.frame;
+        self.soup.as_ref().map(|soup| {
+            let mut r = soup.report().clone();
+            for l in &mut r.loops {
+                l.length = f.length_to_user(l.length);
+                l.bbox = f.box_to_user(&l.bbox);
+            }
+            r.weld_tolerance = f.length_to_user(r.weld_tolerance);
+            r.signed_volume = f.volume_to_user(r.signed_volume);
+            r.area = f.area_to_user(r.area);
+            r.bbox = Some(f.box_to_user(&r.bbox.unwrap_or_else(|| soup.bbox())));
+            r
+        })
     }
 
     /// Where raw fractions leave `[0, 1]`.
@@ -843,6 +912,7 @@ pub struct SweepRow3 {
 /// whether topology converges under refinement. `progress` hears about each grid first.
 pub fn sweep3(
     soup: &Soup,
+    frame: &Frame3,
     request: &crate::sweep::SweepRequest,
     name: &str,
     mut progress: impl FnMut(&str),
@@ -853,8 +923,10 @@ pub fn sweep3(
         _ => Method::Exact,
     };
     let bbox = soup.bbox();
+    // Cell sizes are in user units, the soup in its local frame.
+    let local = |h: f64| frame.length_to_local(DVec3::splat(h)).x;
     request.check_total_cells(|h| {
-        let size = bbox.size() / h + DVec3::splat(3.0);
+        let size = bbox.size() / local(h) + DVec3::splat(3.0);
         (size.x.ceil() * size.y.ceil() * size.z.ceil()) as u128
     })?;
     let soup = if request.flip {
@@ -863,10 +935,14 @@ pub fn sweep3(
         soup.clone()
     };
     let mut rows = Vec::with_capacity(request.cell_sizes.len());
-    for &h in &request.cell_sizes {
+    for &user_h in &request.cell_sizes {
+        let h = local(user_h);
         let mut per_offset = Vec::with_capacity(request.offsets);
         for k in 0..request.offsets {
-            progress(&format!("cell size {h}, offset {k}/{}", request.offsets));
+            progress(&format!(
+                "cell size {user_h}, offset {k}/{}",
+                request.offsets
+            ));
             let shift = h * k as f64 / request.offsets as f64;
             let origin = bbox.min - DVec3::splat(2.0 * h - shift);
             let count = |lo: f64, hi: f64| (((hi + h - lo) / h).ceil() as usize).max(1);
@@ -886,7 +962,7 @@ pub fn sweep3(
         }
         let offset_dependent = per_offset.windows(2).any(|w| w[0] != w[1]);
         rows.push(SweepRow3 {
-            cell_size: h,
+            cell_size: user_h,
             betti_by_offset: per_offset,
             offset_dependent,
         });

@@ -99,7 +99,7 @@ fn predicted_betti_numbers_are_the_meshes_on_every_fixture() {
         } else {
             vfmesh::vfgrid3d::Method::Sampled { k: 2 }
         };
-        let run = Pipeline3::new(surface.soup, Grid3Spec::Cells([28, 28, 20]))
+        let run = Pipeline3::from_surface(surface, Grid3Spec::Cells([28, 28, 20]))
             .bbox_expand(0.05)
             .method(method)
             .run()
@@ -496,4 +496,121 @@ fn sweeps_of_a_surface_converge_to_the_torus() {
         .map(betti)
         .collect();
     assert_eq!(coarse["offset_dependent"], distinct.len() > 1);
+}
+
+/// A tetrahedron with a notch punched out of one face (an open surface: one boundary loop,
+/// capped), scaled by `s` and moved by `offset`, as OBJ text.
+fn notched_tetrahedron(s: f64, offset: f64) -> String {
+    let v = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.25, 0.25, 0.0],
+    ];
+    // The base (z = 0) is a fan around vertex 5 with one triangle missing.
+    let f = [[1, 3, 5], [3, 2, 5], [1, 2, 4], [1, 4, 3], [2, 3, 4]];
+    let mut text = String::new();
+    for p in v {
+        let q = p.map(|c| offset + s * c);
+        text += &format!("v {:e} {:e} {:e}\n", q[0], q[1], q[2]);
+    }
+    for t in f {
+        text += &format!("f {} {} {}\n", t[0], t[1], t[2]);
+    }
+    text
+}
+
+// The coordinates a file can hold span the whole double range. Surfaces are built at about
+// unit size (a power-of-two frame), so an open surface at 1e-300, 2^-1000, 2^600, 1e300,
+// 1.7e308 or offset by 1e6 gets the fractions it has at unit size (the same at powers of
+// two; within the cap quadrature's accuracy where decimal coordinates round differently),
+// a grid in its own units, and an inspect report in its own units. (Before, 1e160 and up were refused as "zero area", 1e-160 wrote NaN fractions and
+// the same report as good ones, and 1e-300 was refused.)
+#[test]
+fn surfaces_at_any_scale_get_the_fractions_of_the_unit_surface() {
+    let dir = scratch("volume-scales");
+    let fractions_at = |s: f64, offset: f64| -> (Vec<f64>, Value, Value) {
+        let path = dir.join(format!("tet_{s:e}_{offset:e}.obj"));
+        std::fs::write(&path, notched_tetrahedron(s, offset)).unwrap();
+        let p = path.display().to_string();
+        let out = dir.join("f.npy").display().to_string();
+        json_of(&["fractions", &p, "--cells", "6", "-o", &out]);
+        let bytes = std::fs::read(&out).unwrap();
+        // Little-endian float64 after the .npy header (its length at bytes 8..10).
+        let header = 10 + u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+        let values: Vec<f64> = bytes[header..]
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        let sidecar: Value =
+            serde_json::from_str(&std::fs::read_to_string(format!("{out}.json")).unwrap()).unwrap();
+        let inspect = json_of(&["inspect", &p, "--cells", "6"]);
+        (values, sidecar, inspect)
+    };
+    let (unit, unit_sidecar, unit_report) = fractions_at(1.0, 0.0);
+    assert_eq!(unit.len(), 216);
+    assert!(unit.iter().any(|&v| v > 0.5), "a solid tetrahedron");
+    assert_eq!(unit_report["closed"], false);
+    let unit_length = unit_report["surface"]["loops"][0]["length"]
+        .as_f64()
+        .unwrap();
+    for (s, offset) in [
+        (1e-300, 0.0),
+        (2f64.powi(-1000), 0.0),
+        (2f64.powi(600), 0.0),
+        (1e-160, 0.0),
+        (1e160, 0.0),
+        (1e300, 0.0),
+        (1.7e308, 0.0),
+        (1.0, 1e6),
+    ] {
+        let (v, sidecar, report) = fractions_at(s, offset);
+        let worst = v
+            .iter()
+            .zip(&unit)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(v.iter().all(|x| x.is_finite()), "{s:e}: {v:?}");
+        // A power of two scales every operation exactly: the same fractions. Decimal scales
+        // move the vertices by their rounding, and the cap quadrature of an open surface
+        // (stated accuracy 1e-12 per near cap triangle and cell, more where its budget runs
+        // out) follows.
+        let exact = s.log2().fract() == 0.0 && offset == 0.0;
+        let tolerance = if exact { 1e-15 } else { 1e-9 };
+        assert!(
+            worst <= tolerance,
+            "{s:e} + {offset:e}: fractions differ by {worst}"
+        );
+        // The grid in the file's units: the unit grid's box, scaled and moved.
+        let bbox = |j: &Value| -> Vec<f64> {
+            j["bbox"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        };
+        for (got, want) in bbox(&sidecar).iter().zip(bbox(&unit_sidecar)) {
+            let want = offset + s * want;
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(s),
+                "{s:e}: sidecar box {got:e}, want {want:e}"
+            );
+        }
+        // The report in the file's units too, and the orientation verdict of the unit one.
+        // (JSON has no infinity: a length beyond the largest double is null.)
+        let length = &report["surface"]["loops"][0]["length"];
+        let want = s * unit_length;
+        if want.is_finite() {
+            let length = length.as_f64().unwrap();
+            assert!(
+                (length - want).abs() <= 1e-12 * want,
+                "{s:e}: loop length {length:e}"
+            );
+        } else {
+            assert!(length.is_null(), "{s:e}: loop length {length}");
+        }
+        assert_eq!(report["orientation"], unit_report["orientation"], "{s:e}");
+    }
 }

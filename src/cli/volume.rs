@@ -115,7 +115,7 @@ fn pipeline(args: &InputArgs, progress: &Progress, memory: u64) -> anyhow::Resul
         };
         progress.stage("reading input");
         let surface = volume::read_surface(path, max_triangles(&limits))?;
-        Pipeline3::new(surface.soup, spec)
+        Pipeline3::from_surface(surface, spec)
             .flip(source.flip)
             .bbox(bbox)
             .bbox_expand(bbox_expand)
@@ -190,7 +190,7 @@ pub fn inspect(args: &InputArgs, progress: &Progress, p: &mut Printer) -> anyhow
     progress.clear();
     let grid = run.grid_info();
     let range = run.out_of_range();
-    let Some(soup) = &run.soup else {
+    let Some(r) = run.surface_report() else {
         if p.json {
             p.json(&json!({"grid": grid, "out_of_range": range}))?;
         } else {
@@ -204,8 +204,12 @@ pub fn inspect(args: &InputArgs, progress: &Progress, p: &mut Printer) -> anyhow
         }
         return Ok(());
     };
-    let r = soup.report();
-    let verdict = r.orientation();
+    // From the local report: the verdict compares the volume with the box's, which in
+    // user units can overflow or underflow.
+    let verdict = match &run.soup {
+        Some(soup) => soup.report().orientation(),
+        None => r.orientation(),
+    };
     if p.json {
         p.json(&json!({
             "surface": r, "closed": r.is_closed(), "orientation": verdict,
@@ -213,7 +217,6 @@ pub fn inspect(args: &InputArgs, progress: &Progress, p: &mut Printer) -> anyhow
         }))?;
         return Ok(());
     }
-    let b = r.bbox.unwrap_or_else(|| soup.bbox());
     p.line(args.source.input.display())?;
     p.line(format!(
         "  triangles {} ({} of zero area dropped), vertices {} ({} welded, tolerance {:e})",
@@ -250,23 +253,41 @@ pub fn inspect(args: &InputArgs, progress: &Progress, p: &mut Printer) -> anyhow
             r.loops.len()
         ))?;
         for (k, l) in r.loops.iter().take(10).enumerate() {
+            let (lo, hi) = (l.bbox.min, l.bbox.max);
+            // One notation for the whole box, chosen by its largest coordinate.
+            let scale = lo.abs().max(hi.abs()).max_element();
+            let c = |x: f64| fixed_at(x, 4, scale);
             p.line(format!(
-                "    loop {k}: {} edges, length {:.6}, box [{:.4}, {:.4}] x [{:.4}, {:.4}] x [{:.4}, {:.4}]",
-                l.edges, l.length, l.bbox.min.x, l.bbox.max.x, l.bbox.min.y, l.bbox.max.y,
-                l.bbox.min.z, l.bbox.max.z
+                "    loop {k}: {} edges, length {}, box [{}, {}] x [{}, {}] x [{}, {}]",
+                l.edges,
+                fixed_at(l.length, 6, l.length),
+                c(lo.x),
+                c(hi.x),
+                c(lo.y),
+                c(hi.y),
+                c(lo.z),
+                c(hi.z)
             ))?;
         }
         if r.loops.len() > 10 {
             p.line(format!("    ... and {} more loops", r.loops.len() - 10))?;
         }
     }
+    if let Some(b) = r.bbox {
+        p.line(format!(
+            "  bounding box [{}, {}] x [{}, {}] x [{}, {}]",
+            shortest(b.min.x),
+            shortest(b.max.x),
+            shortest(b.min.y),
+            shortest(b.max.y),
+            shortest(b.min.z),
+            shortest(b.max.z)
+        ))?;
+    }
     p.line(format!(
-        "  bounding box [{}, {}] x [{}, {}] x [{}, {}]",
-        b.min.x, b.max.x, b.min.y, b.max.y, b.min.z, b.max.z
-    ))?;
-    p.line(format!(
-        "  signed volume {:.6}, area {:.6}",
-        r.signed_volume, r.area
+        "  signed volume {}, area {}",
+        fixed_at(r.signed_volume, 6, r.signed_volume),
+        fixed_at(r.area, 6, r.area)
     ))?;
     p.line(format!(
         "  orientation: {}",
@@ -284,6 +305,26 @@ pub fn inspect(args: &InputArgs, progress: &Progress, p: &mut Printer) -> anyhow
 }
 
 use vfmesh::winding3d::Orientation as winding3d_orientation;
+
+/// `x` with `digits` decimals, in scientific notation when the magnitude `scale` of the
+/// numbers printed with it lies outside `[1e-4, 1e15)` (a surface in metres and one at
+/// 1e-300 both print something readable).
+fn fixed_at(x: f64, digits: usize, scale: f64) -> String {
+    if scale == 0.0 || (1e-4..1e15).contains(&scale.abs()) || !scale.is_finite() {
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.digits$e}")
+    }
+}
+
+/// `x` in its shortest form, in scientific notation outside `[1e-5, 1e16)`.
+fn shortest(x: f64) -> String {
+    if x == 0.0 || (1e-5..1e16).contains(&x.abs()) || !x.is_finite() {
+        x.to_string()
+    } else {
+        format!("{x:e}")
+    }
+}
 
 /// `fractions`: the 3D fractions as `.npy` with the sidecar.
 pub fn fractions(
@@ -587,7 +628,9 @@ pub fn sweep(
     }
     let surface = volume::read_surface(&source.input, max_triangles(&Limits::for_this_machine()))?;
     let name = source.input.display().to_string();
-    let rows = volume::sweep3(&surface.soup, request, &name, |m| progress.stage(m))?;
+    let rows = volume::sweep3(&surface.soup, &surface.frame, request, &name, |m| {
+        progress.stage(m)
+    })?;
     progress.clear();
     if p.json {
         p.json(&json!({"threshold": request.threshold, "rows": rows}))?;

@@ -171,6 +171,14 @@ impl Soup {
     /// triangles are dropped with a warning; duplicated, opposed and flipped triangles and
     /// non-manifold edges are reported as warnings. An empty input is a valid soup (winding
     /// 0 everywhere).
+    ///
+    /// # Range
+    /// The orientation tests, areas, volumes and the weld tolerance multiply coordinates
+    /// (three at a time for volumes), so they must stay far from the ends of the `f64`
+    /// range: a soup of about unit size is exact, while one at 1e160 or 1e-160 overflows or
+    /// underflows (zero-area verdicts, NaN fractions). Map extreme inputs into a
+    /// power-of-two frame first, as `vfmesh`'s `read_surface` does: power-of-two scaling
+    /// is exact and changes no winding number or fraction.
     pub fn from_triangles(triangles: &[[DVec3; 3]]) -> Result<(Soup, Vec<Warning>), Error> {
         Soup::from_triangles_with(triangles, &SoupOptions::default())
     }
