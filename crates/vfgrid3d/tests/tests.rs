@@ -448,3 +448,47 @@ fn interior_cells_are_exactly_one_and_cut_cells_keep_their_value() {
         );
     }
 }
+
+/// A tetrahedron with one triangle of its base (z = 0, a fan around (¼, ¼, 0)) left out: its
+/// boundary loop lies in the plane of the grid's bottom face.
+fn notched_tetrahedron() -> Vec<[DVec3; 3]> {
+    let p = [
+        v(0.0, 0.0, 0.0),
+        v(1.0, 0.0, 0.0),
+        v(0.0, 1.0, 0.0),
+        v(0.0, 0.0, 1.0),
+        v(0.25, 0.25, 0.0),
+    ];
+    [[0, 2, 4], [2, 1, 4], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+        .iter()
+        .map(|f| f.map(|k| p[k]))
+        .collect()
+}
+
+// Fractions have no units: the same shape and grid scaled by any factor give the same
+// values, within the cap quadrature's accuracy (its orders follow bounds in absolute
+// units, so even powers of two differ in the last digits; other factors also move the
+// vertices, and so the caps' apexes, by their rounding, off the planes they lay in). Open
+// surfaces whose loops lie in grid planes, over factors from 1e-5 to 2^30. (A cap one ulp
+// off a cell face was counted twice: 0.023 off at 0.7.)
+#[test]
+fn exact_fractions_do_not_depend_on_the_units() {
+    for (name, mesh) in [
+        ("notched tetrahedron", notched_tetrahedron()),
+        ("open-top cube", open_top_cube(2)),
+    ] {
+        let at = |s: f64| {
+            let scaled: Vec<[DVec3; 3]> = mesh.iter().map(|t| t.map(|p| p * s)).collect();
+            let (soup, _) = Soup::from_triangles(&scaled).unwrap();
+            let grid = Grid3::new(BBox3::new(DVec3::ZERO, DVec3::splat(s)), 4, 4, 4).unwrap();
+            VolumeFractions3::compute(&soup, &grid, Method::Exact)
+                .unwrap()
+                .into_values()
+        };
+        let unit = at(1.0);
+        for s in [0.7, 0.3, 1e-5, 2f64.powi(30)] {
+            let worst = max_difference(&unit, &at(s));
+            assert!(worst <= 1e-9, "{name} at scale {s:e}: {worst:e}");
+        }
+    }
+}
