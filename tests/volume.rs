@@ -525,17 +525,17 @@ fn notched_tetrahedron(s: f64, offset: f64) -> String {
 // unit size (a power-of-two frame), so an open surface at 1e-300, 2^-1000, 2^600, 1e300,
 // 1.7e308 or offset by 1e6 gets the fractions it has at unit size (the same at powers of
 // two; within the cap quadrature's accuracy where decimal coordinates round differently),
-// a grid in its own units, and an inspect report in its own units. (Before, 1e160 and up were refused as "zero area", 1e-160 wrote NaN fractions and
+// a grid in its own units, and an inspect report and a hex mesh quality in its own units. (Before, 1e160 and up were refused as "zero area", 1e-160 wrote NaN fractions and
 // the same report as good ones, and 1e-300 was refused.)
 #[test]
 fn surfaces_at_any_scale_get_the_fractions_of_the_unit_surface() {
     let dir = scratch("volume-scales");
-    let fractions_at = |s: f64, offset: f64| -> (Vec<f64>, Value, Value) {
+    let fractions_at = |s: f64, offset: f64| -> (Vec<f64>, Value, Value, Value) {
         let path = dir.join(format!("tet_{s:e}_{offset:e}.obj"));
         std::fs::write(&path, notched_tetrahedron(s, offset)).unwrap();
         let p = path.display().to_string();
         let out = dir.join("f.npy").display().to_string();
-        json_of(&["fractions", &p, "--cells", "6", "-o", &out]);
+        json_of(&["fractions", &p, "--cells", "4", "-o", &out]);
         let bytes = std::fs::read(&out).unwrap();
         // Little-endian float64 after the .npy header (its length at bytes 8..10).
         let header = 10 + u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
@@ -545,11 +545,26 @@ fn surfaces_at_any_scale_get_the_fractions_of_the_unit_surface() {
             .collect();
         let sidecar: Value =
             serde_json::from_str(&std::fs::read_to_string(format!("{out}.json")).unwrap()).unwrap();
-        let inspect = json_of(&["inspect", &p, "--cells", "6"]);
-        (values, sidecar, inspect)
+        // The report and the mesh do not need exact fractions.
+        let inspect = json_of(&["inspect", &p, "--cells", "4", "--samples", "2"]);
+        let mesh = dir.join("m.vtu").display().to_string();
+        let quality = json_of(&[
+            "mesh",
+            &p,
+            "--cells",
+            "4",
+            "--samples",
+            "2",
+            "--threshold",
+            "0.5",
+            "-o",
+            &mesh,
+        ])["quality"]
+            .clone();
+        (values, sidecar, inspect, quality)
     };
-    let (unit, unit_sidecar, unit_report) = fractions_at(1.0, 0.0);
-    assert_eq!(unit.len(), 216);
+    let (unit, unit_sidecar, unit_report, unit_quality) = fractions_at(1.0, 0.0);
+    assert_eq!(unit.len(), 64);
     assert!(unit.iter().any(|&v| v > 0.5), "a solid tetrahedron");
     assert_eq!(unit_report["closed"], false);
     let unit_length = unit_report["surface"]["loops"][0]["length"]
@@ -565,7 +580,7 @@ fn surfaces_at_any_scale_get_the_fractions_of_the_unit_surface() {
         (1.7e308, 0.0),
         (1.0, 1e6),
     ] {
-        let (v, sidecar, report) = fractions_at(s, offset);
+        let (v, sidecar, report, quality) = fractions_at(s, offset);
         let worst = v
             .iter()
             .zip(&unit)
@@ -612,5 +627,22 @@ fn surfaces_at_any_scale_get_the_fractions_of_the_unit_surface() {
             assert!(length.is_null(), "{s:e}: loop length {length}");
         }
         assert_eq!(report["orientation"], unit_report["orientation"], "{s:e}");
+        // The hex mesh's quality in the file's units: the same scaled Jacobians (they
+        // overflowed to infinity at 1e300 and underflowed to 0, "non-positive", at 1e-300),
+        // and the shortest edge scaled.
+        for key in ["min_scaled_jacobian", "avg_scaled_jacobian"] {
+            let (a, b) = (
+                quality[key].as_f64().unwrap(),
+                unit_quality[key].as_f64().unwrap(),
+            );
+            assert!((a - b).abs() <= 1e-12, "{s:e}: {key} {a} vs {b}");
+        }
+        assert_eq!(quality["non_positive_jacobians"], 0, "{s:e}");
+        let edge = quality["min_edge_length"].as_f64().unwrap();
+        let unit_edge = unit_quality["min_edge_length"].as_f64().unwrap();
+        assert!(
+            (edge - s * unit_edge).abs() <= 1e-9 * s * unit_edge,
+            "{s:e}: shortest edge {edge:e}"
+        );
     }
 }

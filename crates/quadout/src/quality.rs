@@ -38,21 +38,65 @@ pub struct QualityReport {
 /// its next and previous corner. 1 for a rectangle, negative at a reflex or inverted corner.
 ///
 /// # Robustness
-/// A corner with a zero-length edge gives 0 (degenerate), not NaN.
+/// A corner with a zero-length edge gives 0 (degenerate), not NaN. The value does not depend
+/// on the units: where the products of edge lengths would overflow or underflow (a mesh at
+/// 1e300 or 1e-300), the edges are scaled to unit length first.
 pub fn scaled_jacobian(p: [glam::DVec2; 4]) -> f64 {
     let mut min = f64::INFINITY;
     for k in 0..4 {
         let e1 = p[(k + 1) % 4] - p[k];
         let e2 = p[(k + 3) % 4] - p[k];
         let norm = e1.length() * e2.length();
-        let j = if norm > 0.0 {
+        let j = if (SAFE_NORM.0..SAFE_NORM.1).contains(&norm) {
             e1.perp_dot(e2) / norm
         } else {
-            0.0
+            match (unit2(e1), unit2(e2)) {
+                (Some(u1), Some(u2)) => u1.perp_dot(u2),
+                _ => 0.0,
+            }
         };
         min = min.min(j);
     }
     min
+}
+
+/// Products of edge lengths in this range leave the scaled Jacobian's terms (products of
+/// up to three coordinates) far from overflow and underflow; outside it, the edges are
+/// scaled to unit length first.
+const SAFE_NORM: (f64, f64) = (1e-200, 1e200);
+
+/// `e` scaled to unit length without squaring its components (`None` for a zero or
+/// non-finite vector).
+fn unit2(e: glam::DVec2) -> Option<glam::DVec2> {
+    let m = e.abs().max_element();
+    (m > 0.0 && m.is_finite()).then(|| {
+        let s = e / m;
+        s / s.length()
+    })
+}
+
+/// [`unit2`] in 3D.
+fn unit3(e: DVec3) -> Option<DVec3> {
+    let m = e.abs().max_element();
+    (m > 0.0 && m.is_finite()).then(|| {
+        let s = e / m;
+        s / s.length()
+    })
+}
+
+/// `|e|`, without overflow or underflow for any finite `e` (the plain square root where the
+/// squared length is safely in range, so that ordinary meshes report the same bits).
+fn length3(e: DVec3) -> f64 {
+    let squared = e.length_squared();
+    if (1e-290..1e290).contains(&squared) {
+        return squared.sqrt();
+    }
+    let m = e.abs().max_element();
+    if m > 0.0 && m.is_finite() {
+        m * (e / m).length()
+    } else {
+        m
+    }
 }
 
 /// For each HEX8 corner, its three neighbours along the element's edges, ordered so their
@@ -76,16 +120,20 @@ const HEX_CORNER_EDGES: [[usize; 3]; 8] = [
 /// positive the two differ only for strongly twisted elements.)
 ///
 /// # Robustness
-/// A corner with a zero-length edge gives 0 (degenerate), not NaN.
+/// A corner with a zero-length edge gives 0 (degenerate), not NaN. The value does not depend
+/// on the units, as for [`scaled_jacobian`].
 pub fn hex_scaled_jacobian(p: [DVec3; 8]) -> f64 {
     let mut min = f64::INFINITY;
     for (c, [a, b, d]) in HEX_CORNER_EDGES.iter().enumerate() {
         let (e1, e2, e3) = (p[*a] - p[c], p[*b] - p[c], p[*d] - p[c]);
         let norm = e1.length() * e2.length() * e3.length();
-        let j = if norm > 0.0 {
+        let j = if (SAFE_NORM.0..SAFE_NORM.1).contains(&norm) {
             e1.dot(e2.cross(e3)) / norm
         } else {
-            0.0
+            match (unit3(e1), unit3(e2), unit3(e3)) {
+                (Some(u1), Some(u2), Some(u3)) => u1.dot(u2.cross(u3)),
+                _ => 0.0,
+            }
         };
         min = min.min(j);
     }
@@ -100,7 +148,7 @@ pub fn hex_quality(mesh: &HexMesh) -> QualityReport {
         let p = h.map(|n| nodes[n as usize]);
         let edge = crate::hex::HEX_EDGES
             .iter()
-            .map(|&[a, b]| p[a].distance_squared(p[b]))
+            .map(|&[a, b]| length3(p[a] - p[b]))
             .fold(f64::INFINITY, f64::min);
         (hex_scaled_jacobian(p), edge)
     });
@@ -117,7 +165,7 @@ pub fn quality(mesh: &QuadMesh) -> QualityReport {
     let tally = Tally::of(mesh.quads(), |q| {
         let p = q.map(|n| nodes[n as usize]);
         let edge = (0..4)
-            .map(|k| p[k].distance_squared(p[(k + 1) % 4]))
+            .map(|k| length3((p[k] - p[(k + 1) % 4]).extend(0.0)))
             .fold(f64::INFINITY, f64::min);
         (scaled_jacobian(p), edge)
     });
@@ -135,7 +183,7 @@ struct Tally {
     min_sj: f64,
     sum_sj: f64,
     bad: usize,
-    min_edge_sq: f64,
+    min_edge: f64,
 }
 
 impl Tally {
@@ -143,10 +191,10 @@ impl Tally {
         min_sj: f64::INFINITY,
         sum_sj: 0.0,
         bad: 0,
-        min_edge_sq: f64::INFINITY,
+        min_edge: f64::INFINITY,
     };
 
-    /// `figures` gives an element's scaled Jacobian and its shortest squared edge.
+    /// `figures` gives an element's scaled Jacobian and its shortest edge.
     fn of<E: Sync>(elements: &[E], figures: impl Fn(&E) -> (f64, f64) + Sync) -> Tally {
         const CHUNK: usize = 1 << 14;
         let parts: Vec<Tally> = elements
@@ -158,7 +206,7 @@ impl Tally {
                     t.min_sj = t.min_sj.min(sj);
                     t.sum_sj += sj;
                     t.bad += usize::from(sj <= 0.0);
-                    t.min_edge_sq = t.min_edge_sq.min(edge);
+                    t.min_edge = t.min_edge.min(edge);
                 }
                 t
             })
@@ -167,7 +215,7 @@ impl Tally {
             min_sj: a.min_sj.min(b.min_sj),
             sum_sj: a.sum_sj + b.sum_sj,
             bad: a.bad + b.bad,
-            min_edge_sq: a.min_edge_sq.min(b.min_edge_sq),
+            min_edge: a.min_edge.min(b.min_edge),
         })
     }
 
@@ -182,7 +230,7 @@ impl Tally {
             min_scaled_jacobian: some(self.min_sj),
             avg_scaled_jacobian: some(self.sum_sj / elements.max(1) as f64),
             non_positive_jacobians: self.bad,
-            min_edge_length: some(self.min_edge_sq.sqrt()),
+            min_edge_length: some(self.min_edge),
         }
     }
 }
@@ -207,5 +255,44 @@ impl std::fmt::Display for QualityReport {
         )?;
         writeln!(f, "  Bad Elements (SJ<=0): {}", self.non_positive_jacobians)?;
         write!(f, "  Min Edge Length:     {}", opt(self.min_edge_length))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec2;
+
+    // Scaled Jacobians have no units: a sheared quad and a twisted hex give the same values
+    // (to rounding) at every power-of-two scale from 2^-1000 to 2^1000, through the plain
+    // formula's range and both ends where it would overflow or underflow; a zero-length edge
+    // stays degenerate at every scale, and edge lengths scale.
+    #[test]
+    fn scaled_jacobians_do_not_depend_on_the_units() {
+        let quad = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.1),
+            DVec2::new(1.3, 0.9),
+            DVec2::new(0.2, 1.1),
+        ];
+        let mut hex = crate::HEX_CORNERS.map(|c| DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64));
+        hex[6] += DVec3::new(0.3, -0.2, 0.1);
+        hex[1] += DVec3::new(0.1, 0.2, -0.05);
+        let (q1, h1) = (scaled_jacobian(quad), hex_scaled_jacobian(hex));
+        assert!(q1 > 0.0 && q1 < 1.0 && h1 > 0.0 && h1 < 1.0, "{q1} {h1}");
+        for k in (-1000..=1000).step_by(25) {
+            let s = 2f64.powi(k);
+            let q = scaled_jacobian(quad.map(|p| p * s));
+            let h = hex_scaled_jacobian(hex.map(|p| p * s));
+            assert!(
+                (q - q1).abs() <= 1e-14 && (h - h1).abs() <= 1e-14,
+                "2^{k}: {q} {h}"
+            );
+            let mut flat = quad.map(|p| p * s);
+            flat[1] = flat[0];
+            assert_eq!(scaled_jacobian(flat), 0.0, "2^{k}");
+            let e = DVec3::new(3.0, 4.0, 12.0) * s;
+            assert!((length3(e) / (13.0 * s) - 1.0).abs() <= 1e-15, "2^{k}");
+        }
     }
 }
