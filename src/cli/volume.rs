@@ -304,6 +304,7 @@ pub fn inspect(args: &InputArgs, progress: &Progress, p: &mut Printer) -> anyhow
     out_of_range_line(p, &run)
 }
 
+use super::print::shortest;
 use vfmesh::winding3d::Orientation as winding3d_orientation;
 
 /// `x` with `digits` decimals, in scientific notation when the magnitude `scale` of the
@@ -314,15 +315,6 @@ fn fixed_at(x: f64, digits: usize, scale: f64) -> String {
         format!("{x:.digits$}")
     } else {
         format!("{x:.digits$e}")
-    }
-}
-
-/// `x` in its shortest form, in scientific notation outside `[1e-5, 1e16)`.
-fn shortest(x: f64) -> String {
-    if x == 0.0 || (1e-5..1e16).contains(&x.abs()) || !x.is_finite() {
-        x.to_string()
-    } else {
-        format!("{x:e}")
     }
 }
 
@@ -648,7 +640,7 @@ pub fn sweep(
             .collect();
         p.line(format!(
             "  h = {}: {}{}",
-            r.cell_size,
+            shortest(r.cell_size),
             cells.join(" "),
             if r.offset_dependent {
                 "  <- depends on the shift"
