@@ -224,7 +224,8 @@ impl Frame3 {
         self.exp
     }
 
-    /// A user point in the local frame (exact for the points of the frame's box).
+    /// A user point in the local frame (exact for the points of the frame's box, but for
+    /// coordinates so much smaller than the box that their scaled value underflows).
     pub fn to_local(&self, p: DVec3) -> DVec3 {
         scale3(p, -self.exp) - scale3(self.centre, -self.exp)
     }

@@ -146,7 +146,12 @@ pub fn read_surface(path: &Path, max_triangles: u64) -> Result<Surface, Error> {
         .iter()
         .map(|t| t.map(|p| frame.to_local(p)))
         .collect();
-    let (soup, warnings) = Soup::from_triangles(&local).map_err(|e| invalid(path, e))?;
+    let (soup, mut warnings) = Soup::from_triangles(&local).map_err(|e| invalid(path, e))?;
+    for w in &mut warnings {
+        if let winding3d::Warning::Welded { tolerance, .. } = w {
+            *tolerance = frame.length_to_user(*tolerance);
+        }
+    }
     if soup.is_empty() {
         return Err(invalid(
             path,
@@ -245,7 +250,9 @@ pub struct Run3 {
 }
 
 impl Pipeline3 {
-    /// A pipeline over `soup` on the grid `grid`, exact fractions, no box expansion.
+    /// A pipeline over `soup` on the grid `grid`, exact fractions, no box expansion; the
+    /// soup's coordinates are the user's. (A [`Surface`] from [`read_surface`] holds its
+    /// soup in a local frame: give it to [`Pipeline3::from_surface`] instead.)
     pub fn new(soup: Soup, grid: Grid3Spec) -> Pipeline3 {
         Pipeline3::with_source(Source3::Surface(Box::new(soup)), grid, Method::Exact)
     }
@@ -440,7 +447,23 @@ impl Pipeline3 {
             return frame.grid_to_local(&g);
         }
         let b = match self.bbox {
-            Some(user) => frame.box_to_local(&user),
+            Some(user) => {
+                let local = frame.box_to_local(&user);
+                if !(local.min.is_finite() && local.max.is_finite()) {
+                    return Err(Error::Request(format!(
+                        "the grid box [{}, {}, {}, {}, {}, {}] is beyond the range of double \
+                         precision at the surface's scale (2^{} units); give a box nearer its size",
+                        number(user.min.x),
+                        number(user.min.y),
+                        number(user.min.z),
+                        number(user.max.x),
+                        number(user.max.y),
+                        number(user.max.z),
+                        frame.exponent()
+                    )));
+                }
+                local
+            }
             None => self.soup_box(),
         };
         let pad = b.size() * self.bbox_expand;
@@ -471,6 +494,16 @@ impl Pipeline3 {
                     )));
                 }
                 let h = frame.length_to_local(user_h);
+                if !h.is_finite() {
+                    return Err(Error::Request(format!(
+                        "cell size {} x {} x {} is beyond the range of double precision at the \
+                         surface's scale (2^{} units)",
+                        user_h.x,
+                        user_h.y,
+                        user_h.z,
+                        frame.exponent()
+                    )));
+                }
                 let counts = (size / h).ceil();
                 if counts.x * counts.y * counts.z > self.limits.max_cells as f64 {
                     return Err(Error::TooManyCells3 {
@@ -484,7 +517,20 @@ impl Pipeline3 {
             Grid3Spec::Given(_) => unreachable!("handled above"),
         }
         .map_err(|e| Error::Request(e.to_string()))?;
-        Ok(grid.shifted(frame.length_to_local(self.offset)))
+        let offset = frame.length_to_local(self.offset);
+        let shifted = grid.shifted(offset);
+        if !(offset.is_finite() && shifted.bbox().min.is_finite() && shifted.bbox().max.is_finite())
+        {
+            return Err(Error::Request(format!(
+                "--offset {} {} {} is beyond the range of double precision at the surface's \
+                 scale (2^{} units)",
+                self.offset.x,
+                self.offset.y,
+                self.offset.z,
+                frame.exponent()
+            )));
+        }
+        Ok(shifted)
     }
 
     /// Refuses a grid over the cell limit or whose estimated peak memory exceeds the limit.
@@ -636,7 +682,7 @@ impl Run3 {
             r.weld_tolerance = f.length_to_user(r.weld_tolerance);
             r.signed_volume = f.volume_to_user(r.signed_volume);
             r.area = f.area_to_user(r.area);
-            r.bbox = Some(f.box_to_user(&r.bbox.unwrap_or_else(|| soup.bbox())));
+            r.bbox = r.bbox.map(|b| f.box_to_user(&b));
             r
         })
     }
@@ -910,6 +956,8 @@ pub struct SweepRow3 {
 /// threshold over cubic cell sizes and grid shifts (each grid starts at `min − 2h + shift`
 /// on every axis and reaches `max + h`, so every shift leaves a cell of margin), to see
 /// whether topology converges under refinement. `progress` hears about each grid first.
+/// The soup is in the local coordinates of `frame` (as [`read_surface`] gives it; the
+/// identity for a soup in user units), the request's cell sizes in user units.
 pub fn sweep3(
     soup: &Soup,
     frame: &Frame3,

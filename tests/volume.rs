@@ -524,7 +524,8 @@ fn notched_tetrahedron(s: f64, offset: f64) -> String {
 // The coordinates a file can hold span the whole double range. Surfaces are built at about
 // unit size (a power-of-two frame), so an open surface at 1e-300, 2^-1000, 2^600, 1e300,
 // 1.7e308 or offset by 1e6 gets the fractions it has at unit size (the same at powers of
-// two; within the cap quadrature's accuracy where decimal coordinates round differently),
+// two, whose frame holds the very same local soup; within the cap quadrature's accuracy
+// where decimal coordinates round differently),
 // a grid in its own units, and an inspect report and a hex mesh quality in its own units. (Before, 1e160 and up were refused as "zero area", 1e-160 wrote NaN fractions and
 // the same report as good ones, and 1e-300 was refused.)
 #[test]

@@ -554,13 +554,13 @@ fn fan(poly: &[DVec3]) -> Vec<[DVec3; 3]> {
 }
 
 /// The parts of a convex polygon below and above the plane `x[axis] = plane` (empty parts
-/// and parts of fewer than three vertices left out), which cover it once. The corners in
-/// the plane belong to both parts, so where they span an area the parts would overlap
-/// there: a polygon lying in the plane (a cap triangle in a box face), one that touches it
-/// from one side only, and one so nearly parallel to it that its corners in the plane are
-/// not on one line (a cone cap whose apex rounds one ulp off a cell face, split by the
-/// other faces first; the parts' areas then add up to more than the polygon's) stay one
-/// part.
+/// and parts of fewer than three vertices left out), which cover it once. The points in
+/// the plane (corners there and cut points) belong to both parts: a polygon across the
+/// plane has two, the ends of its cut. More means the polygon is so nearly parallel to the
+/// plane that its corners in the plane, off one line by rounding, span an area the two
+/// parts would both count (a cone cap whose apex rounds one ulp off a cell face, split by
+/// the other faces first); such a polygon stays one part, as does one lying in the plane
+/// (a cap triangle in a box face) or touching it from one side only.
 fn split(poly: &[DVec3], axis: usize, plane: f64) -> Vec<Vec<DVec3>> {
     let strictly_below = poly.iter().any(|p| p[axis] < plane);
     let strictly_above = poly.iter().any(|p| p[axis] > plane);
@@ -569,6 +569,7 @@ fn split(poly: &[DVec3], axis: usize, plane: f64) -> Vec<Vec<DVec3>> {
     }
     let mut below = Vec::new();
     let mut above = Vec::new();
+    let mut shared = 0;
     for k in 0..poly.len() {
         let (p, q) = (poly[k], poly[(k + 1) % poly.len()]);
         let (dp, dq) = (p[axis] - plane, q[axis] - plane);
@@ -578,23 +579,24 @@ fn split(poly: &[DVec3], axis: usize, plane: f64) -> Vec<Vec<DVec3>> {
         if dp >= 0.0 {
             above.push(p);
         }
+        if dp == 0.0 {
+            shared += 1;
+        }
         if (dp < 0.0 && dq > 0.0) || (dp > 0.0 && dq < 0.0) {
             let mut x = p + (q - p) * (dp / (dp - dq));
             x[axis] = plane;
             below.push(x);
             above.push(x);
+            shared += 1;
         }
     }
-    let parts: Vec<Vec<DVec3>> = [below, above]
-        .into_iter()
-        .filter(|v| v.len() >= 3)
-        .collect();
-    let area = |p: &[DVec3]| -> f64 { fan(p).iter().map(tri_area).sum() };
-    // A proper split adds up to the polygon's area to rounding (1e-15 of it).
-    if parts.iter().map(|p| area(p)).sum::<f64>() > area(poly) * (1.0 + 1e-12) {
+    if shared > 2 {
         return vec![poly.to_vec()];
     }
-    parts
+    [below, above]
+        .into_iter()
+        .filter(|v| v.len() >= 3)
+        .collect()
 }
 
 fn tri_area(t: &[DVec3; 3]) -> f64 {
@@ -767,6 +769,15 @@ mod tests {
             );
             // Each part on one side, but for rounding: a polygon left whole lies in the
             // plane to within its corners' last bits.
+            if case % 4 == 0 && case % 3 != 0 {
+                // Corners off the plane on both sides (most cases): a real cut, two parts
+                // per piece across it, even for triangles a thousandth as wide as long.
+                let thin = [t[0], t[1], t[0] + 1e-3 * (t[2] - t[0])];
+                let across = thin.iter().any(|v| v.z < plane) && thin.iter().any(|v| v.z > plane);
+                if across {
+                    assert_eq!(split(&thin, 2, plane).len(), 2, "{thin:?}");
+                }
+            }
             for p in &parts {
                 let off = |below: bool| {
                     p.iter()
