@@ -41,6 +41,19 @@ fn scale_pow2(mut x: f64, mut exp: i32) -> f64 {
     x * 2f64.powi(exp)
 }
 
+/// The exponent of a frame's unit: that of the power of two just above `extent` (the
+/// larger half extent of the box; 0 for a point or a box beyond the range).
+fn unit_exponent(extent: f64) -> i32 {
+    if extent > 0.0 && extent.is_finite() {
+        extent.log2().floor() as i32 + 1
+    } else {
+        0
+    }
+}
+
+/// A box whose middle lies more than this many units from the origin is centred.
+const CENTRED_BEYOND: f64 = 16.0;
+
 impl Frame {
     /// The identity frame (centre 0, unit 1).
     pub const IDENTITY: Frame = Frame {
@@ -63,13 +76,9 @@ impl Frame {
         let half = bbox.max * 0.5 - bbox.min * 0.5;
         let middle = bbox.min * 0.5 + bbox.max * 0.5;
         let extent = half.x.max(half.y);
-        let exp = if extent > 0.0 && extent.is_finite() {
-            extent.log2().floor() as i32 + 1
-        } else {
-            0
-        };
+        let exp = unit_exponent(extent);
         let in_units = DVec2::new(scale_pow2(middle.x, -exp), scale_pow2(middle.y, -exp));
-        let centre = if in_units.abs().max_element() <= 16.0 {
+        let centre = if in_units.abs().max_element() <= CENTRED_BEYOND {
             DVec2::ZERO
         } else {
             DVec2::new(
@@ -190,13 +199,9 @@ impl Frame3 {
         let half = bbox.max * 0.5 - bbox.min * 0.5;
         let middle = bbox.min * 0.5 + bbox.max * 0.5;
         let extent = half.max_element();
-        let exp = if extent > 0.0 && extent.is_finite() {
-            extent.log2().floor() as i32 + 1
-        } else {
-            0
-        };
+        let exp = unit_exponent(extent);
         let in_units = scale3(middle, -exp);
-        let centre = if in_units.abs().max_element() <= 16.0 {
+        let centre = if in_units.abs().max_element() <= CENTRED_BEYOND {
             DVec3::ZERO
         } else {
             scale3(in_units.round(), exp)
