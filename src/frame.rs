@@ -54,6 +54,19 @@ fn unit_exponent(extent: f64) -> i32 {
 /// A box whose middle lies more than this many units from the origin is centred.
 const CENTRED_BEYOND: f64 = 16.0;
 
+/// Refuses cells of `h` user units along `axis` at coordinates up to `reach`: they need 256
+/// units in the last place of the largest coordinate, or of the smallest subnormal when the
+/// coordinates themselves are that small, for every grid line to be a distinct number.
+fn check_resolution(h: f64, reach: f64, axis: &str) -> Result<(), Error> {
+    if h < (reach * 2f64.powi(-44)).max(f64::from_bits(1) * 256.0) {
+        return Err(Error::Unrepresentable(format!(
+            "cells of {h:e} in {axis} at coordinates up to {reach:e} cannot be told apart in \
+             double precision; translate the input nearer the origin or use larger cells"
+        )));
+    }
+    Ok(())
+}
+
 impl Frame {
     /// The identity frame (centre 0, unit 1).
     pub const IDENTITY: Frame = Frame {
@@ -143,23 +156,15 @@ impl Frame {
             scale_pow2(local.cell_size().y, self.exp),
         );
         let far = origin + cell * DVec2::new(local.nx() as f64, local.ny() as f64);
-        let unrepresentable = |why: String| Error::Unrepresentable(why);
         if !(origin.is_finite() && far.is_finite() && cell.is_finite()) {
-            return Err(unrepresentable(format!(
+            return Err(Error::Unrepresentable(format!(
                 "the grid spans [{:e}, {:e}] x [{:e}, {:e}], beyond the range of double precision",
                 origin.x, far.x, origin.y, far.y
             )));
         }
         let reach = origin.abs().max(far.abs());
         for (h, r, axis) in [(cell.x, reach.x, "x"), (cell.y, reach.y, "y")] {
-            // 256 units in the last place of the largest coordinate, or of the smallest
-            // subnormal when the coordinates themselves are that small.
-            if h < (r * 2f64.powi(-44)).max(f64::from_bits(1) * 256.0) {
-                return Err(unrepresentable(format!(
-                    "cells of {h:e} in {axis} at coordinates up to {r:e} cannot be told apart in \
-                     double precision; translate the input nearer the origin or use larger cells"
-                )));
-            }
+            check_resolution(h, r, axis)?;
         }
         Grid::from_origin(origin, cell, local.nx(), local.ny()).map_err(Error::Grid)
     }
@@ -287,9 +292,8 @@ impl Frame3 {
         let cell = scale3(local.cell_size(), self.exp);
         let n = local.counts();
         let far = origin + cell * DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64);
-        let unrepresentable = |why: String| Error::Unrepresentable(why);
         if !(origin.is_finite() && far.is_finite() && cell.is_finite()) {
-            return Err(unrepresentable(format!(
+            return Err(Error::Unrepresentable(format!(
                 "the grid spans [{:e}, {:e}] x [{:e}, {:e}] x [{:e}, {:e}], beyond the range of \
                  double precision",
                 origin.x, far.x, origin.y, far.y, origin.z, far.z
@@ -297,13 +301,7 @@ impl Frame3 {
         }
         let reach = origin.abs().max(far.abs());
         for (axis, name) in ["x", "y", "z"].into_iter().enumerate() {
-            let (h, r) = (cell[axis], reach[axis]);
-            if h < (r * 2f64.powi(-44)).max(f64::from_bits(1) * 256.0) {
-                return Err(unrepresentable(format!(
-                    "cells of {h:e} in {name} at coordinates up to {r:e} cannot be told apart in \
-                     double precision; translate the input nearer the origin or use larger cells"
-                )));
-            }
+            check_resolution(cell[axis], reach[axis], name)?;
         }
         Grid3::from_origin(origin, cell, n).map_err(|e| Error::Request(e.to_string()))
     }

@@ -674,9 +674,10 @@ pub(crate) fn check_memory(
     Ok(())
 }
 
-/// A number for a message: as typed for everyday magnitudes, in exponent form beyond, so
-/// that 1e308 is not three hundred digits.
-pub(crate) fn number(x: f64) -> String {
+/// A number for a message or a report line: as typed for everyday magnitudes, in exponent
+/// form beyond (and for infinities and NaN as Rust prints them), so that 1e308 or a cell
+/// of 2.5e-301 is not three hundred digits.
+pub fn number(x: f64) -> String {
     if x == 0.0 || (1e-5..1e16).contains(&x.abs()) {
         x.to_string()
     } else {

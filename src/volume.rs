@@ -406,7 +406,7 @@ impl Pipeline3 {
         let soup = if self.flip { soup.flipped() } else { *soup };
         let fractions = VolumeFractions3::compute(&soup, &grid, self.method)
             .map_err(|e| Error::Request(format!("{}: {e}", self.name)))?;
-        let in_user_units = |e: Error| match e {
+        let named = |e: Error| match e {
             Error::Unrepresentable(m) => Error::Unrepresentable(format!("{}: {m}", self.name)),
             other => other,
         };
@@ -421,7 +421,7 @@ impl Pipeline3 {
                 fractions.values()[k]
             )));
         }
-        let user_grid = self.frame.grid_to_user(&grid).map_err(in_user_units)?;
+        let user_grid = self.frame.grid_to_user(&grid).map_err(named)?;
         let method = fractions.method();
         let fractions = VolumeFractions3::from_values(user_grid, method, fractions.into_values())
             .map_err(|e| Error::Request(format!("{}: {e}", self.name)))?;

@@ -165,7 +165,7 @@ pub fn sweep(
             .collect();
         p.line(format!(
             "  h = {:<10} {}{}",
-            shortest(row.cell_size),
+            vfmesh::number(row.cell_size),
             cells.join(" "),
             if row.offset_dependent {
                 "   <- depends on the shift"
@@ -178,14 +178,4 @@ pub fn sweep(
         p.line("  non-monotone under refinement: the topology goes up and down as h shrinks")?;
     }
     Ok(())
-}
-
-/// `x` in its shortest form, in scientific notation outside `[1e-5, 1e16)` (a cell size in
-/// metres and one of 1e-301 both print readably).
-pub(crate) fn shortest(x: f64) -> String {
-    if x == 0.0 || (1e-5..1e16).contains(&x.abs()) || !x.is_finite() {
-        x.to_string()
-    } else {
-        format!("{x:e}")
-    }
 }

@@ -190,7 +190,7 @@ pub fn inspect(args: &InputArgs, progress: &Progress, p: &mut Printer) -> anyhow
     progress.clear();
     let grid = run.grid_info();
     let range = run.out_of_range();
-    let Some(r) = run.surface_report() else {
+    let (Some(soup), Some(r)) = (&run.soup, run.surface_report()) else {
         if p.json {
             p.json(&json!({"grid": grid, "out_of_range": range}))?;
         } else {
@@ -206,10 +206,7 @@ pub fn inspect(args: &InputArgs, progress: &Progress, p: &mut Printer) -> anyhow
     };
     // From the local report: the verdict compares the volume with the box's, which in
     // user units can overflow or underflow.
-    let verdict = match &run.soup {
-        Some(soup) => soup.report().orientation(),
-        None => r.orientation(),
-    };
+    let verdict = soup.report().orientation();
     if p.json {
         p.json(&json!({
             "surface": r, "closed": r.is_closed(), "orientation": verdict,
@@ -276,12 +273,12 @@ pub fn inspect(args: &InputArgs, progress: &Progress, p: &mut Printer) -> anyhow
     if let Some(b) = r.bbox {
         p.line(format!(
             "  bounding box [{}, {}] x [{}, {}] x [{}, {}]",
-            shortest(b.min.x),
-            shortest(b.max.x),
-            shortest(b.min.y),
-            shortest(b.max.y),
-            shortest(b.min.z),
-            shortest(b.max.z)
+            vfmesh::number(b.min.x),
+            vfmesh::number(b.max.x),
+            vfmesh::number(b.min.y),
+            vfmesh::number(b.max.y),
+            vfmesh::number(b.min.z),
+            vfmesh::number(b.max.z)
         ))?;
     }
     p.line(format!(
@@ -304,7 +301,6 @@ pub fn inspect(args: &InputArgs, progress: &Progress, p: &mut Printer) -> anyhow
     out_of_range_line(p, &run)
 }
 
-use super::print::shortest;
 use vfmesh::winding3d::Orientation as winding3d_orientation;
 
 /// `x` with `digits` decimals, in scientific notation when the magnitude `scale` of the
@@ -640,7 +636,7 @@ pub fn sweep(
             .collect();
         p.line(format!(
             "  h = {}: {}{}",
-            shortest(r.cell_size),
+            vfmesh::number(r.cell_size),
             cells.join(" "),
             if r.offset_dependent {
                 "  <- depends on the shift"

@@ -50,8 +50,8 @@ pub fn scaled_jacobian(p: [glam::DVec2; 4]) -> f64 {
         let j = if (SAFE_NORM.0..SAFE_NORM.1).contains(&norm) {
             e1.perp_dot(e2) / norm
         } else {
-            match (unit2(e1), unit2(e2)) {
-                (Some(u1), Some(u2)) => u1.perp_dot(u2),
+            match (unit3(e1.extend(0.0)), unit3(e2.extend(0.0))) {
+                (Some(u1), Some(u2)) => u1.truncate().perp_dot(u2.truncate()),
                 _ => 0.0,
             }
         };
@@ -67,15 +67,6 @@ const SAFE_NORM: (f64, f64) = (1e-200, 1e200);
 
 /// `e` scaled to unit length without squaring its components (`None` for a zero or
 /// non-finite vector).
-fn unit2(e: glam::DVec2) -> Option<glam::DVec2> {
-    let m = e.abs().max_element();
-    (m > 0.0 && m.is_finite()).then(|| {
-        let s = e / m;
-        s / s.length()
-    })
-}
-
-/// [`unit2`] in 3D.
 fn unit3(e: DVec3) -> Option<DVec3> {
     let m = e.abs().max_element();
     (m > 0.0 && m.is_finite()).then(|| {

@@ -767,8 +767,6 @@ mod tests {
                 (sum - whole).abs() <= 1e-12 * whole.max(1e-300),
                 "{t:?}: parts {sum} of {whole}"
             );
-            // Each part on one side, but for rounding: a polygon left whole lies in the
-            // plane to within its corners' last bits.
             if case % 4 == 0 && case % 3 != 0 {
                 // Corners off the plane on both sides (most cases): a real cut, two parts
                 // per piece across it, even for triangles a thousandth as wide as long.
@@ -778,6 +776,8 @@ mod tests {
                     assert_eq!(split(&thin, 2, plane).len(), 2, "{thin:?}");
                 }
             }
+            // Each part on one side, but for rounding: a polygon left whole lies in the
+            // plane to within its corners' last bits.
             for p in &parts {
                 let off = |below: bool| {
                     p.iter()
