@@ -20,8 +20,8 @@ impl VolumeFractions3 {
     ///   entirely below a triangle through a difference array. For closed soups this is the
     ///   volume of surface ∩ cell with multiplicity. The cap part is
     ///   [`winding3d::CapIntegrator::grid_integrals`] (the cell integrals of
-    ///   [`winding3d::CapIntegrator::box_integral`], tiles of cells sharing far-field
-    ///   expansions; bounds as there). Any surface bounded by the loops closes the soup, so
+    ///   [`winding3d::CapIntegrator::box_integral`], blocks of cells sharing interpolants of
+    ///   the caps far from them; bounds as there). Any surface bounded by the loops closes the soup, so
     ///   a cell near the soup's own cone caps uses the cap set ([`Soup::lifted_caps`]) whose
     ///   triangles stay farthest from it, with that set's crossing part: where a cap
     ///   crosses a cell its integral is slow, where it passes at a few cell sizes it is

@@ -38,7 +38,7 @@ use crate::cap::{
 };
 use crate::geom::{point_triangle_distance, solid_angle};
 use crate::quad::{gauss_legendre01, triangle_rule};
-use crate::tiles::{Axis, cheapest_orders};
+use crate::tiles::cheapest_orders;
 use crate::{BBox3, Soup};
 
 /// Largest even local-expansion degree used for box averages.
@@ -53,7 +53,7 @@ const NEAR: f64 = 4.0;
 const ROUNDING: f64 = 8.0 * f64::EPSILON;
 /// Largest Gauss–Legendre order per axis: for triangles not near the box, and for the
 /// parts of near ones outside it grown NEAR times.
-const Q_FAR: usize = 16;
+pub(crate) const Q_FAR: usize = 16;
 /// Target per near triangle and cell, in winding units: half for its Gauss–Legendre shells
 /// (a-priori), half for the exchanged integral (estimated).
 const ADAPTIVE_TARGET: f64 = 1e-12;
@@ -106,7 +106,7 @@ pub fn local_bound(area: f64, rho_s: f64, rho_t: f64, d: f64, pm: usize, pl: usi
 pub struct CapIntegrator<'s> {
     field: &'s CapField,
     binom: Vec<f64>,
-    gl: Vec<(Vec<f64>, Vec<f64>)>,
+    pub(crate) gl: Vec<(Vec<f64>, Vec<f64>)>,
     tri_rule: Vec<(f64, f64, f64)>,
 }
 
@@ -163,14 +163,17 @@ impl CapIntegrator<'_> {
     }
 
     /// `∫_cell Σ_caps Ω_T` (radians × volume) for every cell between the given planes
-    /// (local frame), index `(k·ny + j)·nx + i`; tiles of cells share far-field expansions.
+    /// (local frame), index `(k·ny + j)·nx + i`: blocks of cells share tensor Chebyshev
+    /// interpolants of the triangles far from them (`blocks.rs`), single cells take the
+    /// rest as [`Self::box_integral`] does, within the same tolerance.
     /// Parallel, and the same for any number of threads.
     pub fn grid_integrals(&self, xs: &[f64], ys: &[f64], zs: &[f64]) -> Vec<f64> {
         self.grid_integrals_where(xs, ys, zs, &|_| true)
     }
 
     /// [`Self::grid_integrals`] for the cells `c` with `keep(c)` only; the others are 0 and
-    /// cost nothing beyond the test (tiles of 8³ cells without a kept one are skipped).
+    /// cost nothing beyond the test (blocks without a kept cell are skipped). A kept cell's
+    /// value does not depend on which others are kept.
     pub fn grid_integrals_where(
         &self,
         xs: &[f64],
@@ -178,7 +181,7 @@ impl CapIntegrator<'_> {
         zs: &[f64],
         keep: &(dyn Fn(usize) -> bool + Sync),
     ) -> Vec<f64> {
-        let mut v = self.on_sites_where([Axis::Cells(xs), Axis::Cells(ys), Axis::Cells(zs)], keep);
+        let mut v = self.cell_averages_where([xs, ys, zs], keep);
         let (nx, ny) = (xs.len() - 1, ys.len() - 1);
         for (s, value) in v.iter_mut().enumerate() {
             let (i, j, k) = (s % nx, (s / nx) % ny, s / (nx * ny));
@@ -296,7 +299,7 @@ impl CapIntegrator<'_> {
     /// axis meet `target`; else (the triangle touches or is near the box) the parts of it
     /// outside the box grown [`NEAR`] times by Gauss–Legendre, shell by shell, and the rest
     /// by the exchanged integral, within `4π · ADAPTIVE_TARGET` together.
-    fn triangle_average(&self, t: &[DVec3; 3], b: &BBox3, target: f64) -> f64 {
+    pub(crate) fn triangle_average(&self, t: &[DVec3; 3], b: &BBox3, target: f64) -> f64 {
         let center = b.center();
         let half = 0.5 * b.size();
         let dist_c = point_triangle_distance(t[0], t[1], t[2], center);
@@ -375,7 +378,7 @@ impl CapIntegrator<'_> {
 
     /// The `qx·qy·qz`-point Gauss–Legendre box average of `t`'s solid angle (`q = [qx, qy,
     /// qz]`, orders per axis).
-    fn gl_average(&self, t: &[DVec3; 3], b: &BBox3, q: [usize; 3]) -> f64 {
+    pub(crate) fn gl_average(&self, t: &[DVec3; 3], b: &BBox3, q: [usize; 3]) -> f64 {
         let ((x, wx), (y, wy), (z, wz)) = (&self.gl[q[0]], &self.gl[q[1]], &self.gl[q[2]]);
         let mut sum = 0.0;
         for (xi, wi) in x.iter().zip(wx) {
@@ -470,7 +473,13 @@ type Piece = (f64, f64, [DVec3; 3], [f64; 4], f64);
 /// the order x, then y, then z ascending). `None` when no orders up to `q_max` meet it. A
 /// thin box needs fewer points across than along: the error of each axis scales with its
 /// half-width over the distance.
-fn gl_orders(area: f64, dist_c: f64, half: DVec3, target: f64, q_max: usize) -> Option<[usize; 3]> {
+pub(crate) fn gl_orders(
+    area: f64,
+    dist_c: f64,
+    half: DVec3,
+    target: f64,
+    q_max: usize,
+) -> Option<[usize; 3]> {
     let q_max = q_max.min(Q_FAR);
     // err[axis][q − 1]: the axis's bound at order q, the best of the ellipses.
     let mut err = [[f64::INFINITY; Q_FAR]; 3];
@@ -514,7 +523,7 @@ fn gl_orders(area: f64, dist_c: f64, half: DVec3, target: f64, q_max: usize) -> 
 }
 
 /// Radii of the Bernstein ellipses tried by `gl_bound`.
-const RHOS: [f64; 9] = [1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0];
+pub(crate) const RHOS: [f64; 9] = [1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0];
 
 /// `(32/15) M ρ²/(ρ² − 1)` of `gl_bound` for one axis and ellipse, if it applies.
 fn gl_factor(area: f64, dist_c: f64, half: DVec3, axis: usize, rho: f64) -> Option<f64> {
@@ -599,7 +608,7 @@ fn split(poly: &[DVec3], axis: usize, plane: f64) -> Vec<Vec<DVec3>> {
         .collect()
 }
 
-fn tri_area(t: &[DVec3; 3]) -> f64 {
+pub(crate) fn tri_area(t: &[DVec3; 3]) -> f64 {
     0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length()
 }
 

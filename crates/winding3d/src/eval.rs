@@ -444,9 +444,9 @@ impl Soup {
             && self.cap_field().tris.len() > crate::cap::DIRECT_LIMIT)
             .then(|| {
                 crate::cellint::CapIntegrator::for_field(self.cap_field()).on_sites([
-                    crate::tiles::Axis::Points(&xs),
-                    crate::tiles::Axis::Points(&ys),
-                    crate::tiles::Axis::Points(&zs),
+                    crate::tiles::Axis(&xs),
+                    crate::tiles::Axis(&ys),
+                    crate::tiles::Axis(&zs),
                 ])
             });
         out.par_chunks_mut(nx).enumerate().for_each(|(r, row_out)| {

@@ -54,6 +54,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod blocks;
 mod cap;
 mod capset;
 mod cellint;

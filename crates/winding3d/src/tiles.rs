@@ -1,5 +1,4 @@
-//! The cap field on a whole tensor grid of sites (cells or points) at once: tiles of 8³
-//! sites share one local expansion of every cap-tree node that is far from the whole tile
+//! The cap field on a whole tensor grid of points at once: tiles of 8³ sites share one local expansion of every cap-tree node that is far from the whole tile
 //! (one multipole-to-local translation per tile and node, a polynomial per site); the nodes
 //! too near a tile go to its eight halves, each with its own expansion of the nodes far from
 //! it, and so on down to single sites, where the rest is evaluated directly.
@@ -8,8 +7,7 @@
 //! A node enters a block's expansion only when [`crate::local_bound`] with the block's
 //! radius keeps its error below its share of [`crate::CAP_TOLERANCE`]; nodes near a single
 //! site go to the per-site evaluations with their own bounds. The total stays within
-//! [`crate::CAP_TOLERANCE`] (plus the estimated part of exchanged integrals for cells cut
-//! by caps, see [`crate::CapIntegrator`]).
+//! [`crate::CAP_TOLERANCE`].
 
 use std::f64::consts::PI;
 
@@ -27,28 +25,19 @@ const TILE: usize = 8;
 /// Largest local-expansion degree of a tile.
 const TILE_PL: usize = 14;
 
-/// Sites along one axis: cells between consecutive planes, or points.
+/// The points of a lattice along one axis. (Cell averages over whole grids are
+/// [`CapIntegrator::cell_averages_where`]'s.)
 #[derive(Clone, Copy, Debug)]
-pub(crate) enum Axis<'a> {
-    /// `planes.len() − 1` cells.
-    Cells(&'a [f64]),
-    /// Points.
-    Points(&'a [f64]),
-}
+pub(crate) struct Axis<'a>(pub(crate) &'a [f64]);
 
 impl Axis<'_> {
     fn len(&self) -> usize {
-        match self {
-            Axis::Cells(p) => p.len().saturating_sub(1),
-            Axis::Points(p) => p.len(),
-        }
+        self.0.len()
     }
 
+    /// The extent of site `i`: a point, so the moments below are its monomials.
     fn extent(&self, i: usize) -> (f64, f64) {
-        match self {
-            Axis::Cells(p) => (p[i], p[i + 1]),
-            Axis::Points(p) => (p[i], p[i]),
-        }
+        (self.0[i], self.0[i])
     }
 }
 
@@ -164,17 +153,16 @@ fn moments(lo: f64, hi: f64, c: f64, n: usize) -> Vec<f64> {
 }
 
 impl CapIntegrator<'_> {
-    /// The cap field `Σ_caps Ω_T` (radians) at every site of a tensor grid, index
-    /// `(k·ny + j)·nx + i`: cell averages for [`Axis::Cells`], point values for
-    /// [`Axis::Points`] (all three axes of one kind). Parallel over tiles, deterministic.
+    /// The cap field `Σ_caps Ω_T` (radians) at every point of a tensor grid, index
+    /// `(k·ny + j)·nx + i`. Parallel over tiles, deterministic.
     pub(crate) fn on_sites(&self, axes: [Axis<'_>; 3]) -> Vec<f64> {
         self.on_sites_where(axes, &|_| true)
     }
 
     /// [`Self::on_sites`] at the sites `s` (index `(k·ny + j)·nx + i`) with `keep(s)`; the
-    /// others are 0, and tiles without a kept site cost nothing. For cells the kept values
-    /// are those of [`Self::on_sites`] bit for bit; for points, whether a node is expanded
-    /// depends on how many sites need it, so they agree within the tolerance.
+    /// others are 0, and tiles without a kept site cost nothing. Whether a node is
+    /// expanded depends on how many sites need it, so the kept values agree with
+    /// [`Self::on_sites`] within the tolerance, not bit for bit.
     pub(crate) fn on_sites_where(
         &self,
         axes: [Axis<'_>; 3],
@@ -186,7 +174,6 @@ impl CapIntegrator<'_> {
         if field.is_empty() || out.is_empty() {
             return out;
         }
-        let cells = matches!(axes[0], Axis::Cells(_));
         let tiles_per = n.map(|v| v.div_ceil(TILE));
         let tiles: Vec<[usize; 3]> = (0..tiles_per[2])
             .flat_map(|tk| {
@@ -195,7 +182,7 @@ impl CapIntegrator<'_> {
             .collect();
         let results: Vec<Vec<f64>> = tiles
             .par_iter()
-            .map(|t| self.tile(&axes, n, *t, cells, keep))
+            .map(|t| self.tile(&axes, n, *t, keep))
             .collect();
         for (t, values) in tiles.iter().zip(results) {
             let lo = t.map(|v| v * TILE);
@@ -218,7 +205,6 @@ impl CapIntegrator<'_> {
         axes: &[Axis<'_>; 3],
         n: [usize; 3],
         t: [usize; 3],
-        cells: bool,
         keep: &(dyn Fn(usize) -> bool + Sync),
     ) -> Vec<f64> {
         let lo = t.map(|v| v * TILE);
@@ -236,7 +222,6 @@ impl CapIntegrator<'_> {
             axes,
             origin: lo,
             size: [0, 1, 2].map(|a| hi[a] - lo[a]),
-            cells,
             kept: &kept,
         };
         let mut scratch = Vec::new();
@@ -247,7 +232,7 @@ impl CapIntegrator<'_> {
     /// Adds the field of the subtrees at `roots` to the sites `lo..hi` of `tile`: the nodes
     /// far from the whole block by one local expansion at its centre, the others by the
     /// block's eight halves in turn (each a smaller block, so more nodes are far from it),
-    /// and at a single site by [`Self::box_average_from`] (cells) or the direct sum (points).
+    /// and at a single site by the direct sum.
     fn block(
         &self,
         tile: &Tile<'_>,
@@ -276,11 +261,7 @@ impl CapIntegrator<'_> {
             let (y0, y1) = axes[1].extent(j);
             let (z0, z1) = axes[2].extent(k);
             let b = crate::BBox3::new(DVec3::new(x0, y0, z0), DVec3::new(x1, y1, z1));
-            values[at(i, j, k)] += if tile.cells {
-                self.box_average_from(&b, roots, scratch)
-            } else {
-                field.angle_sum_from(b.min, roots, scratch)
-            };
+            values[at(i, j, k)] += field.angle_sum_from(b.min, roots, scratch);
             return;
         }
         let min = DVec3::new(
@@ -312,9 +293,8 @@ impl CapIntegrator<'_> {
                 budget * node.area,
                 TILE_PL,
                 false,
-            ) && (tile.cells
-                || count(pm + 1) * count(pl)
-                    <= TERMS_PER_TRIANGLE * sites.len() * (node.range.1 - node.range.0))
+            ) && count(pm + 1) * count(pl)
+                <= TERMS_PER_TRIANGLE * sites.len() * (node.range.1 - node.range.0)
             {
                 add_local(
                     field,
@@ -395,14 +375,12 @@ struct Tile<'a> {
     axes: &'a [Axis<'a>; 3],
     origin: [usize; 3],
     size: [usize; 3],
-    cells: bool,
     kept: &'a [bool],
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::BBox3;
     use crate::geom::solid_angle;
 
     fn caps(n: usize) -> Vec<[DVec3; 3]> {
@@ -433,7 +411,7 @@ mod tests {
                 .collect()
         };
         let (xs, ys, zs) = (axis(19, -1.0, 5.0), axis(10, -1.5, 5.5), axis(9, -0.5, 4.5));
-        let v = integ.on_sites([Axis::Points(&xs), Axis::Points(&ys), Axis::Points(&zs)]);
+        let v = integ.on_sites([Axis(&xs), Axis(&ys), Axis(&zs)]);
         let mut worst: f64 = 0.0;
         for (s, value) in v.iter().enumerate() {
             let (i, j, k) = (s % 19, (s / 19) % 10, s / 190);
@@ -444,75 +422,5 @@ mod tests {
         // Rounding of the direct sum itself adds ~1e-14 for 600 terms.
         let bound = 4.0 * PI * CAP_TOLERANCE;
         assert!(worst <= bound + 1e-13, "{worst} > {bound}");
-    }
-
-    #[test]
-    fn masked_sites_are_zero_and_the_others_unchanged() {
-        let caps = caps(200);
-        let field = CapField::new(&caps);
-        let integ = CapIntegrator::for_field(&field);
-        let planes = |n: usize, lo: f64, h: f64| -> Vec<f64> {
-            (0..=n).map(|i| lo + h * i as f64).collect()
-        };
-        // Two tiles in x and y, one of them without a kept cell.
-        let (xs, ys, zs) = (
-            planes(12, -1.0, 0.5),
-            planes(9, -0.5, 0.6),
-            planes(3, 0.0, 0.9),
-        );
-        let axes = [Axis::Cells(&xs), Axis::Cells(&ys), Axis::Cells(&zs)];
-        let all = integ.on_sites(axes);
-        let keep = |s: usize| s % 7 == 3 && s % 12 < 8;
-        let some = integ.on_sites_where(axes, &keep);
-        for (s, (a, b)) in all.iter().zip(&some).enumerate() {
-            if keep(s) {
-                assert_eq!(a, b, "cell {s}");
-                // And both are the cell's own box integral, by the single-box path.
-                let (i, j, k) = (s % 12, (s / 12) % 9, s / 108);
-                let cell = crate::BBox3::new(
-                    DVec3::new(xs[i], ys[j], zs[k]),
-                    DVec3::new(xs[i + 1], ys[j + 1], zs[k + 1]),
-                );
-                let size = cell.size();
-                let single = integ.box_integral(&cell) / (size.x * size.y * size.z);
-                assert!(
-                    (single - b).abs() <= 2.0 * 4.0 * PI * (CAP_TOLERANCE + 1e-12),
-                    "cell {s}: {b} vs {single}"
-                );
-            } else {
-                assert_eq!(*b, 0.0, "cell {s}");
-            }
-        }
-    }
-
-    #[test]
-    fn cell_tiles_agree_with_single_box_integrals() {
-        let caps = caps(600);
-        let field = CapField::new(&caps);
-        let integ = CapIntegrator::for_field(&field);
-        // Cells beside the caps, not cut by them (quick), across two tiles in x.
-        let planes = |n: usize, lo: f64, h: f64| -> Vec<f64> {
-            (0..=n).map(|i| lo + h * i as f64).collect()
-        };
-        let (xs, ys, zs) = (
-            planes(10, -1.0, 0.6),
-            planes(2, -2.0, 0.5),
-            planes(2, -2.5, 0.4),
-        );
-        let v = integ.grid_integrals(&xs, &ys, &zs);
-        for (s, value) in v.iter().enumerate() {
-            let (i, j, k) = (s % 10, (s / 10) % 2, s / 20);
-            let b = BBox3::new(
-                DVec3::new(xs[i], ys[j], zs[k]),
-                DVec3::new(xs[i + 1], ys[j + 1], zs[k + 1]),
-            );
-            let single = integ.box_integral(&b);
-            let vol = b.size().x * b.size().y * b.size().z;
-            // Both within 4π·CAP_TOLERANCE·vol of the truth.
-            assert!(
-                (value - single).abs() <= 2.0 * 4.0 * PI * CAP_TOLERANCE * vol + 1e-14,
-                "cell {s}: {value} vs {single}"
-            );
-        }
     }
 }
