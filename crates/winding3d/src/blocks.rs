@@ -18,7 +18,9 @@
 //! (Trefethen, *ATAP*, Thm. 8.2), and the tensor interpolant `I_x I_y I_z` errs by at most
 //! `E_x + Λ E_y + Λ² E_z`, `Λ ≤ (2/π) ln(P_MAX) + 1` the Lebesgue constant of [`P_MAX`]
 //! points. `M` is the bound of the per-cell rules (`area (d + t)/(d² − t²)^{3/2}`, `t` the
-//! imaginary half-axis, `d` the distance to the triangle minus the real part's reach). The
+//! imaginary half-axis, `d` the triangle's distance from the block less the ellipse's reach
+//! beyond it, or from the block's centre less the grown half-diagonal, whichever is larger
+//! ([`Clearance`]; a cap-tree node's from its bounding ball). The
 //! orders meet `budget · A` per triangle, the same share of [`crate::CAP_TOLERANCE`] the
 //! per-cell rules get, and a cell's average of the interpolant errs by no more than its
 //! maximum. The averages of the interpolant are exact: a Gauss–Legendre rule of degree at
@@ -32,8 +34,8 @@ use rayon::prelude::*;
 
 use crate::BBox3;
 use crate::cap::CAP_TOLERANCE;
-use crate::cellint::{CapIntegrator, Q_FAR, RHOS, gl_orders, tri_area};
-use crate::geom::{point_triangle_distance, solid_angle};
+use crate::cellint::{CapIntegrator, Clearance, Q_FAR, RHOS, gl_orders, tri_area};
+use crate::geom::{point_triangle_distance, solid_angle, triangle_box_distance};
 
 /// The per-cell rule is Gauss–Legendre only for triangles farther than this many cell
 /// half-diagonals from the cell's centre (as in [`CapIntegrator::triangle_average`]).
@@ -228,22 +230,30 @@ impl CapIntegrator<'_> {
         let mut at_cells = Vec::new();
         let mut stack: Vec<Source> = sources.into_iter().rev().collect();
         while let Some(src) = stack.pop() {
-            let (area, dist) = match src {
+            let (area, dist, boxed) = match src {
                 Source::Node(k) => {
                     let node = &field.nodes[k];
-                    (node.area, center.distance(node.center) - node.radius)
+                    let to_box = node.center.clamp(bmin, bmax).distance(node.center);
+                    (
+                        node.area,
+                        center.distance(node.center) - node.radius,
+                        to_box - node.radius,
+                    )
                 }
                 Source::Tri(t) => {
                     let tri = &field.tris[t];
                     (
                         tri_area(tri),
                         point_triangle_distance(tri[0], tri[1], tri[2], center),
+                        triangle_box_distance(tri, &BBox3::new(bmin, bmax)),
                     )
                 }
             };
             let target = budget * area;
-            let here = cheb_orders(area, dist, half, target);
-            let below = cheb_orders(area, dist - child_offset, half_child, target);
+            // The halves and the cells are inside the block: as far from the source at least.
+            let clear = |centre: f64| Clearance { centre, boxed };
+            let here = cheb_orders(area, clear(dist), half, target);
+            let below = cheb_orders(area, clear(dist - child_offset), half_child, target);
             let cost = |p: Option<[usize; 3]>, times: f64| {
                 p.map_or(f64::INFINITY, |q| times * (q[0] * q[1] * q[2]) as f64)
             };
@@ -254,7 +264,7 @@ impl CapIntegrator<'_> {
             let dist_cells = dist - cell_offset;
             let at_cells_orders = match src {
                 Source::Tri(_) if dist_cells > GL_CLEARANCE * cell_half.length() => {
-                    gl_orders(area, dist_cells, cell_half, target, Q_FAR)
+                    gl_orders(area, clear(dist_cells), cell_half, target, Q_FAR)
                 }
                 _ => None,
             };
@@ -462,11 +472,11 @@ fn lebesgue() -> f64 {
 /// whose interpolation bound (see the module documentation) for a triangle or cluster of
 /// area `area` at distance `dist_c` from the centre of a block of half-widths `half` is at
 /// most `target`; `None` when no orders up to [`P_MAX`] meet it.
-fn cheb_orders(area: f64, dist_c: f64, half: DVec3, target: f64) -> Option<[usize; 3]> {
+fn cheb_orders(area: f64, clear: Clearance, half: DVec3, target: f64) -> Option<[usize; 3]> {
     let scaled = target / (lebesgue() * lebesgue());
     let mut err = [[f64::INFINITY; P_MAX + 1]; 3];
     for (axis, row) in err.iter_mut().enumerate() {
-        let coef = RHOS.map(|rho| cheb_factor(area, dist_c, half, axis, rho));
+        let coef = RHOS.map(|rho| cheb_factor(area, clear, half, axis, rho));
         for (p, e) in row.iter_mut().enumerate().skip(P_MIN) {
             *e = coef
                 .iter()
@@ -500,13 +510,11 @@ fn cheb_orders(area: f64, dist_c: f64, half: DVec3, target: f64) -> Option<[usiz
 }
 
 /// `4 M/(ρ − 1)` for one axis and ellipse, if the ellipse stays clear of the triangle.
-fn cheb_factor(area: f64, dist_c: f64, half: DVec3, axis: usize, rho: f64) -> Option<f64> {
+fn cheb_factor(area: f64, clear: Clearance, half: DVec3, axis: usize, rho: f64) -> Option<f64> {
     let h = half[axis];
     let ext = h * (0.5 * (rho + 1.0 / rho) - 1.0);
     let t = h * 0.5 * (rho - 1.0 / rho);
-    let mut reach = half;
-    reach[axis] += ext;
-    let d = dist_c - reach.length();
+    let d = clear.gap(half, axis, ext);
     if d <= t {
         return None;
     }
@@ -668,9 +676,13 @@ mod tests {
                 let e2 = dir.cross(e1);
                 [c, c + size * e1, c + size * (0.5 * e1 + e2)]
             };
+            let block = BBox3::new(-half, half);
             let orders = |t: &[DVec3; 3]| {
-                let d = point_triangle_distance(t[0], t[1], t[2], DVec3::ZERO);
-                cheb_orders(tri_area(t), d, half, target)
+                let clear = Clearance {
+                    centre: point_triangle_distance(t[0], t[1], t[2], DVec3::ZERO),
+                    boxed: triangle_box_distance(t, &block),
+                };
+                cheb_orders(tri_area(t), clear, half, target)
             };
             let (mut lo, mut hi) = (0.0, 64.0 * half.length());
             if orders(&tri_at(hi)).is_none() {

@@ -36,7 +36,7 @@ use glam::DVec3;
 use crate::cap::{
     CAP_TOLERANCE, CapField, PMAX, for_degree, idx, multipole_bound, taylor_inverse_distance,
 };
-use crate::geom::{point_triangle_distance, solid_angle};
+use crate::geom::{point_triangle_distance, solid_angle, triangle_box_distance};
 use crate::quad::{gauss_legendre01, triangle_rule};
 use crate::tiles::cheapest_orders;
 use crate::{BBox3, Soup};
@@ -305,7 +305,16 @@ impl CapIntegrator<'_> {
         let dist_c = point_triangle_distance(t[0], t[1], t[2], center);
         let area = tri_area(t);
         if dist_c > 1.1 * half.length()
-            && let Some(q) = gl_orders(area, dist_c, half, target, Q_FAR)
+            && let Some(q) = gl_orders(
+                area,
+                Clearance {
+                    centre: dist_c,
+                    boxed: triangle_box_distance(t, b),
+                },
+                half,
+                target,
+                Q_FAR,
+            )
         {
             return self.gl_average(t, b, q);
         }
@@ -345,7 +354,11 @@ impl CapIntegrator<'_> {
                     for s in fan(&piece) {
                         let a = tri_area(&s);
                         let d = point_triangle_distance(s[0], s[1], s[2], center);
-                        match gl_orders(a, d, half, 0.5 * tol * a / area, Q_FAR) {
+                        let clear = Clearance {
+                            centre: d,
+                            boxed: triangle_box_distance(&s, b),
+                        };
+                        match gl_orders(a, clear, half, 0.5 * tol * a / area, Q_FAR) {
                             Some(q) => far_sum += self.gl_average(&s, b, q),
                             None => near.push(s.to_vec()),
                         }
@@ -475,7 +488,7 @@ type Piece = (f64, f64, [DVec3; 3], [f64; 4], f64);
 /// half-width over the distance.
 pub(crate) fn gl_orders(
     area: f64,
-    dist_c: f64,
+    clear: Clearance,
     half: DVec3,
     target: f64,
     q_max: usize,
@@ -484,8 +497,7 @@ pub(crate) fn gl_orders(
     // err[axis][q − 1]: the axis's bound at order q, the best of the ellipses.
     let mut err = [[f64::INFINITY; Q_FAR]; 3];
     for (axis, row) in err.iter_mut().enumerate() {
-        let coef =
-            RHOS.map(|rho| gl_factor(area, dist_c, half, axis, rho).unwrap_or(f64::INFINITY));
+        let coef = RHOS.map(|rho| gl_factor(area, clear, half, axis, rho).unwrap_or(f64::INFINITY));
         let mut pow = [1.0f64; RHOS.len()]; // ρ^{−2q}
         for e in row.iter_mut().take(q_max) {
             for (p, rho) in pow.iter_mut().zip(&RHOS) {
@@ -525,14 +537,44 @@ pub(crate) fn gl_orders(
 /// Radii of the Bernstein ellipses tried by `gl_bound`.
 pub(crate) const RHOS: [f64; 9] = [1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0];
 
+/// What is known of how far a triangle is from a box (half-widths `half`), for the
+/// analyticity bounds: its distance from the box's centre, and from the box itself
+/// (`−∞` when not computed). Both give lower bounds on its distance from the box grown
+/// along one axis; the larger counts.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Clearance {
+    /// Distance from the box's centre.
+    pub(crate) centre: f64,
+    /// Distance from the closed box (see `geom::triangle_box_distance`).
+    pub(crate) boxed: f64,
+}
+
+impl Clearance {
+    /// Only the distance from the centre is known.
+    #[cfg(test)]
+    pub(crate) fn from_centre(centre: f64) -> Clearance {
+        Clearance {
+            centre,
+            boxed: f64::NEG_INFINITY,
+        }
+    }
+
+    /// A lower bound on the distance to the box grown by `ext` on both sides along `axis`:
+    /// its points are within the grown half-diagonal of the centre, and within `ext` of
+    /// the box.
+    pub(crate) fn gap(self, half: DVec3, axis: usize, ext: f64) -> f64 {
+        let mut reach = half;
+        reach[axis] += ext;
+        (self.centre - reach.length()).max(self.boxed - ext)
+    }
+}
+
 /// `(32/15) M ρ²/(ρ² − 1)` of `gl_bound` for one axis and ellipse, if it applies.
-fn gl_factor(area: f64, dist_c: f64, half: DVec3, axis: usize, rho: f64) -> Option<f64> {
+fn gl_factor(area: f64, clear: Clearance, half: DVec3, axis: usize, rho: f64) -> Option<f64> {
     let h = half[axis];
     let ext = h * (0.5 * (rho + 1.0 / rho) - 1.0);
     let t = h * 0.5 * (rho - 1.0 / rho);
-    let mut reach = half;
-    reach[axis] += ext;
-    let d = dist_c - reach.length();
+    let d = clear.gap(half, axis, ext);
     if d <= t {
         return None;
     }
@@ -626,7 +668,7 @@ fn gl_bound(area: f64, dist_c: f64, half: DVec3, q: [usize; 3]) -> f64 {
         .map(|axis| {
             RHOS.iter()
                 .filter_map(|&rho| {
-                    gl_factor(area, dist_c, half, axis, rho)
+                    gl_factor(area, Clearance::from_centre(dist_c), half, axis, rho)
                         .map(|m| m * rho.powi(-2 * q[axis] as i32))
                 })
                 .fold(f64::INFINITY, f64::min)
@@ -811,7 +853,7 @@ mod tests {
             for k in 0..60 {
                 let dist = half.length() * (1.0 + 0.1 * k as f64);
                 for (area, target) in [(0.01, 1e-14), (1e-4, 1e-17), (0.3, 1e-9)] {
-                    let got = gl_orders(area, dist, half, target, Q_FAR);
+                    let got = gl_orders(area, Clearance::from_centre(dist), half, target, Q_FAR);
                     let want = cheapest_by_search(area, dist, half, target, Q_FAR);
                     assert_eq!(got, want, "{half} {dist} {area}");
                     if let Some(q) = got {
@@ -853,7 +895,11 @@ mod tests {
                 }
                 let want = brute_average(&t, &b, 48);
                 for target in [1e-13, 1e-15] {
-                    let Some(q) = gl_orders(tri_area(&t), dist, half, target, Q_FAR) else {
+                    let clear = Clearance {
+                        centre: dist,
+                        boxed: triangle_box_distance(&t, &b),
+                    };
+                    let Some(q) = gl_orders(tri_area(&t), clear, half, target, Q_FAR) else {
                         continue;
                     };
                     used += 1;

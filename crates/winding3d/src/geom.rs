@@ -264,6 +264,99 @@ pub fn point_triangle_distance(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> f64 {
     closest_point_on_triangle(a, b, c, p).distance(p)
 }
 
+/// Euclidean distance between the closed triangle `t` and the closed box `b` (0 when they
+/// meet): the separating-axis test for contact (the box's three axes, the triangle's normal
+/// and the nine cross products of their edges), else the nearest of the feature pairs that
+/// hold the closest points of two disjoint convex polytopes: a vertex of either against the
+/// other, an edge of the triangle against an edge of the box. Within rounding of the
+/// coordinates; used for bounds, where a relative error of 1e-15 does not matter.
+pub(crate) fn triangle_box_distance(t: &[DVec3; 3], b: &BBox3) -> f64 {
+    let (center, half) = (b.center(), 0.5 * b.size());
+    let v = t.map(|p| p - center);
+    let edges = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
+    let separated_along = |axis: DVec3| {
+        let r = half.dot(axis.abs());
+        let proj = v.map(|p| p.dot(axis));
+        let (lo, hi) = (
+            proj[0].min(proj[1]).min(proj[2]),
+            proj[0].max(proj[1]).max(proj[2]),
+        );
+        lo > r || hi < -r
+    };
+    let mut axes = vec![DVec3::X, DVec3::Y, DVec3::Z, edges[0].cross(edges[1])];
+    for e in edges {
+        axes.extend([DVec3::X.cross(e), DVec3::Y.cross(e), DVec3::Z.cross(e)]);
+    }
+    if !axes
+        .into_iter()
+        .any(|a| a != DVec3::ZERO && separated_along(a))
+    {
+        return 0.0;
+    }
+    let corners: Vec<DVec3> = (0..8)
+        .map(|k| {
+            DVec3::new(
+                if k & 1 == 0 { b.min.x } else { b.max.x },
+                if k & 2 == 0 { b.min.y } else { b.max.y },
+                if k & 4 == 0 { b.min.z } else { b.max.z },
+            )
+        })
+        .collect();
+    let mut best = f64::INFINITY;
+    for p in t {
+        best = best.min(p.clamp(b.min, b.max).distance(*p));
+    }
+    for &c in &corners {
+        best = best.min(point_triangle_distance(t[0], t[1], t[2], c));
+    }
+    // The box's edges: corner pairs differing in one bit.
+    for k in 0..8usize {
+        for bit in [1usize, 2, 4] {
+            if k & bit == 0 {
+                for e in 0..3 {
+                    let d = segment_distance(t[e], t[(e + 1) % 3], corners[k], corners[k | bit]);
+                    best = best.min(d);
+                }
+            }
+        }
+    }
+    best
+}
+
+/// Euclidean distance between the segments `p0 p1` and `q0 q1` (Ericson's closest points
+/// of two segments, degenerate segments as points).
+fn segment_distance(p0: DVec3, p1: DVec3, q0: DVec3, q1: DVec3) -> f64 {
+    let (d1, d2, r) = (p1 - p0, q1 - q0, p0 - q0);
+    let (a, e, f) = (d1.length_squared(), d2.length_squared(), d2.dot(r));
+    let (s, t) = if a == 0.0 && e == 0.0 {
+        (0.0, 0.0)
+    } else if a == 0.0 {
+        (0.0, (f / e).clamp(0.0, 1.0))
+    } else {
+        let c = d1.dot(r);
+        if e == 0.0 {
+            ((-c / a).clamp(0.0, 1.0), 0.0)
+        } else {
+            let bb = d1.dot(d2);
+            let denom = a * e - bb * bb;
+            let s = if denom > 0.0 {
+                ((bb * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let t = (bb * s + f) / e;
+            if t < 0.0 {
+                ((-c / a).clamp(0.0, 1.0), 0.0)
+            } else if t > 1.0 {
+                (((bb - c) / a).clamp(0.0, 1.0), 1.0)
+            } else {
+                (s, t)
+            }
+        }
+    };
+    (p0 + d1 * s).distance(q0 + d2 * t)
+}
+
 fn closest_point_on_triangle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> DVec3 {
     let ab = b - a;
     let ac = c - a;
@@ -325,6 +418,53 @@ fn closest_point_on_triangle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> DVec3 {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn triangle_box_distance_is_the_nearest_pair_of_points() {
+        // Random triangles about a box, from through it to far off: the distance is at
+        // most the nearest of dense samples of both, and no sample pair is nearer.
+        let mut s = 21u64;
+        let mut next = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let b = BBox3::new(DVec3::new(-1.0, -0.5, -0.1), DVec3::new(1.0, 0.5, 0.1));
+        let mut touching = 0;
+        for case in 0..300 {
+            let spread = [0.5, 2.0, 6.0][case % 3];
+            let mut point = || DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 2.0 * spread;
+            let t = [point(), point(), point()];
+            let d = triangle_box_distance(&t, &b);
+            // The triangle densely, the box's surface by its nearest point to each sample
+            // (the nearest point of a solid box is the clamp).
+            let n = 60;
+            let mut sampled = f64::INFINITY;
+            for i in 0..=n {
+                for j in 0..=(n - i) {
+                    let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
+                    let p = t[0] + u * (t[1] - t[0]) + v * (t[2] - t[0]);
+                    sampled = sampled.min(p.clamp(b.min, b.max).distance(p));
+                }
+            }
+            assert!(d <= sampled + 1e-12, "case {case}: {d} > sampled {sampled}");
+            // The samples are 1/60 of the triangle apart: the true distance is within that.
+            let size = (t[1] - t[0]).length().max((t[2] - t[0]).length());
+            assert!(
+                d >= sampled - size / 60.0 - 1e-12,
+                "case {case}: {d} < sampled {sampled}"
+            );
+            if d == 0.0 {
+                touching += 1;
+                assert!(
+                    sampled < size / 30.0,
+                    "case {case}: contact reported, samples {sampled} off"
+                );
+            }
+        }
+        assert!(touching > 20 && touching < 280, "{touching} of 300 touch");
+    }
 
     /// Over an edge of a triangle, at every height from 1e-300 to 1e-3 of its size, the
     /// solid angle is ±π to within the height (it tends to π as the point nears the edge
