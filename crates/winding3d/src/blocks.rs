@@ -34,7 +34,7 @@ use rayon::prelude::*;
 
 use crate::BBox3;
 use crate::cap::CAP_TOLERANCE;
-use crate::cellint::{CapIntegrator, Clearance, Q_FAR, RHOS, gl_orders, tri_area};
+use crate::cellint::{CapIntegrator, Clearance, Q_FAR, RHOS, ellipse_bound, gl_orders, tri_area};
 use crate::geom::{point_triangle_distance, solid_angle, triangle_box_distance};
 
 /// The per-cell rule is Gauss–Legendre only for triangles farther than this many cell
@@ -511,42 +511,16 @@ fn cheb_orders(area: f64, clear: Clearance, half: DVec3, target: f64) -> Option<
 
 /// `4 M/(ρ − 1)` for one axis and ellipse, if the ellipse stays clear of the triangle.
 fn cheb_factor(area: f64, clear: Clearance, half: DVec3, axis: usize, rho: f64) -> Option<f64> {
-    let h = half[axis];
-    let ext = h * (0.5 * (rho + 1.0 / rho) - 1.0);
-    let t = h * 0.5 * (rho - 1.0 / rho);
-    let d = clear.gap(half, axis, ext);
-    if d <= t {
-        return None;
-    }
-    let m = area * (d + t) / (d * d - t * t).powf(1.5);
-    Some(4.0 * m / (rho - 1.0))
+    ellipse_bound(area, clear, half, axis, rho).map(|m| 4.0 * m / (rho - 1.0))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::cap::CapField;
+    use crate::testing::uniform;
 
-    fn lcg(seed: u64) -> impl FnMut() -> f64 {
-        let mut s = seed;
-        move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
-
-    fn caps(n: usize, spread: f64, size: f64) -> Vec<[DVec3; 3]> {
-        let mut next = lcg(11);
-        (0..n)
-            .map(|_| {
-                let c = DVec3::new(next(), next(), next()) * spread;
-                let mut d = || DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * size;
-                [c, c + d(), c + d()]
-            })
-            .collect()
-    }
+    use crate::testing::random_triangles as caps;
 
     fn planes(n: usize, lo: f64, h: f64) -> Vec<f64> {
         (0..=n).map(|i| lo + h * i as f64).collect()
@@ -660,7 +634,7 @@ mod tests {
         // Triangles from the nearest distance at which orders exist to far away, blocks
         // from cubes to slabs 1:8, targets from 1e-4 to 1e-13 radians: the interpolant's
         // largest error at sample points of the block stays within the target.
-        let mut next = lcg(7);
+        let mut next = uniform(7);
         let mut cases = 0;
         let mut tightest: f64 = 0.0;
         for _ in 0..400 {

@@ -400,16 +400,7 @@ fn leaf_moments(tris: &[[DVec3; 3]], center: DVec3) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn rng(seed: u64) -> impl FnMut() -> f64 {
-        let mut s = seed;
-        move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use crate::testing::uniform;
 
     #[test]
     fn indices_are_dense_and_in_degree_order() {
@@ -463,7 +454,7 @@ mod tests {
 
     #[test]
     fn treecode_is_within_its_bound_of_the_direct_sum() {
-        let mut next = rng(3);
+        let mut next = uniform(3);
         let caps: Vec<[DVec3; 3]> = (0..500)
             .map(|_| {
                 let c = DVec3::new(next(), next(), next()) * 4.0;

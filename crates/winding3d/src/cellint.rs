@@ -569,8 +569,19 @@ impl Clearance {
     }
 }
 
-/// `(32/15) M ρ²/(ρ² − 1)` of `gl_bound` for one axis and ellipse, if it applies.
-fn gl_factor(area: f64, clear: Clearance, half: DVec3, axis: usize, rho: f64) -> Option<f64> {
+/// `M = area (d + t)/(d² − t²)^{3/2}`, a bound on the solid angle of a triangle (or set of
+/// triangles) of area `area` where coordinate `axis` is complex in the Bernstein ellipse
+/// `E_ρ` of the box's interval (imaginary part up to `t`, real part reaching `ext` beyond the
+/// box) and the others are real in the box, `d` the clearance's lower bound on the distance
+/// from the triangles to those real parts; `None` when the ellipse may reach them (`d ≤
+/// t`). (`|(y − x)·(y − x)| ≥ |y − Re x|² − t²` bounds the kernel `n·(y − x)/|y − x|³`.)
+pub(crate) fn ellipse_bound(
+    area: f64,
+    clear: Clearance,
+    half: DVec3,
+    axis: usize,
+    rho: f64,
+) -> Option<f64> {
     let h = half[axis];
     let ext = h * (0.5 * (rho + 1.0 / rho) - 1.0);
     let t = h * 0.5 * (rho - 1.0 / rho);
@@ -578,8 +589,13 @@ fn gl_factor(area: f64, clear: Clearance, half: DVec3, axis: usize, rho: f64) ->
     if d <= t {
         return None;
     }
-    let m = area * (d + t) / (d * d - t * t).powf(1.5);
-    Some(32.0 / 15.0 * m * rho * rho / (rho * rho - 1.0))
+    Some(area * (d + t) / (d * d - t * t).powf(1.5))
+}
+
+/// `(32/15) M ρ²/(ρ² − 1)` of `gl_bound` for one axis and ellipse, if it applies.
+fn gl_factor(area: f64, clear: Clearance, half: DVec3, axis: usize, rho: f64) -> Option<f64> {
+    ellipse_bound(area, clear, half, axis, rho)
+        .map(|m| 32.0 / 15.0 * m * rho * rho / (rho * rho - 1.0))
 }
 
 /// A convex polygon cut by the six face planes of `b`.

@@ -423,13 +423,7 @@ mod tests {
     fn triangle_box_distance_is_the_nearest_pair_of_points() {
         // Random triangles about a box, from through it to far off: the distance is at
         // most the nearest of dense samples of both, and no sample pair is nearer.
-        let mut s = 21u64;
-        let mut next = move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::testing::uniform(21);
         let b = BBox3::new(DVec3::new(-1.0, -0.5, -0.1), DVec3::new(1.0, 0.5, 0.1));
         let mut touching = 0;
         for case in 0..300 {

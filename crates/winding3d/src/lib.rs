@@ -73,3 +73,32 @@ pub use error::{Error, ErrorKind, Warning};
 pub use eval::Lattice;
 pub use geom::{BBox3, on_triangle, orient2d, orient3d, point_triangle_distance, solid_angle};
 pub use soup::{BoundaryLoop, Orientation, Soup, SoupOptions, SoupReport, Weld};
+
+#[cfg(test)]
+pub(crate) mod testing {
+    /// A deterministic stream of uniform numbers in `[0, 1)` (a 64-bit LCG's top 53 bits),
+    /// for tests that sample a domain the same way on every run.
+    pub(crate) fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// `n` triangles with a corner uniform in `[0, spread)³` and the other two within
+    /// `size/2` of it along each axis (the same for every call).
+    pub(crate) fn random_triangles(n: usize, spread: f64, size: f64) -> Vec<[glam::DVec3; 3]> {
+        use glam::DVec3;
+        let mut next = uniform(11);
+        (0..n)
+            .map(|_| {
+                let c = DVec3::new(next(), next(), next()) * spread;
+                let mut d = || DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * size;
+                [c, c + d(), c + d()]
+            })
+            .collect()
+    }
+}

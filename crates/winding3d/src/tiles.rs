@@ -384,20 +384,7 @@ mod tests {
     use crate::geom::solid_angle;
 
     fn caps(n: usize) -> Vec<[DVec3; 3]> {
-        let mut s = 11u64;
-        let mut next = move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
-        (0..n)
-            .map(|_| {
-                let c = DVec3::new(next(), next(), next()) * 4.0;
-                let mut d = || DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 0.3;
-                [c, c + d(), c + d()]
-            })
-            .collect()
+        crate::testing::random_triangles(n, 4.0, 0.3)
     }
 
     #[test]
