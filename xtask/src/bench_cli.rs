@@ -17,7 +17,9 @@
 //! - `vfmesh persistence F.npy -q` (and `-o diagram.npy`) on a noisy 3D field against
 //!   CubicalRipser's `computePH_T(1 - f, maxdim=2)` up to 256³ (pairs compared) and GUDHI up to 128³;
 //! - `vfmesh fractions torus.stl --cells N` and `vfmesh mesh torus.stl --cells N --betti
-//!   1,1,0 -o m.exo` on the torus fixture.
+//!   1,1,0 -o m.exo` on the torus fixture, and up to 64³ `vfmesh fractions torus_messy.stl
+//!   --cells N` on its messy version (an open surface, whose cap integrals cost minutes
+//!   beyond: 16.5 at 256³ on the project's machine).
 //!
 //! vfmesh is timed whole (process start to exit, reading included) by GNU time, with its
 //! peak RSS; peers are timed around the call alone, with their process's peak RSS. Runs
@@ -244,6 +246,9 @@ pub fn run(args: &[String], root: &Path) -> anyhow::Result<()> {
     b.report(&sizes)
 }
 
+/// Largest side at which the exact fractions of the messy (open) torus are timed.
+const OPEN_SURFACE_LIMIT: usize = 64;
+
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -253,11 +258,14 @@ impl Bench {
     /// The 3D measurements (see the module docs).
     fn volumes(&mut self, sides: &[usize], gudhi: bool) -> anyhow::Result<()> {
         self.dims = 3;
-        let torus = self
-            .root
-            .join("fixtures/solid/torus.stl")
-            .display()
-            .to_string();
+        let solid = |name: &str| {
+            self.root
+                .join("fixtures/solid")
+                .join(name)
+                .display()
+                .to_string()
+        };
+        let (torus, torus_messy) = (solid("torus.stl"), solid("torus_messy.stl"));
         for &n in sides {
             let repeat = if n > 256 { 1 } else { self.repeat };
             let field = self.field("noisy3d", n)?;
@@ -289,6 +297,22 @@ impl Bench {
                 n,
                 repeat,
             )?;
+            if n <= OPEN_SURFACE_LIMIT {
+                self.time_vfmesh(
+                    &format!("fractions torus_messy.stl --cells {n} -o f.npy"),
+                    &[
+                        "fractions",
+                        &torus_messy,
+                        "--cells",
+                        &cells,
+                        "-o",
+                        &npy,
+                        "-q",
+                    ],
+                    n,
+                    repeat,
+                )?;
+            }
             let exo = self.dir.join(format!("torus{n}.exo")).display().to_string();
             self.time_vfmesh(
                 &format!("mesh torus.stl --cells {n} --betti 1,1,0 -o m.exo"),
