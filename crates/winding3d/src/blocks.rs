@@ -34,7 +34,9 @@ use rayon::prelude::*;
 
 use crate::BBox3;
 use crate::cap::CAP_TOLERANCE;
-use crate::cellint::{CapIntegrator, Clearance, Q_FAR, RHOS, ellipse_bound, gl_orders, tri_area};
+use crate::cellint::{
+    CapIntegrator, Clearance, Q_FAR, RHOS, ellipse_bound, fewest_points, gl_orders, tri_area,
+};
 use crate::geom::{point_triangle_distance, solid_angle, triangle_box_distance};
 
 /// The per-cell rule is Gauss–Legendre only for triangles farther than this many cell
@@ -44,15 +46,15 @@ const GL_CLEARANCE: f64 = 1.1;
 /// over cells and the rule's setup).
 const CELL_OVERHEAD: f64 = 2.0;
 
-/// Half the widest gap between consecutive planes.
-fn widest_half(planes: &[f64]) -> f64 {
-    0.5 * planes.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max)
+/// The widest gap between consecutive planes.
+fn widest_gap(planes: &[f64]) -> f64 {
+    planes.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max)
 }
 
 /// Fewest Chebyshev points per axis (a linear interpolant).
 const P_MIN: usize = 2;
 /// Most Chebyshev points per axis.
-pub(crate) const P_MAX: usize = 16;
+const P_MAX: usize = 16;
 /// Top blocks span about this many of the grid's longest cell sides along every axis (so
 /// that blocks are about cubes for anisotropic cells).
 const TOP: f64 = 16.0;
@@ -109,8 +111,7 @@ impl CapIntegrator<'_> {
         if self.field().is_empty() || out.is_empty() {
             return out;
         }
-        let widest = |p: &[f64]| p.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
-        let h = planes.map(widest);
+        let h = planes.map(widest_gap);
         let longest = h.iter().copied().fold(0.0, f64::max);
         let mut size = [0, 1, 2].map(|a| {
             let cells = if h[a] > 0.0 {
@@ -194,6 +195,7 @@ impl CapIntegrator<'_> {
         let bmin = DVec3::new(p[0][lo[0]], p[1][lo[1]], p[2][lo[2]]);
         let bmax = DVec3::new(p[0][hi[0]], p[1][hi[1]], p[2][hi[2]]);
         let (center, half) = (0.5 * (bmin + bmax), 0.5 * (bmax - bmin));
+        let block = BBox3::new(bmin, bmax);
         let m = [0, 1, 2].map(|a| hi[a] - lo[a]);
         if m == [1, 1, 1] {
             let cell = vals.cell(lo[0], lo[1], lo[2]);
@@ -218,11 +220,12 @@ impl CapIntegrator<'_> {
         let child_offset = half[split] - half_child[split];
         let cells = (m[0] * m[1] * m[2]) as f64;
         // The largest cell's half-widths, and how far a cell's centre can be from the block's.
-        let cell_half = DVec3::new(
-            widest_half(&p[0][lo[0]..=hi[0]]),
-            widest_half(&p[1][lo[1]..=hi[1]]),
-            widest_half(&p[2][lo[2]..=hi[2]]),
-        );
+        let cell_half = 0.5
+            * DVec3::new(
+                widest_gap(&p[0][lo[0]..=hi[0]]),
+                widest_gap(&p[1][lo[1]..=hi[1]]),
+                widest_gap(&p[2][lo[2]..=hi[2]]),
+            );
         let cell_offset = (half - cell_half).max(DVec3::ZERO).length();
 
         let mut groups: BTreeMap<[usize; 3], Vec<Source>> = BTreeMap::new();
@@ -245,7 +248,7 @@ impl CapIntegrator<'_> {
                     (
                         tri_area(tri),
                         point_triangle_distance(tri[0], tri[1], tri[2], center),
-                        triangle_box_distance(tri, &BBox3::new(bmin, bmax)),
+                        triangle_box_distance(tri, &block),
                     )
                 }
             };
@@ -470,8 +473,8 @@ fn lebesgue() -> f64 {
 
 /// Chebyshev orders per axis, each in `P_MIN..=P_MAX`, with the fewest points `px·py·pz`
 /// whose interpolation bound (see the module documentation) for a triangle or cluster of
-/// area `area` at distance `dist_c` from the centre of a block of half-widths `half` is at
-/// most `target`; `None` when no orders up to [`P_MAX`] meet it.
+/// area `area` at clearance `clear` from a block of half-widths `half` is at most `target`;
+/// `None` when no orders up to [`P_MAX`] meet it.
 fn cheb_orders(area: f64, clear: Clearance, half: DVec3, target: f64) -> Option<[usize; 3]> {
     let scaled = target / (lebesgue() * lebesgue());
     let mut err = [[f64::INFINITY; P_MAX + 1]; 3];
@@ -485,28 +488,7 @@ fn cheb_orders(area: f64, clear: Clearance, half: DVec3, target: f64) -> Option<
                 .fold(f64::INFINITY, f64::min);
         }
     }
-    if err.iter().map(|row| row[P_MAX]).sum::<f64>() > scaled {
-        return None;
-    }
-    let mut best: Option<([usize; 3], usize)> = None;
-    for px in P_MIN..=P_MAX {
-        let ex = err[0][px];
-        if ex > scaled || best.is_some_and(|(_, n)| px * P_MIN * P_MIN >= n) {
-            continue;
-        }
-        for py in P_MIN..=P_MAX {
-            let exy = ex + err[1][py];
-            if exy > scaled || best.is_some_and(|(_, n)| px * py * P_MIN >= n) {
-                continue;
-            }
-            if let Some(pz) = (P_MIN..=P_MAX).find(|&p| exy + err[2][p] <= scaled)
-                && best.is_none_or(|(_, n)| px * py * pz < n)
-            {
-                best = Some(([px, py, pz], px * py * pz));
-            }
-        }
-    }
-    best.map(|(q, _)| q)
+    fewest_points(|axis, p| err[axis][p], P_MIN, P_MAX, scaled)
 }
 
 /// `4 M/(ρ − 1)` for one axis and ellipse, if the ellipse stays clear of the triangle.

@@ -159,7 +159,7 @@ impl CapIntegrator<'_> {
         }
         let vol = b.size().x * b.size().y * b.size().z;
         let mut scratch = Vec::new();
-        self.box_average_from(b, &[0], &mut scratch) * vol
+        self.box_average(b, &mut scratch) * vol
     }
 
     /// `∫_cell Σ_caps Ω_T` (radians × volume) for every cell between the given planes
@@ -198,19 +198,14 @@ impl CapIntegrator<'_> {
         (&self.binom, BINOM_STRIDE)
     }
 
-    /// The box average (radians) of the part of the cap field from the subtrees at `roots`.
-    pub(crate) fn box_average_from(
-        &self,
-        b: &BBox3,
-        roots: &[usize],
-        scratch: &mut Vec<f64>,
-    ) -> f64 {
+    /// The box average (radians) of the cap field, from the root of the cap tree down.
+    fn box_average(&self, b: &BBox3, scratch: &mut Vec<f64>) -> f64 {
         let budget = 4.0 * PI * CAP_TOLERANCE / self.field.total_area.max(f64::MIN_POSITIVE);
         let center = b.center();
         let half = 0.5 * b.size();
         let rho_t = half.length();
         let mut total = 0.0;
-        let mut stack: Vec<usize> = roots.iter().rev().copied().collect();
+        let mut stack = vec![0];
         while let Some(k) = stack.pop() {
             let node = &self.field.nodes[k];
             let d = center.distance(node.center);
@@ -510,28 +505,41 @@ pub(crate) fn gl_orders(
                 .fold(f64::INFINITY, f64::min);
         }
     }
-    if q_max == 0 || err.iter().map(|row| row[q_max - 1]).sum::<f64>() > target {
-        return None; // not even the highest orders meet it
+    fewest_points(|axis, q| err[axis][q - 1], 1, q_max, target)
+}
+
+/// The orders `[ox, oy, oz]`, each in `lo..=hi`, whose errors `err(axis, order)` (each
+/// decreasing in its order) add up to at most `target`, with the fewest points `ox·oy·oz`
+/// (ties: the first in the order x, then y, then z ascending); `None` when not even the
+/// highest orders meet it, or the range is empty.
+pub(crate) fn fewest_points(
+    err: impl Fn(usize, usize) -> f64,
+    lo: usize,
+    hi: usize,
+    target: f64,
+) -> Option<[usize; 3]> {
+    if lo > hi || (0..3).map(|axis| err(axis, hi)).sum::<f64>() > target {
+        return None;
     }
     let mut best: Option<([usize; 3], usize)> = None;
-    for qx in 1..=q_max {
-        let ex = err[0][qx - 1];
-        if ex > target || best.is_some_and(|(_, n)| qx >= n) {
+    for ox in lo..=hi {
+        let ex = err(0, ox);
+        if ex > target || best.is_some_and(|(_, n)| ox * lo * lo >= n) {
             continue;
         }
-        for qy in 1..=q_max {
-            let exy = ex + err[1][qy - 1];
-            if exy > target || best.is_some_and(|(_, n)| qx * qy >= n) {
+        for oy in lo..=hi {
+            let exy = ex + err(1, oy);
+            if exy > target || best.is_some_and(|(_, n)| ox * oy * lo >= n) {
                 continue;
             }
-            if let Some(qz) = (1..=q_max).find(|&q| exy + err[2][q - 1] <= target)
-                && best.is_none_or(|(_, n)| qx * qy * qz < n)
+            if let Some(oz) = (lo..=hi).find(|&o| exy + err(2, o) <= target)
+                && best.is_none_or(|(_, n)| ox * oy * oz < n)
             {
-                best = Some(([qx, qy, qz], qx * qy * qz));
+                best = Some(([ox, oy, oz], ox * oy * oz));
             }
         }
     }
-    best.map(|(q, _)| q)
+    best.map(|(o, _)| o)
 }
 
 /// Radii of the Bernstein ellipses tried by `gl_bound`.

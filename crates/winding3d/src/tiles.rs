@@ -1,5 +1,6 @@
-//! The cap field on a whole tensor grid of points at once: tiles of 8³ sites share one local expansion of every cap-tree node that is far from the whole tile
-//! (one multipole-to-local translation per tile and node, a polynomial per site); the nodes
+//! The cap field on a whole tensor grid of points at once: tiles of 8³ sites share one
+//! local expansion of every cap-tree node that is far from the whole tile (one
+//! multipole-to-local translation per tile and node, a polynomial per site); the nodes
 //! too near a tile go to its eight halves, each with its own expansion of the nodes far from
 //! it, and so on down to single sites, where the rest is evaluated directly.
 //!
@@ -156,18 +157,6 @@ impl CapIntegrator<'_> {
     /// The cap field `Σ_caps Ω_T` (radians) at every point of a tensor grid, index
     /// `(k·ny + j)·nx + i`. Parallel over tiles, deterministic.
     pub(crate) fn on_sites(&self, axes: [Axis<'_>; 3]) -> Vec<f64> {
-        self.on_sites_where(axes, &|_| true)
-    }
-
-    /// [`Self::on_sites`] at the sites `s` (index `(k·ny + j)·nx + i`) with `keep(s)`; the
-    /// others are 0, and tiles without a kept site cost nothing. Whether a node is
-    /// expanded depends on how many sites need it, so the kept values agree with
-    /// [`Self::on_sites`] within the tolerance, not bit for bit.
-    pub(crate) fn on_sites_where(
-        &self,
-        axes: [Axis<'_>; 3],
-        keep: &(dyn Fn(usize) -> bool + Sync),
-    ) -> Vec<f64> {
         let n = [axes[0].len(), axes[1].len(), axes[2].len()];
         let mut out = vec![0.0; n[0] * n[1] * n[2]];
         let field = self.field();
@@ -180,10 +169,7 @@ impl CapIntegrator<'_> {
                 (0..tiles_per[1]).flat_map(move |tj| (0..tiles_per[0]).map(move |ti| [ti, tj, tk]))
             })
             .collect();
-        let results: Vec<Vec<f64>> = tiles
-            .par_iter()
-            .map(|t| self.tile(&axes, n, *t, keep))
-            .collect();
+        let results: Vec<Vec<f64>> = tiles.par_iter().map(|t| self.tile(&axes, n, *t)).collect();
         for (t, values) in tiles.iter().zip(results) {
             let lo = t.map(|v| v * TILE);
             let hi = [0, 1, 2].map(|a| (lo[a] + TILE).min(n[a]));
@@ -200,29 +186,15 @@ impl CapIntegrator<'_> {
         out
     }
 
-    fn tile(
-        &self,
-        axes: &[Axis<'_>; 3],
-        n: [usize; 3],
-        t: [usize; 3],
-        keep: &(dyn Fn(usize) -> bool + Sync),
-    ) -> Vec<f64> {
+    fn tile(&self, axes: &[Axis<'_>; 3], n: [usize; 3], t: [usize; 3]) -> Vec<f64> {
         let lo = t.map(|v| v * TILE);
         let hi = [0, 1, 2].map(|a| (lo[a] + TILE).min(n[a]));
-        let site = |i: usize, j: usize, k: usize| (k * n[1] + j) * n[0] + i;
-        let kept: Vec<bool> = (lo[2]..hi[2])
-            .flat_map(|k| (lo[1]..hi[1]).flat_map(move |j| (lo[0]..hi[0]).map(move |i| (i, j, k))))
-            .map(|(i, j, k)| keep(site(i, j, k)))
-            .collect();
-        let mut values = vec![0.0; kept.len()];
-        if !kept.contains(&true) {
-            return values;
-        }
+        let size = [0, 1, 2].map(|a| hi[a] - lo[a]);
+        let mut values = vec![0.0; size[0] * size[1] * size[2]];
         let tile = Tile {
             axes,
             origin: lo,
-            size: [0, 1, 2].map(|a| hi[a] - lo[a]),
-            kept: &kept,
+            size,
         };
         let mut scratch = Vec::new();
         self.block(&tile, lo, hi, &[0], &mut values, &mut scratch);
@@ -250,11 +222,7 @@ impl CapIntegrator<'_> {
         };
         let sites: Vec<(usize, usize, usize)> = (lo[2]..hi[2])
             .flat_map(|k| (lo[1]..hi[1]).flat_map(move |j| (lo[0]..hi[0]).map(move |i| (i, j, k))))
-            .filter(|&(i, j, k)| tile.kept[at(i, j, k)])
             .collect();
-        if sites.is_empty() {
-            return;
-        }
         if (0..3).all(|a| hi[a] - lo[a] == 1) {
             let (i, j, k) = sites[0];
             let (x0, x1) = axes[0].extent(i);
@@ -370,12 +338,11 @@ pub(crate) fn octants(lo: [usize; 3], hi: [usize; 3]) -> Vec<([usize; 3], [usize
     out
 }
 
-/// A tile of sites being evaluated: its axes, first site, extent and which sites are wanted.
+/// A tile of sites being evaluated: its axes, first site and extent.
 struct Tile<'a> {
     axes: &'a [Axis<'a>; 3],
     origin: [usize; 3],
     size: [usize; 3],
-    kept: &'a [bool],
 }
 
 #[cfg(test)]
