@@ -358,26 +358,34 @@ fn add_column(poly: &[DVec3], zs: &[f64], vol: &mut [f64], nx: usize, full: &mut
     }
 }
 
+/// Most winding-number samples evaluated at once by [`sampled`] (32 MB of values).
+const SLAB_SAMPLES: usize = 1 << 22;
+
 fn sampled(soup: &Soup, grid: &Grid3, k: usize) -> Vec<f64> {
     let [nx, ny, nz] = grid.counts();
     let h = grid.cell_size();
     let mut values = vec![0.0; grid.len()];
     let weight = 1.0 / (k * k * k) as f64;
-    // One layer of cells at a time: k planes of k²·nx·ny samples.
-    for kz in 0..nz {
+    // Slabs of whole layers of cells, as thick as `SLAB_SAMPLES` allows: the lattice
+    // evaluation shares its interpolants over blocks of samples, which thin slabs cut short.
+    let per_layer = (nx * k * ny * k * k).max(1);
+    let layers = (SLAB_SAMPLES / per_layer).clamp(1, nz.max(1));
+    for kz0 in (0..nz).step_by(layers) {
+        let kz1 = (kz0 + layers).min(nz);
         let lattice = Lattice {
-            origin: grid.node(0, 0, kz) + 0.5 * h / k as f64,
+            origin: grid.node(0, 0, kz0) + 0.5 * h / k as f64,
             step: h / k as f64,
-            n: [nx * k, ny * k, k],
+            n: [nx * k, ny * k, (kz1 - kz0) * k],
         };
         let w = soup.winding_numbers_on_lattice(&lattice);
-        let layer = &mut values[kz * nx * ny..(kz + 1) * nx * ny];
+        let slab = &mut values[kz0 * nx * ny..kz1 * nx * ny];
         for (s, value) in w.iter().enumerate() {
             let i = s % (nx * k);
             let j = (s / (nx * k)) % (ny * k);
-            layer[(j / k) * nx + i / k] += value;
+            let l = s / (nx * k * ny * k);
+            slab[((l / k) * ny + j / k) * nx + i / k] += value;
         }
-        for v in layer.iter_mut() {
+        for v in slab.iter_mut() {
             *v *= weight;
         }
     }

@@ -45,6 +45,8 @@ const GL_CLEARANCE: f64 = 1.1;
 /// What a cell's own rule costs beyond its points, in solid-angle evaluations (the loop
 /// over cells and the rule's setup).
 const CELL_OVERHEAD: f64 = 2.0;
+/// What a triangle summed at each site of a block costs beyond its evaluations.
+const SITE_OVERHEAD: f64 = 0.25;
 
 /// The widest gap between consecutive planes.
 fn widest_gap(planes: &[f64]) -> f64 {
@@ -75,6 +77,12 @@ struct BlockValues<'a> {
     values: Vec<f64>,
     kept: Vec<bool>,
     planes: [&'a [f64]; 3],
+    /// `None`: the values are cell averages. `Some`: they are point values at these sites,
+    /// one per cell along each axis, each inside its cell.
+    sites: Option<[&'a [f64]; 3]>,
+    /// Cell values that some interpolant contributed to, counted once per interpolant (for
+    /// the tests: the interpolants are used).
+    interpolated: usize,
 }
 
 impl BlockValues<'_> {
@@ -85,6 +93,10 @@ impl BlockValues<'_> {
     fn any_kept(&self, lo: [usize; 3], hi: [usize; 3]) -> bool {
         (lo[2]..hi[2])
             .any(|k| (lo[1]..hi[1]).any(|j| (lo[0]..hi[0]).any(|i| self.kept[self.at(i, j, k)])))
+    }
+
+    fn site(&self, i: usize, j: usize, k: usize) -> Option<DVec3> {
+        self.sites.map(|x| DVec3::new(x[0][i], x[1][j], x[2][k]))
     }
 
     fn cell(&self, i: usize, j: usize, k: usize) -> BBox3 {
@@ -106,10 +118,69 @@ impl CapIntegrator<'_> {
         planes: [&[f64]; 3],
         keep: &(dyn Fn(usize) -> bool + Sync),
     ) -> Vec<f64> {
+        self.by_blocks(planes, None, keep).0
+    }
+
+    /// The cap field (radians) at every point of the tensor lattice `sites` (local frame,
+    /// strictly increasing coordinates per axis, index `(k·ny + j)·nx + i`), within
+    /// `4π ·` [`CAP_TOLERANCE`] of the direct sum. The same blocks as the cell averages, on
+    /// the cells around the sites (bounded by the midpoints between them); a block's
+    /// interpolant is evaluated at its sites, and a triangle near a few sites is summed at
+    /// each. `None` when two sites of an axis are not at least a few ulps apart (their
+    /// cells would be empty).
+    pub(crate) fn values_at_sites(&self, sites: [&[f64]; 3]) -> Option<Vec<f64>> {
+        let steps: Vec<f64> = sites
+            .iter()
+            .flat_map(|x| x.windows(2).map(|w| w[1] - w[0]))
+            .collect();
+        let widest = steps.iter().copied().fold(0.0, f64::max);
+        let planes: Vec<Vec<f64>> = sites
+            .iter()
+            .map(|x| {
+                // A single site gets a cell as wide as the widest step elsewhere (or 1).
+                let first = if x.len() > 1 {
+                    x[1] - x[0]
+                } else if widest > 0.0 {
+                    widest
+                } else {
+                    1.0
+                };
+                let last = if x.len() > 1 {
+                    x[x.len() - 1] - x[x.len() - 2]
+                } else {
+                    first
+                };
+                let mut p = Vec::with_capacity(x.len() + 1);
+                p.extend(x.first().map(|&x0| x0 - 0.5 * first));
+                p.extend(x.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+                p.extend(x.last().map(|&xn| xn + 0.5 * last));
+                p
+            })
+            .collect();
+        let well_spaced = sites.iter().zip(&planes).all(|(x, p)| {
+            x.iter()
+                .enumerate()
+                .all(|(i, &xi)| p[i] < xi && xi < p[i + 1] && p[i + 1] - p[i] > 0.0)
+        });
+        if !well_spaced || !steps.iter().all(|s| s.is_finite()) {
+            return None;
+        }
+        let planes = [&planes[0][..], &planes[1][..], &planes[2][..]];
+        Some(self.by_blocks(planes, Some(sites), &|_| true).0)
+    }
+
+    /// The values of both, and how many values came from an interpolant (counted once per
+    /// interpolant).
+    fn by_blocks(
+        &self,
+        planes: [&[f64]; 3],
+        sites: Option<[&[f64]; 3]>,
+        keep: &(dyn Fn(usize) -> bool + Sync),
+    ) -> (Vec<f64>, usize) {
         let n = planes.map(|p| p.len().saturating_sub(1));
         let mut out = vec![0.0; n[0] * n[1] * n[2]];
         if self.field().is_empty() || out.is_empty() {
-            return out;
+            return (out, 0);
         }
         let h = planes.map(widest_gap);
         let longest = h.iter().copied().fold(0.0, f64::max);
@@ -155,6 +226,8 @@ impl CapIntegrator<'_> {
                     values: vec![0.0; kept.len()],
                     kept,
                     planes,
+                    sites,
+                    interpolated: 0,
                 };
                 if block.kept.contains(&true) {
                     self.add_block(&mut block, lo, hi, vec![Source::Node(0)]);
@@ -162,7 +235,9 @@ impl CapIntegrator<'_> {
                 block
             })
             .collect();
+        let mut interpolated = 0;
         for b in results {
+            interpolated += b.interpolated;
             for k in 0..b.m[2] {
                 for j in 0..b.m[1] {
                     for i in 0..b.m[0] {
@@ -175,7 +250,7 @@ impl CapIntegrator<'_> {
                 }
             }
         }
-        out
+        (out, interpolated)
     }
 
     /// Adds the field of `sources` averaged over the cells `lo..hi` of `vals`.
@@ -199,10 +274,14 @@ impl CapIntegrator<'_> {
         let m = [0, 1, 2].map(|a| hi[a] - lo[a]);
         if m == [1, 1, 1] {
             let cell = vals.cell(lo[0], lo[1], lo[2]);
+            let site = vals.site(lo[0], lo[1], lo[2]);
             let mut total = 0.0;
             self.for_triangles(&sources, |t| {
                 let tri = &field.tris[t];
-                total += self.triangle_average(tri, &cell, budget * tri_area(tri));
+                total += match site {
+                    Some(x) => solid_angle(tri[0], tri[1], tri[2], x),
+                    None => self.triangle_average(tri, &cell, budget * tri_area(tri)),
+                };
             });
             let s = vals.at(lo[0], lo[1], lo[2]);
             vals.values[s] += total;
@@ -264,15 +343,22 @@ impl CapIntegrator<'_> {
             // One Gauss–Legendre rule for all the block's cells, its orders from the nearest
             // a cell centre can be (as the per-cell rule would choose them, only for the
             // nearest cell), plus the per-cell bookkeeping.
+            // (At sites: the solid angle at each, one evaluation, wherever the triangle is.)
             let dist_cells = dist - cell_offset;
             let at_cells_orders = match src {
+                Source::Tri(_) if vals.sites.is_some() => Some([1, 1, 1]),
                 Source::Tri(_) if dist_cells > GL_CLEARANCE * cell_half.length() => {
                     gl_orders(area, clear(dist_cells), cell_half, target, Q_FAR)
                 }
                 _ => None,
             };
+            let overhead = if vals.sites.is_some() {
+                SITE_OVERHEAD
+            } else {
+                CELL_OVERHEAD
+            };
             let cost_cells = at_cells_orders.map_or(f64::INFINITY, |q| {
-                cells * ((q[0] * q[1] * q[2]) as f64 + CELL_OVERHEAD)
+                cells * ((q[0] * q[1] * q[2]) as f64 + overhead)
             });
             match (here, src) {
                 (Some(q), _) if cost_here <= cost_below && cost_here <= cost_cells => {
@@ -306,9 +392,16 @@ impl CapIntegrator<'_> {
                             continue;
                         }
                         let cell = vals.cell(i, j, k);
+                        let site = vals.site(i, j, k);
                         let total: f64 = at_cells
                             .iter()
-                            .map(|&(t, q)| self.gl_average(&field.tris[t], &cell, q))
+                            .map(|&(t, q)| {
+                                let tri = &field.tris[t];
+                                match site {
+                                    Some(x) => solid_angle(tri[0], tri[1], tri[2], x),
+                                    None => self.gl_average(tri, &cell, q),
+                                }
+                            })
                             .sum();
                         vals.values[s] += total;
                     }
@@ -368,8 +461,15 @@ impl CapIntegrator<'_> {
             }
         }
         let m = [0, 1, 2].map(|a| hi[a] - lo[a]);
+        vals.interpolated += m[0] * m[1] * m[2];
         let p = vals.planes;
         let weights: [Vec<f64>; 3] = [0, 1, 2].map(|a| {
+            if let Some(x) = vals.sites {
+                let us: Vec<f64> = (lo[a]..hi[a])
+                    .map(|i| (x[a][i] - center[a]) / half[a])
+                    .collect();
+                return point_weights(&nodes[a], &us);
+            }
             let cells: Vec<(f64, f64)> = (lo[a]..hi[a])
                 .map(|i| {
                     (
@@ -425,31 +525,13 @@ impl CapIntegrator<'_> {
     fn cell_weights(&self, nodes: &[f64], cells: &[(f64, f64)]) -> Vec<f64> {
         let p = nodes.len();
         let (gx, gw) = &self.gl[p / 2 + 1];
-        let lambda: Vec<f64> = (0..p)
-            .map(|j| {
-                let s = if j % 2 == 0 { 1.0 } else { -1.0 };
-                if j == 0 || j == p - 1 { 0.5 * s } else { s }
-            })
-            .collect();
+        let lambda = barycentric_weights(p);
         let mut w = vec![0.0; cells.len() * p];
         let mut basis = vec![0.0; p];
         for (i, &(u0, u1)) in cells.iter().enumerate() {
             for (x, wt) in gx.iter().zip(gw) {
                 let u = u0 + x * (u1 - u0);
-                match nodes.iter().position(|&v| v == u) {
-                    Some(hit) => basis
-                        .iter_mut()
-                        .enumerate()
-                        .for_each(|(j, b)| *b = f64::from(j == hit)),
-                    None => {
-                        let mut sum = 0.0;
-                        for j in 0..p {
-                            basis[j] = lambda[j] / (u - nodes[j]);
-                            sum += basis[j];
-                        }
-                        basis.iter_mut().for_each(|b| *b /= sum);
-                    }
-                }
+                lagrange_basis(nodes, &lambda, u, &mut basis);
                 for j in 0..p {
                     w[i * p + j] += wt * basis[j];
                 }
@@ -457,6 +539,46 @@ impl CapIntegrator<'_> {
         }
         w
     }
+}
+
+/// The barycentric weights of the Chebyshev points of the second kind.
+fn barycentric_weights(p: usize) -> Vec<f64> {
+    (0..p)
+        .map(|j| {
+            let s = if j % 2 == 0 { 1.0 } else { -1.0 };
+            if j == 0 || j == p - 1 { 0.5 * s } else { s }
+        })
+        .collect()
+}
+
+/// The Lagrange basis of `nodes` (Chebyshev points of the second kind) at `u`, in
+/// barycentric form (exactly the unit vector at a node).
+fn lagrange_basis(nodes: &[f64], lambda: &[f64], u: f64, basis: &mut [f64]) {
+    match nodes.iter().position(|&v| v == u) {
+        Some(hit) => basis
+            .iter_mut()
+            .enumerate()
+            .for_each(|(j, b)| *b = f64::from(j == hit)),
+        None => {
+            let mut sum = 0.0;
+            for j in 0..nodes.len() {
+                basis[j] = lambda[j] / (u - nodes[j]);
+                sum += basis[j];
+            }
+            basis.iter_mut().for_each(|b| *b /= sum);
+        }
+    }
+}
+
+/// `w[i·p + j]`: the Lagrange basis polynomial of node `j` at `us[i]`.
+fn point_weights(nodes: &[f64], us: &[f64]) -> Vec<f64> {
+    let p = nodes.len();
+    let lambda = barycentric_weights(p);
+    let mut w = vec![0.0; us.len() * p];
+    for (i, &u) in us.iter().enumerate() {
+        lagrange_basis(nodes, &lambda, u, &mut w[i * p..(i + 1) * p]);
+    }
+    w
 }
 
 /// The `p` Chebyshev points of the second kind on `[−1, 1]`, `cos(jπ/(p − 1))`.
@@ -550,6 +672,99 @@ mod tests {
             compared += 1;
         }
         assert!(compared > 200);
+    }
+
+    /// Every site against the direct sum: few and many caps (the tree's nodes as sources),
+    /// sites through the caps, beside them and far from them, axes of one site, thin and
+    /// stretched blocks.
+    #[test]
+    fn site_values_agree_with_the_direct_sum_at_every_site() {
+        let axis = |n: usize, lo: f64, step: f64| -> Vec<f64> {
+            (0..n).map(|i| lo + step * i as f64).collect()
+        };
+        let mut interpolated = 0;
+        let cases = [
+            (
+                60,
+                [
+                    axis(40, -1.0, 0.1),
+                    axis(12, -0.5, 0.25),
+                    axis(7, 0.3, 0.04),
+                ],
+            ),
+            (
+                600,
+                [
+                    axis(19, -1.0, 0.33),
+                    axis(10, -1.5, 0.7),
+                    axis(9, -0.5, 0.6),
+                ],
+            ),
+            (
+                60,
+                [axis(1, 0.7, 1.0), axis(30, -0.5, 0.1), axis(25, -0.4, 0.11)],
+            ),
+            (
+                60,
+                [axis(1, 0.7, 1.0), axis(1, 0.5, 1.0), axis(200, -1.0, 0.02)],
+            ),
+            (
+                60,
+                [axis(20, 5.0, 0.1), axis(20, -1.0, 0.1), axis(20, 0.0, 0.1)],
+            ),
+        ];
+        for (count, sites) in cases {
+            let caps = caps(count, 2.0, 0.3);
+            let field = CapField::new(&caps);
+            let integ = CapIntegrator::for_field(&field);
+            let s = [&sites[0][..], &sites[1][..], &sites[2][..]];
+            let v = integ.values_at_sites(s).expect("well-spaced sites");
+            let n = sites.clone().map(|x| x.len());
+            interpolated += sites_interpolated(&integ, s);
+            assert_eq!(v.len(), n[0] * n[1] * n[2]);
+            let mut worst: f64 = 0.0;
+            for (i, value) in v.iter().enumerate() {
+                let (a, b, c) = (i % n[0], (i / n[0]) % n[1], i / (n[0] * n[1]));
+                let p = DVec3::new(sites[0][a], sites[1][b], sites[2][c]);
+                let direct: f64 = caps.iter().map(|t| solid_angle(t[0], t[1], t[2], p)).sum();
+                worst = worst.max((value - direct).abs());
+            }
+            // The a-priori bound, and the rounding of sums of up to 600 terms.
+            let bound = 4.0 * PI * CAP_TOLERANCE;
+            assert!(
+                worst <= bound + 1e-13,
+                "{count} caps, {n:?} sites: {worst} > {bound}"
+            );
+        }
+        assert!(
+            interpolated > 10_000,
+            "{interpolated} values by interpolants"
+        );
+    }
+
+    /// How many site values an interpolant contributed to (the planes as in
+    /// `values_at_sites` for evenly spaced sites).
+    fn sites_interpolated(integ: &CapIntegrator<'_>, sites: [&[f64]; 3]) -> usize {
+        let planes = sites.map(|x| {
+            let h = if x.len() > 1 { x[1] - x[0] } else { 1.0 };
+            let mut p: Vec<f64> = x.iter().map(|&v| v - 0.5 * h).collect();
+            p.push(x[x.len() - 1] + 0.5 * h);
+            p
+        });
+        integ
+            .by_blocks([&planes[0], &planes[1], &planes[2]], Some(sites), &|_| true)
+            .1
+    }
+
+    #[test]
+    fn sites_that_coincide_are_refused() {
+        let caps = caps(10, 2.0, 0.3);
+        let field = CapField::new(&caps);
+        let integ = CapIntegrator::for_field(&field);
+        let (xs, ys, zs) = ([0.0, 0.0, 1.0], [0.0, 1.0], [0.5]);
+        assert!(integ.values_at_sites([&xs, &ys, &zs]).is_none());
+        let backwards = [1.0, 0.0];
+        assert!(integ.values_at_sites([&backwards, &ys, &zs]).is_none());
     }
 
     #[test]

@@ -45,8 +45,8 @@ pub(crate) const TERMS_PER_TRIANGLE: usize = 10;
 /// Triangles per tree leaf.
 const LEAF: usize = 8;
 
-/// Absolute error bound of the cap term computed by the treecode (and by the lattice
-/// evaluations built on it), in winding-number units.
+/// Absolute error bound of the cap term computed by the treecode and by the lattice
+/// evaluation's interpolants, in winding-number units.
 pub const CAP_TOLERANCE: f64 = 1e-13;
 
 /// Number of multi-indices of degree at most `n` in three variables.

@@ -14,7 +14,6 @@ use crate::cap::CapField;
 use crate::cellint::CapIntegrator;
 use crate::geom::point_triangle_distance;
 use crate::soup::collinear;
-use crate::tiles::octants;
 
 /// A set of cone caps over a soup's boundary loops, in the soup's local frame.
 #[derive(Clone, Debug)]
@@ -162,6 +161,28 @@ impl Soup {
             field: CapField::new(&caps),
         }
     }
+}
+
+/// The eight halves of the index box `lo..hi` (fewer along an axis one index wide), the
+/// lower half first, z slowest.
+pub(crate) fn octants(lo: [usize; 3], hi: [usize; 3]) -> Vec<([usize; 3], [usize; 3])> {
+    let halves = |a: usize| {
+        let mid = lo[a] + (hi[a] - lo[a]).div_ceil(2);
+        if hi[a] - lo[a] > 1 {
+            vec![(lo[a], mid), (mid, hi[a])]
+        } else {
+            vec![(lo[a], hi[a])]
+        }
+    };
+    let mut out = Vec::with_capacity(8);
+    for &(z0, z1) in &halves(2) {
+        for &(y0, y1) in &halves(1) {
+            for &(x0, x1) in &halves(0) {
+                out.push(([x0, y0, z0], [x1, y1, z1]));
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]

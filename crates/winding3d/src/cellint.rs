@@ -34,17 +34,17 @@ use std::f64::consts::PI;
 use glam::DVec3;
 
 use crate::cap::{
-    CAP_TOLERANCE, CapField, PMAX, for_degree, idx, multipole_bound, taylor_inverse_distance,
+    CAP_TOLERANCE, CapField, PMAX, count, for_degree, idx, multipole_bound, taylor_inverse_distance,
 };
 use crate::geom::{point_triangle_distance, solid_angle, triangle_box_distance};
 use crate::quad::{gauss_legendre01, triangle_rule};
-use crate::tiles::cheapest_orders;
 use crate::{BBox3, Soup};
 
 /// Largest even local-expansion degree used for box averages.
 const PL_MAX: usize = 12;
-/// Row length of the binomial table (covers degrees up to the tiles' expansions).
-const BINOM_STRIDE: usize = PMAX + 20;
+/// Row length of the binomial table (covers the far averages' degrees, up to
+/// `PMAX + 1 + PL_MAX`).
+const BINOM_STRIDE: usize = PMAX + PL_MAX + 2;
 /// Parts of a near triangle outside the box grown this many times (about its centre) are
 /// integrated by Gauss–Legendre on the box, not exchanged: beyond it the closed-form box
 /// field loses too many digits to the cancellation between the corners.
@@ -192,10 +192,6 @@ impl CapIntegrator<'_> {
 
     pub(crate) fn field(&self) -> &CapField {
         self.field
-    }
-
-    pub(crate) fn binomials(&self) -> (&[f64], usize) {
-        (&self.binom, BINOM_STRIDE)
     }
 
     /// The box average (radians) of the cap field, from the root of the cap tree down.
@@ -473,6 +469,62 @@ impl CapIntegrator<'_> {
 /// A piece of the adaptive exchanged integral: (error estimate, refined value, the piece,
 /// its children's values, rounding estimate).
 type Piece = (f64, f64, [DVec3; 3], [f64; 4], f64);
+
+/// The cheapest `(pm, pl)` with `local_bound ≤ target`, `pl ≤ pl_max`, and its cost (terms).
+pub(crate) fn cheapest_orders(
+    area: f64,
+    rho_s: f64,
+    rho_t: f64,
+    d: f64,
+    target: f64,
+    pl_max: usize,
+    even_only: bool,
+) -> Option<(usize, usize, usize)> {
+    if d <= rho_s + rho_t {
+        return None;
+    }
+    let step = if even_only { 2 } else { 1 };
+    // Odd degrees average to zero over a box centred at the expansion centre.
+    let tail = |pl: usize| if even_only { pl + 1 } else { pl };
+    let bound = |pm: usize, pl: usize| local_bound(area, rho_s, rho_t, d, pm, tail(pl));
+    // The bound decreases in both orders: if the largest fail, all do.
+    let pl_top = pl_max - pl_max % step;
+    if bound(PMAX, pl_top) > target {
+        return None;
+    }
+    let mut best: Option<(usize, usize, usize)> = None;
+    let mut pm_hi = PMAX;
+    for pl in (0..=pl_max).step_by(step) {
+        // Higher pl never needs a larger pm: the smallest feasible pm up to the last one,
+        // by bisection.
+        if bound(pm_hi, pl) > target {
+            continue;
+        }
+        let mut lo = 0;
+        while lo < pm_hi {
+            let mid = (lo + pm_hi) / 2;
+            if bound(mid, pl) <= target {
+                pm_hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        let pm = pm_hi;
+        let cost = if even_only {
+            // far_average: the even γ only.
+            let h = pl / 2;
+            count(pm + 1) * (h + 1) * (h + 2) * (h + 3) / 6 + 4 * count(pm + 1 + pl)
+        } else {
+            count(pm + 1) * count(pl) + 4 * count(pm + 1 + pl)
+        };
+        if best.is_none_or(|b| cost < b.2) {
+            best = Some((pm, pl, cost));
+        } else {
+            break;
+        }
+    }
+    best
+}
 
 /// Gauss–Legendre orders per axis, `[qx, qy, qz]` each at most `q_max`, whose per-axis
 /// error bounds (the terms of [`gl_bound`], one per axis: the tensor rule's error is at most

@@ -421,11 +421,13 @@ impl Soup {
     }
 
     /// Winding numbers at every point of a lattice, in the lattice's index order, rows in
-    /// parallel (see [`Soup::winding_numbers`] for the method and conventions). With more
-    /// than 512 cap triangles the cap term comes from tiles of 8³ points sharing far-field
-    /// expansions (a one-level fast multipole method), within the same
-    /// [`crate::CAP_TOLERANCE`] but not bit-identical to [`Soup::winding_numbers`]; with
-    /// fewer it is the same direct sum. Deterministic for any number of threads.
+    /// parallel (see [`Soup::winding_numbers`] for the method and conventions). The crossing
+    /// count is the same; the cap term comes from blocks of points that share tensor
+    /// Chebyshev interpolants of the cap triangles far from them (orders from an a-priori
+    /// bound), with the nearer triangles summed at each point: within 4π ·
+    /// [`crate::CAP_TOLERANCE`] radians of the direct sum, so within `CAP_TOLERANCE` of
+    /// [`Soup::winding_numbers`] but not bit-identical to it. Deterministic for any number
+    /// of threads.
     pub fn winding_numbers_on_lattice(&self, lattice: &Lattice) -> Vec<f64> {
         let [nx, ny, nz] = lattice.n;
         let mut out = vec![0.0; lattice.len()];
@@ -439,16 +441,15 @@ impl Soup {
                 .collect()
         };
         let (xs, ys, zs) = (axis(0, nx), axis(1, ny), axis(2, nz));
-        // The cap term of every point at once (tiles share far-field expansions).
-        let caps: Option<Vec<f64>> = (!self.cap_field().is_empty()
-            && self.cap_field().tris.len() > crate::cap::DIRECT_LIMIT)
-            .then(|| {
-                crate::cellint::CapIntegrator::for_field(self.cap_field()).on_sites([
-                    crate::tiles::Axis(&xs),
-                    crate::tiles::Axis(&ys),
-                    crate::tiles::Axis(&zs),
-                ])
-            });
+        // The cap term of every point at once: blocks of points share interpolants of the
+        // caps far from them (`blocks.rs`). A lattice whose points coincide or run backwards
+        // along an axis takes the direct sum per point instead.
+        let caps: Option<Vec<f64>> = if self.cap_field().is_empty() {
+            None
+        } else {
+            crate::cellint::CapIntegrator::for_field(self.cap_field())
+                .values_at_sites([&xs, &ys, &zs])
+        };
         out.par_chunks_mut(nx).enumerate().for_each(|(r, row_out)| {
             let (j, k) = (r % ny, r / ny);
             let (y, z) = (ys[j], zs[k]);

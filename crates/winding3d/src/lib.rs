@@ -24,12 +24,15 @@
 //! an integer decided by exact predicates ([`orient3d`], and a symbolic perturbation for
 //! rays through edges and vertices), minus the caps' solid angle, which costs O(boundary
 //! edges) per point, or less with a multipole treecode when the boundary is very long (over
-//! 512 cap triangles; see [`CAP_TOLERANCE`]). A closed soup costs a crossing count alone.
+//! 512 cap triangles; see [`CAP_TOLERANCE`]). On a lattice, blocks of points share tensor
+//! Chebyshev interpolants of the cap triangles far from them. A closed soup costs a
+//! crossing count alone.
 //!
 //! # Tolerance
 //! The crossing count is exact. The cap term is summed exactly (up to rounding) when there
 //! are at most 512 cap triangles, else within [`CAP_TOLERANCE`] (an a-priori bound, see
-//! `cap.rs`). The direct sum and the fast form agree within `1e-12` except within about
+//! `cap.rs`); on a lattice it is within [`CAP_TOLERANCE`] by the interpolants' a-priori
+//! bound (`blocks.rs`). The direct sum and the fast form agree within `1e-12` except within about
 //! `1e-4` of the soup's edges, where the solid angle of a triangle is itself ill-conditioned
 //! (it varies like an angle around the edge, so a rounding `ε` of the point moves it by
 //! about `ε/distance`).
@@ -64,7 +67,6 @@ mod geom;
 pub mod io;
 mod quad;
 mod soup;
-mod tiles;
 
 pub use cap::{CAP_TOLERANCE, multipole_bound};
 pub use capset::CapSet;

@@ -42,8 +42,12 @@ fn edge_distance(tris: &[[DVec3; 3]], p: DVec3) -> f64 {
 }
 
 fn check_agreement(tris: &[[DVec3; 3]], soup: &Soup, points: &[DVec3]) {
-    let fast = soup.winding_numbers(points);
-    for (p, w) in points.iter().zip(fast) {
+    check_values(tris, soup, points, &soup.winding_numbers(points));
+}
+
+/// `fast[i]` is the winding number at `points[i]`, within the agreement of the direct sum.
+fn check_values(tris: &[[DVec3; 3]], soup: &Soup, points: &[DVec3], fast: &[f64]) {
+    for (p, &w) in points.iter().zip(fast) {
         assert!(w.is_finite(), "{p}: {w}");
         let direct = soup.winding_number_direct(*p);
         // Near an edge a triangle's solid angle varies like an angle around it: rounding of
@@ -120,6 +124,34 @@ proptest! {
     fn fast_equals_direct_on_messy_lattice_soups(tris in messy_soup(), points in query_points()) {
         let (soup, _) = Soup::from_triangles_with(&tris, &SoupOptions { weld: Weld::None }).unwrap();
         check_agreement(&tris, &soup, &points);
+    }
+
+    /// The lattice form, whose cap term comes from interpolants of the far cap triangles:
+    /// lattices from one point to a few hundred, thin or stretched along any axis, their
+    /// points on the soup's quarter lattice or off it.
+    #[test]
+    fn lattice_equals_direct_on_messy_lattice_soups(
+        tris in messy_soup(),
+        origin in ((-12i32..=0), (-12i32..=0), (-12i32..=0)),
+        off in 0f64..1.0,
+        steps in ((1i32..=6), (1i32..=6), (1i32..=6)),
+        n in ((1usize..=12), (1usize..=12), (1usize..=12)),
+    ) {
+        let (soup, _) = Soup::from_triangles_with(&tris, &SoupOptions { weld: Weld::None }).unwrap();
+        let lattice = Lattice {
+            origin: v(origin.0 as f64, origin.1 as f64, origin.2 as f64) * 0.25 + DVec3::splat(off * 0.1),
+            step: v(steps.0 as f64, steps.1 as f64, steps.2 as f64) * 0.125,
+            n: [n.0, n.1, n.2],
+        };
+        let mut points = Vec::new();
+        for k in 0..lattice.n[2] {
+            for j in 0..lattice.n[1] {
+                for i in 0..lattice.n[0] {
+                    points.push(lattice.point(i, j, k));
+                }
+            }
+        }
+        check_values(&tris, &soup, &points, &soup.winding_numbers_on_lattice(&lattice));
     }
 
     #[test]
@@ -252,8 +284,16 @@ fn lattice_evaluation_matches_point_evaluation() {
             }
         }
     }
-    assert_eq!(grid, soup.winding_numbers(&points));
-    check_agreement(&tris, &soup, &points[..2000]);
+    // The lattice's cap term is interpolated where the caps are far: the same within the
+    // cap tolerance (in winding units), not bit for bit.
+    let pointwise = soup.winding_numbers(&points);
+    let worst = grid
+        .iter()
+        .zip(&pointwise)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst <= 2.0 * winding3d::CAP_TOLERANCE, "{worst}");
+    check_values(&tris, &soup, &points, &grid);
 }
 
 #[test]
