@@ -33,6 +33,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::BBox3;
+use crate::batch::Batch;
 use crate::cap::CAP_TOLERANCE;
 use crate::cellint::{
     CapIntegrator, Clearance, Q_FAR, RHOS, ellipse_bound, fewest_points, gl_orders, tri_area,
@@ -384,6 +385,10 @@ impl CapIntegrator<'_> {
             self.add_interpolant(vals, lo, hi, center, half, *q, group);
         }
         if !at_cells.is_empty() {
+            // At sites: the triangles summed at each by the batch kernel.
+            let batch = vals
+                .sites
+                .map(|_| Batch::new(at_cells.iter().map(|&(t, _)| &field.tris[t])));
             for k in lo[2]..hi[2] {
                 for j in lo[1]..hi[1] {
                     for i in lo[0]..hi[0] {
@@ -391,18 +396,16 @@ impl CapIntegrator<'_> {
                         if !vals.kept[s] {
                             continue;
                         }
-                        let cell = vals.cell(i, j, k);
-                        let site = vals.site(i, j, k);
-                        let total: f64 = at_cells
-                            .iter()
-                            .map(|&(t, q)| {
-                                let tri = &field.tris[t];
-                                match site {
-                                    Some(x) => solid_angle(tri[0], tri[1], tri[2], x),
-                                    None => self.gl_average(tri, &cell, q),
-                                }
-                            })
-                            .sum();
+                        let total: f64 = match (&batch, vals.site(i, j, k)) {
+                            (Some(batch), Some(x)) => batch.angle_sum(x),
+                            _ => {
+                                let cell = vals.cell(i, j, k);
+                                at_cells
+                                    .iter()
+                                    .map(|&(t, q)| self.gl_average(&field.tris[t], &cell, q))
+                                    .sum()
+                            }
+                        };
                         vals.values[s] += total;
                     }
                 }
@@ -446,17 +449,14 @@ impl CapIntegrator<'_> {
         let nodes = q.map(chebyshev_points);
         let at = |a: usize, j: usize| center[a] + half[a] * nodes[a][j];
         let field = self.field();
+        let mut batch = Batch::default();
+        self.for_triangles(group, |t| batch.push(&field.tris[t]));
         let mut f = vec![0.0; q[0] * q[1] * q[2]];
         for c in 0..q[2] {
             for b in 0..q[1] {
                 for a in 0..q[0] {
                     let x = DVec3::new(at(0, a), at(1, b), at(2, c));
-                    let mut sum = 0.0;
-                    self.for_triangles(group, |t| {
-                        let tri = &field.tris[t];
-                        sum += solid_angle(tri[0], tri[1], tri[2], x);
-                    });
-                    f[(c * q[1] + b) * q[0] + a] = sum;
+                    f[(c * q[1] + b) * q[0] + a] = batch.angle_sum(x);
                 }
             }
         }

@@ -28,6 +28,7 @@
 use glam::DVec3;
 
 use crate::BBox3;
+use crate::batch::Batch;
 use crate::geom::solid_angle;
 use crate::quad::triangle_rule;
 
@@ -202,6 +203,8 @@ pub(crate) struct CapField {
     pub(crate) tris: Vec<[DVec3; 3]>,
     pub(crate) nodes: Vec<Node>,
     pub(crate) total_area: f64,
+    /// The triangles laid out for the direct sum.
+    batch: Batch,
 }
 
 impl CapField {
@@ -209,6 +212,7 @@ impl CapField {
         let mut field = CapField {
             tris: caps.to_vec(),
             nodes: Vec::new(),
+            batch: Batch::default(),
             total_area: caps
                 .iter()
                 .map(|t| 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length())
@@ -218,6 +222,7 @@ impl CapField {
             let n = field.tris.len();
             field.build(0, n);
         }
+        field.batch = Batch::new(&field.tris);
         field
     }
 
@@ -298,11 +303,7 @@ impl CapField {
     /// `Σ_caps Ω_T(p)` in radians, `p` in the local frame, within `4π·CAP_TOLERANCE`.
     pub(crate) fn angle_sum(&self, p: DVec3, scratch: &mut Vec<f64>) -> f64 {
         if self.tris.len() <= DIRECT_LIMIT {
-            return self
-                .tris
-                .iter()
-                .map(|t| solid_angle(t[0], t[1], t[2], p))
-                .sum();
+            return self.batch.angle_sum(p);
         }
         self.angle_sum_from(p, &[0], scratch)
     }

@@ -160,7 +160,7 @@ pub fn solid_angle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> f64 {
     let ill_conditioned =
         num.abs().max(den.abs()) <= ILL_CONDITIONED * scale && scale > 0.0 && scale.is_finite();
     // The float determinant's error is below ~1e-15 of `scale`; a wider margin costs little.
-    if ill_conditioned || num.abs() <= 1e-12 * scale || !num.is_finite() {
+    if ill_conditioned || num.abs() <= NEAR_PLANE * scale || !num.is_finite() {
         let e = orient3d(a, b, c, p);
         if e == 0.0 {
             return 0.0;
@@ -178,7 +178,10 @@ pub fn solid_angle(a: DVec3, b: DVec3, c: DVec3, p: DVec3) -> f64 {
 
 /// Below this fraction of the product of the distances to the vertices, both terms of the
 /// solid-angle formula are recomputed in double-double (see [`solid_angle`]).
-const ILL_CONDITIONED: f64 = 1e-2;
+pub(crate) const ILL_CONDITIONED: f64 = 1e-2;
+/// Below this fraction of the same product, the numerator's sign is taken from the exact
+/// [`orient3d`] (see [`solid_angle`]).
+pub(crate) const NEAR_PLANE: f64 = 1e-12;
 
 /// Double-double arithmetic (a value as an unevaluated sum `hi + lo`, `|lo| <= ulp(hi)/2`;
 /// Dekker 1971, with the fused multiply–add for exact products), for the ill-conditioned

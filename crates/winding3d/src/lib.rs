@@ -57,6 +57,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod batch;
 mod blocks;
 mod cap;
 mod capset;
