@@ -65,39 +65,12 @@ impl Batch {
             let (ax, ay, az) = (lane(0), lane(1), lane(2));
             let (bx, by, bz) = (lane(3), lane(4), lane(5));
             let (cx, cy, cz) = (lane(6), lane(7), lane(8));
-            let mut num = [0.0; LANES];
-            let mut den = [0.0; LANES];
-            let mut flagged = [false; LANES];
-            for l in 0..LANES {
-                let (vax, vay, vaz) = (ax[l] - p.x, ay[l] - p.y, az[l] - p.z);
-                let (vbx, vby, vbz) = (bx[l] - p.x, by[l] - p.y, bz[l] - p.z);
-                let (vcx, vcy, vcz) = (cx[l] - p.x, cy[l] - p.y, cz[l] - p.z);
-                // The operations of `solid_angle`, in its order (glam's length, dot, cross).
-                let la = (vax * vax + vay * vay + vaz * vaz).sqrt();
-                let lb = (vbx * vbx + vby * vby + vbz * vbz).sqrt();
-                let lc = (vcx * vcx + vcy * vcy + vcz * vcz).sqrt();
-                let (kx, ky, kz) = (
-                    vby * vcz - vbz * vcy,
-                    vbz * vcx - vbx * vcz,
-                    vbx * vcy - vby * vcx,
-                );
-                let t_num = vax * kx + vay * ky + vaz * kz;
-                let scale = la * lb * lc;
-                let ab = vax * vbx + vay * vby + vaz * vbz;
-                let ac = vax * vcx + vay * vcy + vaz * vcz;
-                let bc = vbx * vcx + vby * vcy + vbz * vcz;
-                let t_den = scale + ab * lc + ac * lb + bc * la;
-                let ill = t_num.abs().max(t_den.abs()) <= ILL_CONDITIONED * scale
-                    && scale > 0.0
-                    && scale.is_finite();
-                flagged[l] = ill
-                    || t_num.abs() <= NEAR_PLANE * scale
-                    || !t_num.is_finite()
-                    || !t_den.is_finite();
-                num[l] = t_num;
-                den[l] = t_den;
-            }
-            let angle = atan2_lanes(num, den);
+            let v = |q: [f64; LANES], c: f64| q.map(|x| x - c);
+            let (angle, flagged) = lane_angles(
+                [v(ax, p.x), v(ay, p.y), v(az, p.z)],
+                [v(bx, p.x), v(by, p.y), v(bz, p.z)],
+                [v(cx, p.x), v(cy, p.y), v(cz, p.z)],
+            );
             for l in 0..LANES {
                 if flagged[l] {
                     let t = &self.tris[start + l];
@@ -112,6 +85,112 @@ impl Batch {
             .map(|t| solid_angle(t[0], t[1], t[2], p))
             .sum();
         (acc[0] + acc[1]) + (acc[2] + acc[3]) + careful + rest
+    }
+}
+
+/// The half solid angles `atan2(num, den)` of four triangles at four points, from the
+/// vertices relative to the points (`va[c][l]`: coordinate `c` of `a − p` in lane `l`), and
+/// which lanes [`solid_angle`] would compute carefully (their angles are to be discarded).
+#[inline(always)]
+fn lane_angles(
+    va: [[f64; LANES]; 3],
+    vb: [[f64; LANES]; 3],
+    vc: [[f64; LANES]; 3],
+) -> ([f64; LANES], [bool; LANES]) {
+    let mut num = [0.0; LANES];
+    let mut den = [0.0; LANES];
+    let mut flagged = [false; LANES];
+    for l in 0..LANES {
+        let (vax, vay, vaz) = (va[0][l], va[1][l], va[2][l]);
+        let (vbx, vby, vbz) = (vb[0][l], vb[1][l], vb[2][l]);
+        let (vcx, vcy, vcz) = (vc[0][l], vc[1][l], vc[2][l]);
+        // The operations of `solid_angle`, in its order (glam's length, dot, cross).
+        let la = (vax * vax + vay * vay + vaz * vaz).sqrt();
+        let lb = (vbx * vbx + vby * vby + vbz * vbz).sqrt();
+        let lc = (vcx * vcx + vcy * vcy + vcz * vcz).sqrt();
+        let (kx, ky, kz) = (
+            vby * vcz - vbz * vcy,
+            vbz * vcx - vbx * vcz,
+            vbx * vcy - vby * vcx,
+        );
+        let t_num = vax * kx + vay * ky + vaz * kz;
+        let scale = la * lb * lc;
+        let ab = vax * vbx + vay * vby + vaz * vbz;
+        let ac = vax * vcx + vay * vcy + vaz * vcz;
+        let bc = vbx * vcx + vby * vcy + vbz * vcz;
+        let t_den = scale + ab * lc + ac * lb + bc * la;
+        let ill = t_num.abs().max(t_den.abs()) <= ILL_CONDITIONED * scale
+            && scale > 0.0
+            && scale.is_finite();
+        flagged[l] =
+            ill || t_num.abs() <= NEAR_PLANE * scale || !t_num.is_finite() || !t_den.is_finite();
+        num[l] = t_num;
+        den[l] = t_den;
+    }
+    (atan2_lanes(num, den), flagged)
+}
+
+/// `Σ_i w_i Ω_t(p_i)` over the tensor rule `p = min + (x_i, y_j, z_k) · size` with weights
+/// `wx_i wy_j wz_k` (points in lanes, z fastest): the sum of [`solid_angle`] up to rounding.
+pub(crate) fn tensor_rule_sum(
+    t: &[DVec3; 3],
+    min: DVec3,
+    size: DVec3,
+    rule: [(&[f64], &[f64]); 3],
+) -> f64 {
+    pulp::Arch::new().dispatch(TensorRuleSum { t, min, size, rule })
+}
+
+struct TensorRuleSum<'r> {
+    t: &'r [DVec3; 3],
+    min: DVec3,
+    size: DVec3,
+    rule: [(&'r [f64], &'r [f64]); 3],
+}
+
+impl pulp::WithSimd for TensorRuleSum<'_> {
+    type Output = f64;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+        let TensorRuleSum { t, min, size, rule } = self;
+        let [(x, wx), (y, wy), (z, wz)] = rule;
+        // The last axis in lanes; a short last group repeats its first point (not summed).
+        let nz = z.len();
+        let mut total = 0.0;
+        for (xi, wi) in x.iter().zip(wx) {
+            for (yj, wj) in y.iter().zip(wy) {
+                let w_xy = wi * wj;
+                let base = min + DVec3::new(*xi, *yj, 0.0) * size;
+                for start in (0..nz).step_by(LANES) {
+                    let mut pz = [min.z + z[start] * size.z; LANES];
+                    let mut w = [0.0; LANES];
+                    let live = (nz - start).min(LANES);
+                    for l in 0..live {
+                        pz[l] = min.z + z[start + l] * size.z;
+                        w[l] = w_xy * wz[start + l];
+                    }
+                    let v = |a: DVec3| {
+                        [
+                            [a.x - base.x; LANES],
+                            [a.y - base.y; LANES],
+                            pz.map(|p| a.z - p),
+                        ]
+                    };
+                    let (angle, flagged) = lane_angles(v(t[0]), v(t[1]), v(t[2]));
+                    for l in 0..live {
+                        let p = DVec3::new(base.x, base.y, pz[l]);
+                        let omega = if flagged[l] {
+                            solid_angle(t[0], t[1], t[2], p)
+                        } else {
+                            2.0 * angle[l]
+                        };
+                        total += w[l] * omega;
+                    }
+                }
+            }
+        }
+        total
     }
 }
 
@@ -251,6 +330,41 @@ mod tests {
                     (got - direct).abs() <= 1e-15 * (count as f64 + 1.0) * 4.0 * PI,
                     "{count} triangles at {p}: {got} vs {direct}"
                 );
+            }
+        }
+    }
+
+    /// Tensor rules of 1 to 9 points per axis (short last lane groups), on boxes far from,
+    /// beside and through the triangle: the sum of the robust solid angles, weighted.
+    #[test]
+    fn tensor_rule_sums_equal_the_weighted_robust_solid_angles() {
+        let tris = crate::testing::random_triangles(12, 1.0, 0.8);
+        let mut next = uniform(5);
+        for t in &tris {
+            for _ in 0..8 {
+                let min = DVec3::new(next(), next(), next()) * 1.5 - DVec3::splat(0.5);
+                let size = DVec3::new(next(), next(), next()) * 0.6 + DVec3::splat(0.01);
+                let orders = [
+                    1 + (next() * 9.0) as usize,
+                    1 + (next() * 9.0) as usize,
+                    1 + (next() * 9.0) as usize,
+                ];
+                let rules: Vec<(Vec<f64>, Vec<f64>)> = orders
+                    .iter()
+                    .map(|&n| crate::quad::gauss_legendre01(n))
+                    .collect();
+                let rule = [0, 1, 2].map(|a| (&rules[a].0[..], &rules[a].1[..]));
+                let mut want = 0.0;
+                for (xi, wi) in rule[0].0.iter().zip(rule[0].1) {
+                    for (yj, wj) in rule[1].0.iter().zip(rule[1].1) {
+                        for (zk, wk) in rule[2].0.iter().zip(rule[2].1) {
+                            let p = min + DVec3::new(*xi, *yj, *zk) * size;
+                            want += wi * wj * wk * solid_angle(t[0], t[1], t[2], p);
+                        }
+                    }
+                }
+                let got = tensor_rule_sum(t, min, size, rule);
+                assert!((got - want).abs() <= 1e-14, "{orders:?}: {got} vs {want}");
             }
         }
     }

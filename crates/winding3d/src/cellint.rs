@@ -36,7 +36,7 @@ use glam::DVec3;
 use crate::cap::{
     CAP_TOLERANCE, CapField, PMAX, count, for_degree, idx, multipole_bound, taylor_inverse_distance,
 };
-use crate::geom::{point_triangle_distance, solid_angle, triangle_box_distance};
+use crate::geom::{point_triangle_distance, triangle_box_distance};
 use crate::quad::{gauss_legendre01, triangle_rule};
 use crate::{BBox3, Soup};
 
@@ -383,17 +383,8 @@ impl CapIntegrator<'_> {
     /// The `qx·qy·qz`-point Gauss–Legendre box average of `t`'s solid angle (`q = [qx, qy,
     /// qz]`, orders per axis).
     pub(crate) fn gl_average(&self, t: &[DVec3; 3], b: &BBox3, q: [usize; 3]) -> f64 {
-        let ((x, wx), (y, wy), (z, wz)) = (&self.gl[q[0]], &self.gl[q[1]], &self.gl[q[2]]);
-        let mut sum = 0.0;
-        for (xi, wi) in x.iter().zip(wx) {
-            for (yj, wj) in y.iter().zip(wy) {
-                for (zk, wk) in z.iter().zip(wz) {
-                    let p = b.min + DVec3::new(*xi, *yj, *zk) * b.size();
-                    sum += wi * wj * wk * solid_angle(t[0], t[1], t[2], p);
-                }
-            }
-        }
-        sum
+        let rule = q.map(|n| (&self.gl[n].0[..], &self.gl[n].1[..]));
+        crate::batch::tensor_rule_sum(t, b.min, b.size(), rule)
     }
 
     /// `∫` of `f` over sub-triangles of a triangle whose doubled area is `scale`, in the
@@ -808,6 +799,7 @@ fn log_plus(u: f64, r: f64, rest: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::solid_angle;
 
     /// `∫_box Ω_T` by a brute-force 24³ Gauss rule, for a triangle well away from the box.
     fn brute(t: &[DVec3; 3], b: &BBox3) -> f64 {
