@@ -10,14 +10,10 @@
 //! differs from the sum of [`solid_angle`] only by the rounding of `atan2` and of the
 //! summation order, and never in a branch (±2π) decided by a sign.
 
-use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
-
 use glam::DVec3;
 
 use crate::geom::{ILL_CONDITIONED, NEAR_PLANE, solid_angle};
-
-/// Triangles per lane group.
-const LANES: usize = 4;
+use crate::lanes::{LANES, atan2_lanes};
 
 /// Triangles laid out for [`Batch::angle_sum`]: coordinate `c` of vertex `v` of triangle `t`
 /// at `coords[3·v + c][t]`, padded to a multiple of [`LANES`] (the padding is not summed).
@@ -60,7 +56,7 @@ impl Batch {
         for start in (0..full).step_by(LANES) {
             let lane = |k: usize| -> [f64; LANES] {
                 let s = &c[k][start..start + LANES];
-                [s[0], s[1], s[2], s[3]]
+                std::array::from_fn(|l| s[l])
             };
             let (ax, ay, az) = (lane(0), lane(1), lane(2));
             let (bx, by, bz) = (lane(3), lane(4), lane(5));
@@ -84,7 +80,7 @@ impl Batch {
             .iter()
             .map(|t| solid_angle(t[0], t[1], t[2], p))
             .sum();
-        (acc[0] + acc[1]) + (acc[2] + acc[3]) + careful + rest
+        acc.iter().sum::<f64>() + careful + rest
     }
 }
 
@@ -208,100 +204,12 @@ impl pulp::WithSimd for AngleSum<'_> {
     }
 }
 
-/// `atan2(y, x)` per lane for finite `x`, `y`, not both zero: Cephes' `atan` of the smaller
-/// over the larger magnitude (its rational approximation on `[0, 0.66]`, reduced by π/4
-/// above), then the octant and the quadrant.
-#[inline(always)]
-fn atan2_lanes(y: [f64; LANES], x: [f64; LANES]) -> [f64; LANES] {
-    const P: [f64; 5] = [
-        -8.750_608_600_031_904e-1,
-        -1.615_753_718_733_365e1,
-        -7.500_855_792_314_705e1,
-        -1.228_866_684_490_136_2e2,
-        -6.485_021_904_942_025e1,
-    ];
-    const Q: [f64; 5] = [
-        2.485_846_490_142_306_4e1,
-        1.650_270_098_316_988_6e2,
-        4.328_810_604_912_903e2,
-        4.853_903_996_359_137e2,
-        1.945_506_571_482_614e2,
-    ];
-    // π/2 less its double value (and half of it for π/4, twice for π).
-    const MOREBITS: f64 = 6.123_233_995_736_766e-17;
-    let mut out = [0.0; LANES];
-    for l in 0..LANES {
-        let (ax, ay) = (x[l].abs(), y[l].abs());
-        let swap = ay > ax;
-        let (small, large) = if swap { (ax, ay) } else { (ay, ax) };
-        let t = small / large;
-        let reduce = t > 0.66;
-        let u = if reduce { (t - 1.0) / (t + 1.0) } else { t };
-        let z = u * u;
-        let p = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
-        let q = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];
-        let atan_u = u * (z * p / q) + u;
-        let mut r = if reduce {
-            FRAC_PI_4 + (atan_u + 0.5 * MOREBITS)
-        } else {
-            atan_u
-        };
-        if swap {
-            r = FRAC_PI_2 - r + MOREBITS;
-        }
-        if x[l] < 0.0 {
-            r = PI - r + 2.0 * MOREBITS;
-        }
-        out[l] = if y[l] < 0.0 { -r } else { r };
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
+    use std::f64::consts::PI;
+
     use super::*;
     use crate::testing::uniform;
-
-    /// Every octant, the axes, the diagonals, and magnitudes from 1e-300 to 1e300.
-    #[test]
-    fn atan2_lanes_is_within_two_ulp_of_libm() {
-        let mut next = uniform(7);
-        let mut worst: f64 = 0.0;
-        let mut cases: Vec<(f64, f64)> = vec![
-            (0.0, 1.0),
-            (0.0, -1.0),
-            (1.0, 0.0),
-            (-1.0, 0.0),
-            (1.0, 1.0),
-            (-1.0, 1.0),
-            (1.0, -1.0),
-            (-1.0, -1.0),
-            (1e-300, 1.0),
-            (1.0, 1e-300),
-            (-1e300, 1e-300),
-            (0.66, 1.0),
-            (1.0, 0.66),
-        ];
-        for _ in 0..200_000 {
-            let e = 10f64.powf(12.0 * (next() - 0.5));
-            let (y, x) = (2.0 * next() - 1.0, (2.0 * next() - 1.0) * e);
-            cases.push((y, x));
-        }
-        for (y, x) in cases {
-            let got = atan2_lanes([y; LANES], [x; LANES])[0];
-            let want = y.atan2(x);
-            let ulp = want.abs().max(f64::MIN_POSITIVE) * f64::EPSILON;
-            worst = worst.max((got - want).abs() / ulp);
-            assert!(
-                (got - want).abs() <= 2.0 * ulp,
-                "atan2({y}, {x}): {got} vs {want}"
-            );
-        }
-        assert!(
-            worst > 0.0,
-            "never differs: the test would not see an error"
-        );
-    }
 
     /// Triangles around, beside, in the plane of and through the point, with remainders
     /// past the lanes: the batch sum equals the sum of the robust solid angles.

@@ -37,6 +37,7 @@ use crate::cap::{
     CAP_TOLERANCE, CapField, PMAX, count, for_degree, idx, multipole_bound, taylor_inverse_distance,
 };
 use crate::geom::{point_triangle_distance, triangle_box_distance};
+use crate::lanes::{LANES, atan2_lanes, ln_lanes};
 use crate::quad::{gauss_legendre01, triangle_rule};
 use crate::{BBox3, Soup};
 
@@ -747,59 +748,213 @@ fn gl_bound(area: f64, dist_c: f64, half: DVec3, q: [usize; 3]) -> f64 {
 /// for a rectangular prism: for each corner, `Y ln(Z + r) + Z ln(Y + r) − X atan(YZ/(Xr))`
 /// and its cyclic versions, with alternating signs).
 pub(crate) fn box_field(b: &BBox3, x: DVec3) -> (DVec3, f64) {
-    let mut g = DVec3::ZERO;
-    let mut mag = 0.0;
-    for (i, cx) in [b.min.x, b.max.x].into_iter().enumerate() {
-        for (j, cy) in [b.min.y, b.max.y].into_iter().enumerate() {
-            for (k, cz) in [b.min.z, b.max.z].into_iter().enumerate() {
-                // Inclusion–exclusion over the corners, with the sign that makes g point away
-                // from the box far from it (checked against brute force in the tests).
-                let s = if (i + j + k) % 2 == 1 { 1.0 } else { -1.0 };
-                let (px, py, pz) = (cx - x.x, cy - x.y, cz - x.z);
-                let r = (px * px + py * py + pz * pz).sqrt();
-                let lx = log_plus(px, r, py * py + pz * pz);
-                let ly = log_plus(py, r, px * px + pz * pz);
-                let lz = log_plus(pz, r, px * px + py * py);
-                let at = |u: f64, v: f64, w: f64| {
-                    if u == 0.0 || r == 0.0 {
-                        0.0
-                    } else {
-                        u * (v * w / (u * r)).atan()
-                    }
-                };
-                let term = |c1: f64, l1: f64, c2: f64, l2: f64| {
-                    (if c1 == 0.0 { 0.0 } else { c1 * l1 })
-                        + (if c2 == 0.0 { 0.0 } else { c2 * l2 })
-                };
-                let c = DVec3::new(
-                    term(py, lz, pz, ly) - at(px, py, pz),
-                    term(pz, lx, px, lz) - at(py, pz, px),
-                    term(px, ly, py, lx) - at(pz, px, py),
-                );
-                g += s * c;
-                mag += r * (1.0 + lx.abs() + ly.abs() + lz.abs());
-            }
-        }
-    }
-    (g, mag)
+    pulp::Arch::new().dispatch(BoxField { b, x })
 }
 
-/// `ln(u + r)` with `r = |(u, v, w)|`, `rest = v² + w²`, without cancellation for `u < 0`.
-#[inline]
-fn log_plus(u: f64, r: f64, rest: f64) -> f64 {
-    if u >= 0.0 {
-        (u + r).ln()
-    } else if rest > 0.0 {
-        (rest / (r - u)).ln()
-    } else {
-        0.0 // only ever multiplied by a zero coefficient
+// One lane per corner of the box.
+const _: () = assert!(LANES == 8);
+
+struct BoxField<'b> {
+    b: &'b BBox3,
+    x: DVec3,
+}
+
+impl pulp::WithSimd for BoxField<'_> {
+    type Output = (DVec3, f64);
+
+    /// The eight corners in lanes, summed in their order (`x` slowest, `z` fastest).
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> (DVec3, f64) {
+        let BoxField { b, x } = self;
+        let corner = |l: usize| {
+            let pick = |bit: usize, lo: f64, hi: f64| if l & bit == 0 { lo } else { hi };
+            DVec3::new(
+                pick(4, b.min.x, b.max.x),
+                pick(2, b.min.y, b.max.y),
+                pick(1, b.min.z, b.max.z),
+            ) - x
+        };
+        let px: [f64; LANES] = std::array::from_fn(|l| corner(l).x);
+        let py: [f64; LANES] = std::array::from_fn(|l| corner(l).y);
+        let pz: [f64; LANES] = std::array::from_fn(|l| corner(l).z);
+        let r: [f64; LANES] =
+            std::array::from_fn(|l| (px[l] * px[l] + py[l] * py[l] + pz[l] * pz[l]).sqrt());
+        let rest = |u: &[f64; LANES], v: &[f64; LANES]| -> [f64; LANES] {
+            std::array::from_fn(|l| u[l] * u[l] + v[l] * v[l])
+        };
+        let (lx, ly, lz) = (
+            log_plus_lanes(px, r, rest(&py, &pz)),
+            log_plus_lanes(py, r, rest(&px, &pz)),
+            log_plus_lanes(pz, r, rest(&px, &py)),
+        );
+        let (ax, ay, az) = (
+            u_atan_lanes(px, py, pz, r),
+            u_atan_lanes(py, pz, px, r),
+            u_atan_lanes(pz, px, py, r),
+        );
+        let term = |c1: f64, l1: f64, c2: f64, l2: f64| {
+            (if c1 == 0.0 { 0.0 } else { c1 * l1 }) + (if c2 == 0.0 { 0.0 } else { c2 * l2 })
+        };
+        let mut g = DVec3::ZERO;
+        let mut mag = 0.0;
+        for l in 0..LANES {
+            // Inclusion–exclusion over the corners, with the sign that makes g point away
+            // from the box far from it (checked against brute force in the tests).
+            let s = if l.count_ones() % 2 == 1 { 1.0 } else { -1.0 };
+            let c = DVec3::new(
+                term(py[l], lz[l], pz[l], ly[l]) - ax[l],
+                term(pz[l], lx[l], px[l], lz[l]) - ay[l],
+                term(px[l], ly[l], py[l], lx[l]) - az[l],
+            );
+            g += s * c;
+            mag += r[l] * (1.0 + lx[l].abs() + ly[l].abs() + lz[l].abs());
+        }
+        (g, mag)
     }
+}
+
+/// `ln(u + r)` per lane, `r = |(u, v, w)|`, `rest = v² + w²`, without cancellation for
+/// `u < 0`.
+#[inline(always)]
+fn log_plus_lanes(u: [f64; LANES], r: [f64; LANES], rest: [f64; LANES]) -> [f64; LANES] {
+    let arg: [f64; LANES] = std::array::from_fn(|l| {
+        if u[l] >= 0.0 {
+            u[l] + r[l]
+        } else if rest[l] > 0.0 {
+            rest[l] / (r[l] - u[l])
+        } else {
+            1.0
+        }
+    });
+    let ln = ln_lanes(arg);
+    std::array::from_fn(|l| {
+        if u[l] >= 0.0 || rest[l] > 0.0 {
+            ln[l]
+        } else {
+            0.0 // only ever multiplied by a zero coefficient
+        }
+    })
+}
+
+/// `u · atan(v w/(u r))` per lane, 0 where `u` or `r` is 0.
+#[inline(always)]
+fn u_atan_lanes(
+    u: [f64; LANES],
+    v: [f64; LANES],
+    w: [f64; LANES],
+    r: [f64; LANES],
+) -> [f64; LANES] {
+    let zero = |l: usize| u[l] == 0.0 || r[l] == 0.0;
+    let q: [f64; LANES] = std::array::from_fn(|l| {
+        if zero(l) {
+            0.0
+        } else {
+            v[l] * w[l] / (u[l] * r[l])
+        }
+    });
+    let angle = atan2_lanes(q, [1.0; LANES]);
+    std::array::from_fn(|l| if zero(l) { 0.0 } else { u[l] * angle[l] })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::geom::solid_angle;
+
+    /// The field of a box, one corner at a time in scalar arithmetic with libm (the lanes'
+    /// reference).
+    fn box_field_scalar(b: &BBox3, x: DVec3) -> (DVec3, f64) {
+        let mut g = DVec3::ZERO;
+        let mut mag = 0.0;
+        for (i, cx) in [b.min.x, b.max.x].into_iter().enumerate() {
+            for (j, cy) in [b.min.y, b.max.y].into_iter().enumerate() {
+                for (k, cz) in [b.min.z, b.max.z].into_iter().enumerate() {
+                    // Inclusion–exclusion over the corners, with the sign that makes g point away
+                    // from the box far from it (checked against brute force in the tests).
+                    let s = if (i + j + k) % 2 == 1 { 1.0 } else { -1.0 };
+                    let (px, py, pz) = (cx - x.x, cy - x.y, cz - x.z);
+                    let r = (px * px + py * py + pz * pz).sqrt();
+                    let lx = log_plus(px, r, py * py + pz * pz);
+                    let ly = log_plus(py, r, px * px + pz * pz);
+                    let lz = log_plus(pz, r, px * px + py * py);
+                    let at = |u: f64, v: f64, w: f64| {
+                        if u == 0.0 || r == 0.0 {
+                            0.0
+                        } else {
+                            u * (v * w / (u * r)).atan()
+                        }
+                    };
+                    let term = |c1: f64, l1: f64, c2: f64, l2: f64| {
+                        (if c1 == 0.0 { 0.0 } else { c1 * l1 })
+                            + (if c2 == 0.0 { 0.0 } else { c2 * l2 })
+                    };
+                    let c = DVec3::new(
+                        term(py, lz, pz, ly) - at(px, py, pz),
+                        term(pz, lx, px, lz) - at(py, pz, px),
+                        term(px, ly, py, lx) - at(pz, px, py),
+                    );
+                    g += s * c;
+                    mag += r * (1.0 + lx.abs() + ly.abs() + lz.abs());
+                }
+            }
+        }
+        (g, mag)
+    }
+
+    /// `ln(u + r)` with `r = |(u, v, w)|`, `rest = v² + w²`, without cancellation for `u < 0`.
+    fn log_plus(u: f64, r: f64, rest: f64) -> f64 {
+        if u >= 0.0 {
+            (u + r).ln()
+        } else if rest > 0.0 {
+            (rest / (r - u)).ln()
+        } else {
+            0.0 // only ever multiplied by a zero coefficient
+        }
+    }
+
+    /// Points far from, near, on the faces, edges and corners of, and inside boxes of
+    /// several shapes: the lanes' field within rounding of the scalar one.
+    #[test]
+    fn box_field_lanes_agree_with_the_scalar_field() {
+        let mut next = crate::testing::uniform(21);
+        for _ in 0..200 {
+            let min = DVec3::new(next(), next(), next()) - DVec3::splat(0.5);
+            let size = DVec3::new(next(), next(), next()) * 2.0 + DVec3::splat(1e-3);
+            let b = BBox3::new(min, min + size);
+            let mut points: Vec<DVec3> = (0..20)
+                .map(|_| min + DVec3::new(next(), next(), next()) * size * 3.0 - size)
+                .collect();
+            points.extend([
+                b.min,
+                b.max,
+                DVec3::new(b.min.x, b.max.y, b.min.z),
+                b.center(),
+            ]);
+            points.push(DVec3::new(b.min.x, b.center().y, b.center().z));
+            points.push(DVec3::new(b.min.x, b.min.y, b.center().z));
+            points.push(b.center() + DVec3::new(100.0 * size.x, 0.0, 0.0));
+            for x in points {
+                let (g, mag) = box_field(&b, x);
+                let (want, want_mag) = box_field_scalar(&b, x);
+                // At a corner `mag` is NaN in both (0 · ∞ there) and `g` finite: its terms are
+                // about the distances to the other corners.
+                let scale = if want_mag.is_finite() {
+                    want_mag
+                } else {
+                    8.0 * (b.max - b.min).length()
+                };
+                let tol = 1e-14 * scale.max(f64::MIN_POSITIVE);
+                assert!(
+                    (g - want).abs().max_element() <= tol,
+                    "{b:?} at {x}: {g} vs {want}"
+                );
+                assert!(
+                    (mag - want_mag).abs() <= tol || (mag.is_nan() && want_mag.is_nan()),
+                    "{mag} vs {want_mag}"
+                );
+            }
+        }
+    }
 
     /// `∫_box Ω_T` by a brute-force 24³ Gauss rule, for a triangle well away from the box.
     fn brute(t: &[DVec3; 3], b: &BBox3) -> f64 {

@@ -66,6 +66,7 @@ mod error;
 mod eval;
 mod geom;
 pub mod io;
+mod lanes;
 mod quad;
 mod soup;
 
