@@ -27,18 +27,22 @@ impl Batch {
     pub(crate) fn new<'t>(tris: impl IntoIterator<Item = &'t [DVec3; 3]>) -> Batch {
         let mut batch = Batch::default();
         for t in tris {
-            batch.push(t);
+            for (v, p) in t.iter().enumerate() {
+                for c in 0..3 {
+                    batch.coords[3 * v + c].push(p[c]);
+                }
+            }
+            batch.tris.push(*t);
         }
-        batch
-    }
-
-    pub(crate) fn push(&mut self, t: &[DVec3; 3]) {
-        for (v, p) in t.iter().enumerate() {
-            for c in 0..3 {
-                self.coords[3 * v + c].push(p[c]);
+        // The last group padded with copies of its first triangle (not summed).
+        let n = batch.tris.len();
+        let padded = n.div_ceil(LANES) * LANES;
+        for column in &mut batch.coords {
+            if let Some(&first) = column.get(n - n % LANES) {
+                column.resize(padded, first);
             }
         }
-        self.tris.push(*t);
+        batch
     }
 
     /// `Σ_t Ω_t(p)`, radians: the sum of [`solid_angle`] over the triangles, up to rounding.
@@ -49,11 +53,10 @@ impl Batch {
     #[inline(always)]
     fn angle_sum_lanes(&self, p: DVec3) -> f64 {
         let n = self.tris.len();
-        let full = n - n % LANES;
         let mut acc = [0.0; LANES];
         let mut careful = 0.0;
         let c = &self.coords;
-        for start in (0..full).step_by(LANES) {
+        for start in (0..n).step_by(LANES) {
             let lane = |k: usize| -> [f64; LANES] {
                 let s = &c[k][start..start + LANES];
                 std::array::from_fn(|l| s[l])
@@ -67,7 +70,8 @@ impl Batch {
                 [v(bx, p.x), v(by, p.y), v(bz, p.z)],
                 [v(cx, p.x), v(cy, p.y), v(cz, p.z)],
             );
-            for l in 0..LANES {
+            let live = (n - start).min(LANES);
+            for l in 0..live {
                 if flagged[l] {
                     let t = &self.tris[start + l];
                     careful += solid_angle(t[0], t[1], t[2], p);
@@ -76,11 +80,7 @@ impl Batch {
                 }
             }
         }
-        let rest: f64 = self.tris[full..]
-            .iter()
-            .map(|t| solid_angle(t[0], t[1], t[2], p))
-            .sum();
-        acc.iter().sum::<f64>() + careful + rest
+        acc.iter().sum::<f64>() + careful
     }
 }
 
@@ -190,6 +190,45 @@ impl pulp::WithSimd for TensorRuleSum<'_> {
     }
 }
 
+/// `out[i] += Ω_t(xs[i], y, z)` for a row of points along x (points in lanes): the robust
+/// [`solid_angle`] up to rounding, added in the same order.
+pub(crate) fn add_angles_on_row(t: &[DVec3; 3], xs: &[f64], y: f64, z: f64, out: &mut [f64]) {
+    debug_assert_eq!(xs.len(), out.len());
+    pulp::Arch::new().dispatch(RowAngles { t, xs, y, z, out })
+}
+
+struct RowAngles<'r> {
+    t: &'r [DVec3; 3],
+    xs: &'r [f64],
+    y: f64,
+    z: f64,
+    out: &'r mut [f64],
+}
+
+impl pulp::WithSimd for RowAngles<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let RowAngles { t, xs, y, z, out } = self;
+        for start in (0..xs.len()).step_by(LANES) {
+            // A short last group repeats its first point (not added).
+            let live = (xs.len() - start).min(LANES);
+            let px: [f64; LANES] =
+                std::array::from_fn(|l| xs[start + if l < live { l } else { 0 }]);
+            let v = |a: DVec3| [px.map(|x| a.x - x), [a.y - y; LANES], [a.z - z; LANES]];
+            let (angle, flagged) = lane_angles(v(t[0]), v(t[1]), v(t[2]));
+            for l in 0..live {
+                out[start + l] += if flagged[l] {
+                    solid_angle(t[0], t[1], t[2], DVec3::new(px[l], y, z))
+                } else {
+                    2.0 * angle[l]
+                };
+            }
+        }
+    }
+}
+
 struct AngleSum<'b> {
     batch: &'b Batch,
     p: DVec3,
@@ -274,6 +313,32 @@ mod tests {
                 let got = tensor_rule_sum(t, min, size, rule);
                 assert!((got - want).abs() <= 1e-14, "{orders:?}: {got} vs {want}");
             }
+        }
+    }
+
+    /// Rows of 1 to 20 points, through, beside and far from the triangles.
+    #[test]
+    fn row_angles_equal_the_robust_solid_angles() {
+        let tris = crate::testing::random_triangles(20, 1.0, 0.8);
+        let mut next = uniform(8);
+        for t in &tris {
+            for n in 1..=20 {
+                let xs: Vec<f64> = (0..n)
+                    .map(|i| -0.5 + 0.1 * i as f64 + 0.01 * next())
+                    .collect();
+                let (y, z) = (next() * 1.5 - 0.25, next() * 1.5 - 0.25);
+                let mut out = vec![0.25; n];
+                add_angles_on_row(t, &xs, y, z, &mut out);
+                for (x, got) in xs.iter().zip(&out) {
+                    let want = 0.25 + solid_angle(t[0], t[1], t[2], DVec3::new(*x, y, z));
+                    assert!((got - want).abs() <= 1e-15, "{got} vs {want}");
+                }
+            }
+            // On the triangle's vertices and edges.
+            let xs = [t[0].x, t[1].x];
+            let mut out = [0.0; 2];
+            add_angles_on_row(t, &xs[..1], t[0].y, t[0].z, &mut out[..1]);
+            assert_eq!(out[0], solid_angle(t[0], t[1], t[2], t[0]));
         }
     }
 }

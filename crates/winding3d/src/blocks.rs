@@ -33,12 +33,13 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::BBox3;
-use crate::batch::Batch;
+use crate::batch::{Batch, add_angles_on_row};
 use crate::cap::CAP_TOLERANCE;
 use crate::cellint::{
     CapIntegrator, Clearance, Q_FAR, RHOS, ellipse_bound, fewest_points, gl_orders, tri_area,
 };
 use crate::geom::{point_triangle_distance, solid_angle, triangle_box_distance};
+use crate::lanes::LANES;
 
 /// The per-cell rule is Gauss–Legendre only for triangles farther than this many cell
 /// half-diagonals from the cell's centre (as in [`CapIntegrator::triangle_average`]).
@@ -385,28 +386,59 @@ impl CapIntegrator<'_> {
             self.add_interpolant(vals, lo, hi, center, half, *q, group);
         }
         if !at_cells.is_empty() {
-            // At sites: the triangles summed at each by the batch kernel.
-            let batch = vals
-                .sites
-                .map(|_| Batch::new(at_cells.iter().map(|&(t, _)| &field.tris[t])));
-            for k in lo[2]..hi[2] {
-                for j in lo[1]..hi[1] {
-                    for i in lo[0]..hi[0] {
-                        let s = vals.at(i, j, k);
-                        if !vals.kept[s] {
-                            continue;
+            // At sites: the triangles summed at each, in lanes over the triangles or over a
+            // row of sites, whichever fills them better.
+            match vals.sites {
+                Some(sites) if lane_use(at_cells.len()) < lane_use(m[0]) => {
+                    let xs = &sites[0][lo[0]..hi[0]];
+                    let mut row = vec![0.0; m[0]];
+                    for k in lo[2]..hi[2] {
+                        for j in lo[1]..hi[1] {
+                            row.fill(0.0);
+                            for &(t, _) in &at_cells {
+                                add_angles_on_row(
+                                    &field.tris[t],
+                                    xs,
+                                    sites[1][j],
+                                    sites[2][k],
+                                    &mut row,
+                                );
+                            }
+                            let s0 = vals.at(lo[0], j, k);
+                            for (v, r) in vals.values[s0..s0 + m[0]].iter_mut().zip(&row) {
+                                *v += r;
+                            }
                         }
-                        let total: f64 = match (&batch, vals.site(i, j, k)) {
-                            (Some(batch), Some(x)) => batch.angle_sum(x),
-                            _ => {
+                    }
+                }
+                Some(_) => {
+                    let batch = Batch::new(at_cells.iter().map(|&(t, _)| &field.tris[t]));
+                    for k in lo[2]..hi[2] {
+                        for j in lo[1]..hi[1] {
+                            for i in lo[0]..hi[0] {
+                                let x = vals.site(i, j, k).expect("a site");
+                                let s = vals.at(i, j, k);
+                                vals.values[s] += batch.angle_sum(x);
+                            }
+                        }
+                    }
+                }
+                None => {
+                    for k in lo[2]..hi[2] {
+                        for j in lo[1]..hi[1] {
+                            for i in lo[0]..hi[0] {
+                                let s = vals.at(i, j, k);
+                                if !vals.kept[s] {
+                                    continue;
+                                }
                                 let cell = vals.cell(i, j, k);
-                                at_cells
+                                let total: f64 = at_cells
                                     .iter()
                                     .map(|&(t, q)| self.gl_average(&field.tris[t], &cell, q))
-                                    .sum()
+                                    .sum();
+                                vals.values[s] += total;
                             }
-                        };
-                        vals.values[s] += total;
+                        }
                     }
                 }
             }
@@ -449,14 +481,28 @@ impl CapIntegrator<'_> {
         let nodes = q.map(chebyshev_points);
         let at = |a: usize, j: usize| center[a] + half[a] * nodes[a][j];
         let field = self.field();
-        let mut batch = Batch::default();
-        self.for_triangles(group, |t| batch.push(&field.tris[t]));
+        let mut tris = Vec::new();
+        self.for_triangles(group, |t| tris.push(&field.tris[t]));
         let mut f = vec![0.0; q[0] * q[1] * q[2]];
-        for c in 0..q[2] {
-            for b in 0..q[1] {
-                for a in 0..q[0] {
-                    let x = DVec3::new(at(0, a), at(1, b), at(2, c));
-                    f[(c * q[1] + b) * q[0] + a] = batch.angle_sum(x);
+        // Lanes over the triangles or over the points of a row, whichever fills them better.
+        if lane_use(tris.len()) >= lane_use(q[0]) {
+            let batch = Batch::new(tris);
+            for c in 0..q[2] {
+                for b in 0..q[1] {
+                    for a in 0..q[0] {
+                        let x = DVec3::new(at(0, a), at(1, b), at(2, c));
+                        f[(c * q[1] + b) * q[0] + a] = batch.angle_sum(x);
+                    }
+                }
+            }
+        } else {
+            let xs: Vec<f64> = (0..q[0]).map(|a| at(0, a)).collect();
+            for c in 0..q[2] {
+                for b in 0..q[1] {
+                    let row = &mut f[(c * q[1] + b) * q[0]..(c * q[1] + b + 1) * q[0]];
+                    for t in &tris {
+                        add_angles_on_row(t, &xs, at(1, b), at(2, c), row);
+                    }
                 }
             }
         }
@@ -539,6 +585,11 @@ impl CapIntegrator<'_> {
         }
         w
     }
+}
+
+/// The share of lanes `n` values keep busy, in groups of [`LANES`].
+fn lane_use(n: usize) -> f64 {
+    n as f64 / (n.div_ceil(LANES).max(1) * LANES) as f64
 }
 
 /// The barycentric weights of the Chebyshev points of the second kind.

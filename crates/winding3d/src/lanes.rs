@@ -33,9 +33,14 @@ pub(crate) fn atan2_lanes(y: [f64; LANES], x: [f64; LANES]) -> [f64; LANES] {
         let (ax, ay) = (x[l].abs(), y[l].abs());
         let swap = ay > ax;
         let (small, large) = if swap { (ax, ay) } else { (ay, ax) };
-        let t = small / large;
-        let reduce = t > 0.66;
-        let u = if reduce { (t - 1.0) / (t + 1.0) } else { t };
+        // t = small/large; above 0.66, atan t = π/4 + atan((t − 1)/(t + 1)), one division
+        // either way.
+        let reduce = small > 0.66 * large;
+        let u = if reduce {
+            (small - large) / (small + large)
+        } else {
+            small / large
+        };
         let z = u * u;
         let p = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
         let q = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];
