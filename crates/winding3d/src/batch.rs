@@ -273,6 +273,9 @@ mod tests {
                     .map(|t| solid_angle(t[0], t[1], t[2], p))
                     .sum();
                 let got = batch.angle_sum(p);
+                // The dispatched (AVX2 where the processor has it) and the baseline code
+                // give the same bits: no fused operations.
+                assert_eq!(got.to_bits(), batch.angle_sum_lanes(p).to_bits());
                 assert!(
                     (got - direct).abs() <= 1e-15 * (count as f64 + 1.0) * 4.0 * PI,
                     "{count} triangles at {p}: {got} vs {direct}"

@@ -935,6 +935,11 @@ mod tests {
             points.push(b.center() + DVec3::new(100.0 * size.x, 0.0, 0.0));
             for x in points {
                 let (g, mag) = box_field(&b, x);
+                // The dispatched and the baseline code give the same bits.
+                let (g_base, mag_base) =
+                    pulp::WithSimd::with_simd(BoxField { b: &b, x }, pulp::Scalar::new());
+                assert_eq!(g, g_base);
+                assert!(mag.to_bits() == mag_base.to_bits() || mag.is_nan());
                 let (want, want_mag) = box_field_scalar(&b, x);
                 // At a corner `mag` is NaN in both (0 · ∞ there) and `g` finite: its terms are
                 // about the distances to the other corners.
