@@ -1,5 +1,6 @@
-//! Cell averages of a cap field over a whole grid, by blocks of cells that share tensor
-//! Chebyshev interpolants of the field of the triangles far from them.
+//! Cell averages of a cap field over a whole grid, or its values at the points of a lattice,
+//! by blocks of cells (or points) that share tensor Chebyshev interpolants of the field of the
+//! triangles far from them.
 //!
 //! Away from its triangles the caps' solid-angle field is harmonic, hence analytic: on a
 //! block of cells that a group of cap triangles stays clear of, the group's field is
@@ -10,6 +11,10 @@
 //! triangle is too near for an interpolant of order at most [`P_MAX`], or nearer ones are
 //! cheaper in its halves. What reaches a single cell goes to the per-cell integral
 //! ([`CapIntegrator::triangle_average`]), which handles triangles touching the cell.
+//!
+//! Points of a lattice are the centres of cells bounded by the midpoints between them: the
+//! same blocks, the interpolant evaluated at each point instead of averaged, and a triangle
+//! too near a block for an interpolant summed at each of its points (`batch.rs`).
 //!
 //! # Tolerance
 //! For a triangle of area `A`, `f` its field, analytic with `|f| ≤ M_a(ρ)` where coordinate
@@ -23,8 +28,9 @@
 //! ([`Clearance`]; a cap-tree node's from its bounding ball). The
 //! orders meet `budget · A` per triangle, the same share of [`crate::CAP_TOLERANCE`] the
 //! per-cell rules get, and a cell's average of the interpolant errs by no more than its
-//! maximum. The averages of the interpolant are exact: a Gauss–Legendre rule of degree at
-//! least `p − 1` per cell, of the Lagrange basis in barycentric form.
+//! maximum, as does its value at a point. The averages of the interpolant are exact: a
+//! Gauss–Legendre rule of degree at least `p − 1` per cell, of the Lagrange basis in
+//! barycentric form.
 
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
@@ -128,8 +134,8 @@ impl CapIntegrator<'_> {
     /// `4π ·` [`CAP_TOLERANCE`] of the direct sum. The same blocks as the cell averages, on
     /// the cells around the sites (bounded by the midpoints between them); a block's
     /// interpolant is evaluated at its sites, and a triangle near a few sites is summed at
-    /// each. `None` when two sites of an axis are not at least a few ulps apart (their
-    /// cells would be empty).
+    /// each. `None` when the sites of an axis are not strictly increasing with their
+    /// midpoints strictly between them (coincident, backwards, or a few ulps apart).
     pub(crate) fn values_at_sites(&self, sites: [&[f64]; 3]) -> Option<Vec<f64>> {
         let steps: Vec<f64> = sites
             .iter()
@@ -345,7 +351,8 @@ impl CapIntegrator<'_> {
             // One Gauss–Legendre rule for all the block's cells, its orders from the nearest
             // a cell centre can be (as the per-cell rule would choose them, only for the
             // nearest cell), plus the per-cell bookkeeping.
-            // (At sites: the solid angle at each, one evaluation, wherever the triangle is.)
+            // (At sites: the solid angle at each, one evaluation, wherever the triangle is; the
+            // orders are then unused.)
             let dist_cells = dist - cell_offset;
             let at_cells_orders = match src {
                 Source::Tri(_) if vals.sites.is_some() => Some([1, 1, 1]),
@@ -411,12 +418,12 @@ impl CapIntegrator<'_> {
                         }
                     }
                 }
-                Some(_) => {
+                Some(sites) => {
                     let batch = Batch::new(at_cells.iter().map(|&(t, _)| &field.tris[t]));
                     for k in lo[2]..hi[2] {
                         for j in lo[1]..hi[1] {
                             for i in lo[0]..hi[0] {
-                                let x = vals.site(i, j, k).expect("a site");
+                                let x = DVec3::new(sites[0][i], sites[1][j], sites[2][k]);
                                 let s = vals.at(i, j, k);
                                 vals.values[s] += batch.angle_sum(x);
                             }
