@@ -19,7 +19,7 @@
 //! - `vfmesh fractions torus.stl --cells N` and `vfmesh mesh torus.stl --cells N --betti
 //!   1,1,0 -o m.exo` on the torus fixture, and up to 64³ `vfmesh fractions torus_messy.stl
 //!   --cells N` on its messy version (an open surface, whose cap integrals cost minutes
-//!   beyond: 16.5 at 256³ on the project's machine).
+//!   beyond: 4.5 at 256³ on the project's machine).
 //!
 //! vfmesh is timed whole (process start to exit, reading included) by GNU time, with its
 //! peak RSS; peers are timed around the call alone, with their process's peak RSS. Runs

@@ -1,6 +1,7 @@
-//! The summed solid angle of many triangles at one point, four triangles at a time: the
-//! triangles' coordinates in lanes (structure of arrays), AVX2 and FMA when the processor has
-//! them, the same code for the baseline target otherwise.
+//! Solid angles [`LANES`] at a time: many triangles at one point (the triangles' coordinates
+//! in lanes, structure of arrays), or one triangle at the points of a line (a row of points,
+//! a Gauss–Legendre rule). AVX2 when the processor has it (`pulp`'s runtime dispatch), the
+//! same code for the baseline target otherwise.
 //!
 //! A lane computes the Van Oosterom–Strackee terms and an `atan2` of its own (Cephes'
 //! `atan`, within about 2 ulp of the correctly rounded value, no fused operations, so the
@@ -84,7 +85,7 @@ impl Batch {
     }
 }
 
-/// The half solid angles `atan2(num, den)` of four triangles at four points, from the
+/// The half solid angles `atan2(num, den)` of [`LANES`] triangle–point pairs, from the
 /// vertices relative to the points (`va[c][l]`: coordinate `c` of `a − p` in lane `l`), and
 /// which lanes [`solid_angle`] would compute carefully (their angles are to be discarded).
 #[inline(always)]
@@ -126,8 +127,47 @@ fn lane_angles(
     (atan2_lanes(num, den), flagged)
 }
 
+/// `f(i, Ω_t(p_i))` for the points `p_i = base` with coordinate `axis` set to `coord(i)`,
+/// `i < n`, in order, [`LANES`] points at a time (a short last group repeats its first point,
+/// unused).
+#[inline(always)]
+fn for_line_angles(
+    t: &[DVec3; 3],
+    base: DVec3,
+    axis: usize,
+    (n, coord): (usize, impl Fn(usize) -> f64),
+    mut f: impl FnMut(usize, f64),
+) {
+    for start in (0..n).step_by(LANES) {
+        let live = (n - start).min(LANES);
+        let along: [f64; LANES] =
+            std::array::from_fn(|l| coord(start + if l < live { l } else { 0 }));
+        let v = |a: DVec3| {
+            let mut d = [
+                [a.x - base.x; LANES],
+                [a.y - base.y; LANES],
+                [a.z - base.z; LANES],
+            ];
+            d[axis] = along.map(|c| a[axis] - c);
+            d
+        };
+        let (angle, flagged) = lane_angles(v(t[0]), v(t[1]), v(t[2]));
+        for l in 0..live {
+            let omega = if flagged[l] {
+                let mut p = base;
+                p[axis] = along[l];
+                solid_angle(t[0], t[1], t[2], p)
+            } else {
+                2.0 * angle[l]
+            };
+            f(start + l, omega);
+        }
+    }
+}
+
 /// `Σ_i w_i Ω_t(p_i)` over the tensor rule `p = min + (x_i, y_j, z_k) · size` with weights
-/// `wx_i wy_j wz_k` (points in lanes, z fastest): the sum of [`solid_angle`] up to rounding.
+/// `wx_i wy_j wz_k` (points in lanes, z fastest): the sum of [`solid_angle`] up to rounding,
+/// in the same order.
 pub(crate) fn tensor_rule_sum(
     t: &[DVec3; 3],
     min: DVec3,
@@ -151,52 +191,60 @@ impl pulp::WithSimd for TensorRuleSum<'_> {
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
         let TensorRuleSum { t, min, size, rule } = self;
         let [(x, wx), (y, wy), (z, wz)] = rule;
-        // The last axis in lanes; a short last group repeats its first point (not summed).
-        let nz = z.len();
+        let zs = (z.len(), |k: usize| min.z + z[k] * size.z);
         let mut total = 0.0;
         for (xi, wi) in x.iter().zip(wx) {
             for (yj, wj) in y.iter().zip(wy) {
                 let w_xy = wi * wj;
                 let base = min + DVec3::new(*xi, *yj, 0.0) * size;
-                for start in (0..nz).step_by(LANES) {
-                    let mut pz = [min.z + z[start] * size.z; LANES];
-                    let mut w = [0.0; LANES];
-                    let live = (nz - start).min(LANES);
-                    for l in 0..live {
-                        pz[l] = min.z + z[start + l] * size.z;
-                        w[l] = w_xy * wz[start + l];
-                    }
-                    let v = |a: DVec3| {
-                        [
-                            [a.x - base.x; LANES],
-                            [a.y - base.y; LANES],
-                            pz.map(|p| a.z - p),
-                        ]
-                    };
-                    let (angle, flagged) = lane_angles(v(t[0]), v(t[1]), v(t[2]));
-                    for l in 0..live {
-                        let p = DVec3::new(base.x, base.y, pz[l]);
-                        let omega = if flagged[l] {
-                            solid_angle(t[0], t[1], t[2], p)
-                        } else {
-                            2.0 * angle[l]
-                        };
-                        total += w[l] * omega;
-                    }
-                }
+                for_line_angles(t, base, 2, zs, |k, omega| total += w_xy * wz[k] * omega);
             }
         }
         total
     }
 }
 
-/// `out[i] += Ω_t(xs[i], y, z)` for a row of points along x (points in lanes): the robust
-/// [`solid_angle`] up to rounding, added in the same order.
-pub(crate) fn add_angles_on_row(t: &[DVec3; 3], xs: &[f64], y: f64, z: f64, out: &mut [f64]) {
-    debug_assert_eq!(xs.len(), out.len());
-    pulp::Arch::new().dispatch(RowAngles { t, xs, y, z, out })
+/// `Σ_t Ω_t` at every point of the tensor grid `axes` (index `(k·ny + j)·nx + i`): lanes over
+/// the triangles (a [`Batch`]) or over the points of each x-row, whichever fills them better.
+/// The sum of [`solid_angle`] over the triangles, up to rounding.
+pub(crate) fn grid_angle_sums(tris: &[&[DVec3; 3]], axes: [&[f64]; 3]) -> Vec<f64> {
+    let [xs, ys, zs] = axes;
+    let mut out = vec![0.0; xs.len() * ys.len() * zs.len()];
+    if out.is_empty() {
+        return out;
+    }
+    if lane_use(tris.len()) >= lane_use(xs.len()) {
+        let batch = Batch::new(tris.iter().copied());
+        let points = zs.iter().flat_map(|&z| {
+            ys.iter()
+                .flat_map(move |&y| xs.iter().map(move |&x| DVec3::new(x, y, z)))
+        });
+        for (v, p) in out.iter_mut().zip(points) {
+            *v = batch.angle_sum(p);
+        }
+    } else {
+        let rows = zs.iter().flat_map(|&z| ys.iter().map(move |&y| (y, z)));
+        for (row, (y, z)) in out.chunks_mut(xs.len()).zip(rows) {
+            for t in tris {
+                pulp::Arch::new().dispatch(RowAngles {
+                    t,
+                    xs,
+                    y,
+                    z,
+                    out: row,
+                });
+            }
+        }
+    }
+    out
 }
 
+/// The share of lanes `n` values keep busy, in groups of [`LANES`].
+fn lane_use(n: usize) -> f64 {
+    n as f64 / (n.div_ceil(LANES).max(1) * LANES) as f64
+}
+
+/// `out[i] += Ω_t(xs[i], y, z)`, points in lanes, added in order.
 struct RowAngles<'r> {
     t: &'r [DVec3; 3],
     xs: &'r [f64],
@@ -211,21 +259,8 @@ impl pulp::WithSimd for RowAngles<'_> {
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) {
         let RowAngles { t, xs, y, z, out } = self;
-        for start in (0..xs.len()).step_by(LANES) {
-            // A short last group repeats its first point (not added).
-            let live = (xs.len() - start).min(LANES);
-            let px: [f64; LANES] =
-                std::array::from_fn(|l| xs[start + if l < live { l } else { 0 }]);
-            let v = |a: DVec3| [px.map(|x| a.x - x), [a.y - y; LANES], [a.z - z; LANES]];
-            let (angle, flagged) = lane_angles(v(t[0]), v(t[1]), v(t[2]));
-            for l in 0..live {
-                out[start + l] += if flagged[l] {
-                    solid_angle(t[0], t[1], t[2], DVec3::new(px[l], y, z))
-                } else {
-                    2.0 * angle[l]
-                };
-            }
-        }
+        let row = (xs.len(), |i: usize| xs[i]);
+        for_line_angles(t, DVec3::new(0.0, y, z), 0, row, |i, omega| out[i] += omega);
     }
 }
 
@@ -319,29 +354,46 @@ mod tests {
         }
     }
 
-    /// Rows of 1 to 20 points, through, beside and far from the triangles.
+    /// Grids from one point to 20 × 3 × 2, with one to 20 triangles (lanes over the points,
+    /// then over the triangles), through, beside and far from them, and a grid through a
+    /// vertex and an edge's midpoint: the sums of the robust solid angles.
     #[test]
-    fn row_angles_equal_the_robust_solid_angles() {
+    fn grid_sums_equal_the_robust_solid_angles() {
         let tris = crate::testing::random_triangles(20, 1.0, 0.8);
+        let refs: Vec<&[DVec3; 3]> = tris.iter().collect();
         let mut next = uniform(8);
-        for t in &tris {
-            for n in 1..=20 {
+        for count in [1, 2, 7, 8, 9, 20] {
+            for n in [1, 2, 5, 8, 9, 20] {
                 let xs: Vec<f64> = (0..n)
                     .map(|i| -0.5 + 0.1 * i as f64 + 0.01 * next())
                     .collect();
-                let (y, z) = (next() * 1.5 - 0.25, next() * 1.5 - 0.25);
-                let mut out = vec![0.25; n];
-                add_angles_on_row(t, &xs, y, z, &mut out);
-                for (x, got) in xs.iter().zip(&out) {
-                    let want = 0.25 + solid_angle(t[0], t[1], t[2], DVec3::new(*x, y, z));
-                    assert!((got - want).abs() <= 1e-15, "{got} vs {want}");
+                let ys = [next() * 1.5 - 0.25, next() * 1.5 - 0.25, next()];
+                let zs = [next() * 1.5 - 0.25, next()];
+                let got = grid_angle_sums(&refs[..count], [&xs, &ys, &zs]);
+                let mut i = 0;
+                for &z in &zs {
+                    for &y in &ys {
+                        for &x in &xs {
+                            let want: f64 = tris[..count]
+                                .iter()
+                                .map(|t| solid_angle(t[0], t[1], t[2], DVec3::new(x, y, z)))
+                                .sum();
+                            assert!((got[i] - want).abs() <= 1e-14, "{got:?} vs {want}");
+                            i += 1;
+                        }
+                    }
                 }
             }
-            // On the triangle's vertices and edges.
-            let xs = [t[0].x, t[1].x];
-            let mut out = [0.0; 2];
-            add_angles_on_row(t, &xs[..1], t[0].y, t[0].z, &mut out[..1]);
-            assert_eq!(out[0], solid_angle(t[0], t[1], t[2], t[0]));
+        }
+        for t in &tris {
+            let mid = 0.5 * (t[1] + t[2]);
+            let xs = [t[0].x, mid.x];
+            for (y, z, p) in [(t[0].y, t[0].z, t[0]), (mid.y, mid.z, mid)] {
+                let got = grid_angle_sums(&[t], [&xs, &[y], &[z]]);
+                let want = solid_angle(t[0], t[1], t[2], DVec3::new(p.x, y, z));
+                let at = if p == t[0] { 0 } else { 1 };
+                assert_eq!(got[at], want, "on the triangle at {p}");
+            }
         }
     }
 }

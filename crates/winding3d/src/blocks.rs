@@ -39,13 +39,12 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::BBox3;
-use crate::batch::{Batch, add_angles_on_row};
+use crate::batch::grid_angle_sums;
 use crate::cap::CAP_TOLERANCE;
 use crate::cellint::{
     CapIntegrator, Clearance, Q_FAR, RHOS, ellipse_bound, fewest_points, gl_orders, tri_area,
 };
 use crate::geom::{point_triangle_distance, solid_angle, triangle_box_distance};
-use crate::lanes::LANES;
 
 /// The per-cell rule is Gauss–Legendre only for triangles farther than this many cell
 /// half-diagonals from the cell's centre (as in [`CapIntegrator::triangle_average`]).
@@ -137,42 +136,7 @@ impl CapIntegrator<'_> {
     /// each. `None` when the sites of an axis are not strictly increasing with their
     /// midpoints strictly between them (coincident, backwards, or a few ulps apart).
     pub(crate) fn values_at_sites(&self, sites: [&[f64]; 3]) -> Option<Vec<f64>> {
-        let steps: Vec<f64> = sites
-            .iter()
-            .flat_map(|x| x.windows(2).map(|w| w[1] - w[0]))
-            .collect();
-        let widest = steps.iter().copied().fold(0.0, f64::max);
-        let planes: Vec<Vec<f64>> = sites
-            .iter()
-            .map(|x| {
-                // A single site gets a cell as wide as the widest step elsewhere (or 1).
-                let first = if x.len() > 1 {
-                    x[1] - x[0]
-                } else if widest > 0.0 {
-                    widest
-                } else {
-                    1.0
-                };
-                let last = if x.len() > 1 {
-                    x[x.len() - 1] - x[x.len() - 2]
-                } else {
-                    first
-                };
-                let mut p = Vec::with_capacity(x.len() + 1);
-                p.extend(x.first().map(|&x0| x0 - 0.5 * first));
-                p.extend(x.windows(2).map(|w| 0.5 * (w[0] + w[1])));
-                p.extend(x.last().map(|&xn| xn + 0.5 * last));
-                p
-            })
-            .collect();
-        let well_spaced = sites.iter().zip(&planes).all(|(x, p)| {
-            x.iter()
-                .enumerate()
-                .all(|(i, &xi)| p[i] < xi && xi < p[i + 1] && p[i + 1] - p[i] > 0.0)
-        });
-        if !well_spaced || !steps.iter().all(|s| s.is_finite()) {
-            return None;
-        }
+        let planes = site_planes(sites)?;
         let planes = [&planes[0][..], &planes[1][..], &planes[2][..]];
         Some(self.by_blocks(planes, Some(sites), &|_| true).0)
     }
@@ -393,39 +357,15 @@ impl CapIntegrator<'_> {
             self.add_interpolant(vals, lo, hi, center, half, *q, group);
         }
         if !at_cells.is_empty() {
-            // At sites: the triangles summed at each, in lanes over the triangles or over a
-            // row of sites, whichever fills them better.
             match vals.sites {
-                Some(sites) if lane_use(at_cells.len()) < lane_use(m[0]) => {
-                    let xs = &sites[0][lo[0]..hi[0]];
-                    let mut row = vec![0.0; m[0]];
-                    for k in lo[2]..hi[2] {
-                        for j in lo[1]..hi[1] {
-                            row.fill(0.0);
-                            for &(t, _) in &at_cells {
-                                add_angles_on_row(
-                                    &field.tris[t],
-                                    xs,
-                                    sites[1][j],
-                                    sites[2][k],
-                                    &mut row,
-                                );
-                            }
-                            let s0 = vals.at(lo[0], j, k);
-                            for (v, r) in vals.values[s0..s0 + m[0]].iter_mut().zip(&row) {
-                                *v += r;
-                            }
-                        }
-                    }
-                }
                 Some(sites) => {
-                    let batch = Batch::new(at_cells.iter().map(|&(t, _)| &field.tris[t]));
-                    for k in lo[2]..hi[2] {
-                        for j in lo[1]..hi[1] {
-                            for i in lo[0]..hi[0] {
-                                let x = DVec3::new(sites[0][i], sites[1][j], sites[2][k]);
-                                let s = vals.at(i, j, k);
-                                vals.values[s] += batch.angle_sum(x);
+                    let tris: Vec<_> = at_cells.iter().map(|&(t, _)| &field.tris[t]).collect();
+                    let sums = grid_angle_sums(&tris, [0, 1, 2].map(|a| &sites[a][lo[a]..hi[a]]));
+                    for (row, k) in sums.chunks(m[0] * m[1]).zip(lo[2]..hi[2]) {
+                        for (row, j) in row.chunks(m[0]).zip(lo[1]..hi[1]) {
+                            let s0 = vals.at(lo[0], j, k);
+                            for (v, r) in vals.values[s0..s0 + m[0]].iter_mut().zip(row) {
+                                *v += r;
                             }
                         }
                     }
@@ -490,29 +430,8 @@ impl CapIntegrator<'_> {
         let field = self.field();
         let mut tris = Vec::new();
         self.for_triangles(group, |t| tris.push(&field.tris[t]));
-        let mut f = vec![0.0; q[0] * q[1] * q[2]];
-        // Lanes over the triangles or over the points of a row, whichever fills them better.
-        if lane_use(tris.len()) >= lane_use(q[0]) {
-            let batch = Batch::new(tris);
-            for c in 0..q[2] {
-                for b in 0..q[1] {
-                    for a in 0..q[0] {
-                        let x = DVec3::new(at(0, a), at(1, b), at(2, c));
-                        f[(c * q[1] + b) * q[0] + a] = batch.angle_sum(x);
-                    }
-                }
-            }
-        } else {
-            let xs: Vec<f64> = (0..q[0]).map(|a| at(0, a)).collect();
-            for c in 0..q[2] {
-                for b in 0..q[1] {
-                    let row = &mut f[(c * q[1] + b) * q[0]..(c * q[1] + b + 1) * q[0]];
-                    for t in &tris {
-                        add_angles_on_row(t, &xs, at(1, b), at(2, c), row);
-                    }
-                }
-            }
-        }
+        let points: [Vec<f64>; 3] = [0, 1, 2].map(|a| (0..q[a]).map(|j| at(a, j)).collect());
+        let f = grid_angle_sums(&tris, [&points[0], &points[1], &points[2]]);
         let m = [0, 1, 2].map(|a| hi[a] - lo[a]);
         vals.interpolated += m[0] * m[1] * m[2];
         let p = vals.planes;
@@ -594,11 +513,6 @@ impl CapIntegrator<'_> {
     }
 }
 
-/// The share of lanes `n` values keep busy, in groups of [`LANES`].
-fn lane_use(n: usize) -> f64 {
-    n as f64 / (n.div_ceil(LANES).max(1) * LANES) as f64
-}
-
 /// The barycentric weights of the Chebyshev points of the second kind.
 fn barycentric_weights(p: usize) -> Vec<f64> {
     (0..p)
@@ -637,6 +551,45 @@ fn point_weights(nodes: &[f64], us: &[f64]) -> Vec<f64> {
         lagrange_basis(nodes, &lambda, u, &mut w[i * p..(i + 1) * p]);
     }
     w
+}
+
+/// The planes of the cells around `sites` (see [`CapIntegrator::values_at_sites`]): the
+/// midpoints between them, half a step beyond the ends; a single site gets a cell as wide as
+/// the widest step elsewhere (or 1). `None` unless every site lies strictly inside its cell.
+fn site_planes(sites: [&[f64]; 3]) -> Option<[Vec<f64>; 3]> {
+    let steps: Vec<f64> = sites
+        .iter()
+        .flat_map(|x| x.windows(2).map(|w| w[1] - w[0]))
+        .collect();
+    if !steps.iter().all(|s| s.is_finite()) {
+        return None;
+    }
+    let widest = steps.iter().copied().fold(0.0, f64::max);
+    let planes = sites.map(|x| {
+        let first = if x.len() > 1 {
+            x[1] - x[0]
+        } else if widest > 0.0 {
+            widest
+        } else {
+            1.0
+        };
+        let last = if x.len() > 1 {
+            x[x.len() - 1] - x[x.len() - 2]
+        } else {
+            first
+        };
+        let mut p = Vec::with_capacity(x.len() + 1);
+        p.extend(x.first().map(|&x0| x0 - 0.5 * first));
+        p.extend(x.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+        p.extend(x.last().map(|&xn| xn + 0.5 * last));
+        p
+    });
+    let well_spaced = sites.iter().zip(&planes).all(|(x, p)| {
+        x.iter()
+            .enumerate()
+            .all(|(i, &xi)| p[i] < xi && xi < p[i + 1])
+    });
+    well_spaced.then_some(planes)
 }
 
 /// The `p` Chebyshev points of the second kind on `[−1, 1]`, `cos(jπ/(p − 1))`.
@@ -800,15 +753,9 @@ mod tests {
         );
     }
 
-    /// How many site values an interpolant contributed to (the planes as in
-    /// `values_at_sites` for evenly spaced sites).
+    /// How many site values an interpolant contributed to.
     fn sites_interpolated(integ: &CapIntegrator<'_>, sites: [&[f64]; 3]) -> usize {
-        let planes = sites.map(|x| {
-            let h = if x.len() > 1 { x[1] - x[0] } else { 1.0 };
-            let mut p: Vec<f64> = x.iter().map(|&v| v - 0.5 * h).collect();
-            p.push(x[x.len() - 1] + 0.5 * h);
-            p
-        });
+        let planes = site_planes(sites).expect("well-spaced sites");
         integ
             .by_blocks([&planes[0], &planes[1], &planes[2]], Some(sites), &|_| true)
             .1

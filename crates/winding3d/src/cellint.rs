@@ -774,9 +774,12 @@ impl pulp::WithSimd for BoxField<'_> {
                 pick(1, b.min.z, b.max.z),
             ) - x
         };
-        let px: [f64; LANES] = std::array::from_fn(|l| corner(l).x);
-        let py: [f64; LANES] = std::array::from_fn(|l| corner(l).y);
-        let pz: [f64; LANES] = std::array::from_fn(|l| corner(l).z);
+        let corners: [DVec3; LANES] = std::array::from_fn(corner);
+        let (px, py, pz) = (
+            corners.map(|c| c.x),
+            corners.map(|c| c.y),
+            corners.map(|c| c.z),
+        );
         let r: [f64; LANES] =
             std::array::from_fn(|l| (px[l] * px[l] + py[l] * py[l] + pz[l] * pz[l]).sqrt());
         let rest = |u: &[f64; LANES], v: &[f64; LANES]| -> [f64; LANES] {
