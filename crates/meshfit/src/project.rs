@@ -67,42 +67,170 @@ impl Targets {
 }
 
 /// Projects every boundary node of `work` (positions = staircase) onto the interface:
-/// along its outward normal first, then along the normal turned by ±45°, each within
-/// `radius` of the node. The nearest point found wins.
+/// along its outward normal first, else the nearer of the points along the normal turned
+/// by ±45°, each within `radius` of the node.
 /// Nodes added on split sides (a refined boundary) are left for [`project_chords`].
+///
+/// Then every staircase side is kept from folding: where the targets of a side's two ends
+/// run against the side (the convex corners of a cell that sticks out by more than half
+/// its width project along their diagonals past each other), the ends take other
+/// directions of the three (nearest pair first) that leave it and the sides next to it
+/// running forward, or stay unprojected when no pair does.
 pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Targets {
     let nodes: Vec<u32> = (0..work.staircase_nodes as u32)
         .filter(|&v| work.role[v as usize] == Role::Boundary)
         .collect();
-    let targets: Vec<Target> = nodes
+    // Per node: the interface along the normal and along the normal turned by ±45°.
+    let candidates: Vec<[Option<DVec2>; 3]> = nodes
         .par_iter()
         .map(|&v| {
-            if work.chord_ends(v).is_some() {
-                return Target::None;
+            if !has_own_target(work, v) {
+                return [None; 3];
             }
-            let v = v as usize;
-            let (prev, next) = (work.prev[v], work.next[v]);
-            if prev == NONE || next == NONE {
-                return Target::None;
-            }
-            let p = work.pos[v];
-            let normal = outward_normal(&work.pos, prev, v as u32, next);
-            if let Some(t) = iface.project_along(p, normal, radius) {
-                return Target::Projected(t);
-            }
-            let mut best: Option<DVec2> = None;
-            for angle in [std::f64::consts::FRAC_PI_4, -std::f64::consts::FRAC_PI_4] {
-                let d = DVec2::from_angle(angle).rotate(normal);
-                if let Some(t) = iface.project_along(p, d, radius)
-                    && best.is_none_or(|b| t.distance(p) < b.distance(p))
-                {
-                    best = Some(t);
-                }
-            }
-            best.map_or(Target::Unprojected, Target::Projected)
+            let k = v as usize;
+            let p = work.pos[k];
+            let normal = outward_normal(&work.pos, work.prev[k], v, work.next[k]);
+            [
+                0.0,
+                std::f64::consts::FRAC_PI_4,
+                -std::f64::consts::FRAC_PI_4,
+            ]
+            .map(|angle| iface.project_along(p, DVec2::from_angle(angle).rotate(normal), radius))
+        })
+        .collect();
+    let first_choice = |c: &[Option<DVec2>; 3], p: DVec2| -> Option<DVec2> {
+        c[0].or_else(|| {
+            [c[1], c[2]]
+                .into_iter()
+                .flatten()
+                .min_by(|a, b| a.distance(p).total_cmp(&b.distance(p)))
+        })
+    };
+    let mut chosen: Vec<Option<DVec2>> = nodes
+        .iter()
+        .zip(&candidates)
+        .map(|(&v, c)| first_choice(c, work.pos[v as usize]))
+        .collect();
+    unfold_sides(work, &nodes, &candidates, &mut chosen);
+    let targets = nodes
+        .iter()
+        .zip(&chosen)
+        .map(|(&v, t)| match t {
+            _ if !has_own_target(work, v) => Target::None,
+            Some(p) => Target::Projected(*p),
+            None => Target::Unprojected,
         })
         .collect();
     Targets { nodes, targets }
+}
+
+/// True for a boundary node that [`project`] projects: not one added on a split side, and
+/// with loop neighbours.
+fn has_own_target(work: &Work, v: u32) -> bool {
+    let k = v as usize;
+    work.chord_ends(v).is_none() && work.prev[k] != NONE && work.next[k] != NONE
+}
+
+/// The staircase node after `v` along its loop (past the nodes a refinement added on the
+/// side), or `None` at an open end.
+fn next_staircase_node(work: &Work, v: u32) -> Option<u32> {
+    let mut w = work.next[v as usize];
+    // A split side has two added nodes; a guard against a malformed loop all the same.
+    for _ in 0..4 {
+        if w == NONE {
+            return None;
+        }
+        if work.chord_ends(w).is_none() {
+            return Some(w);
+        }
+        w = work.next[w as usize];
+    }
+    None
+}
+
+/// The unfolding of [`project`]: `chosen[k]` is the target of `nodes[k]` (`None`:
+/// unprojected), `candidates[k]` its three directions' points.
+fn unfold_sides(
+    work: &Work,
+    nodes: &[u32],
+    candidates: &[[Option<DVec2>; 3]],
+    chosen: &mut [Option<DVec2>],
+) {
+    let index = |v: u32| nodes.binary_search(&v).ok();
+    // Sides by their first end, in node order (deterministic); each side once.
+    let sides: Vec<(usize, usize)> = nodes
+        .iter()
+        .enumerate()
+        .filter_map(|(ka, &a)| {
+            if candidates[ka].iter().all(Option::is_none) {
+                return None;
+            }
+            let b = next_staircase_node(work, a)?;
+            let kb = index(b)?;
+            Some((ka, kb))
+        })
+        .collect();
+    let before: Vec<Option<usize>> = {
+        let mut before = vec![None; nodes.len()];
+        for &(ka, kb) in &sides {
+            before[kb] = Some(ka);
+        }
+        before
+    };
+    let after: Vec<Option<usize>> = {
+        let mut after = vec![None; nodes.len()];
+        for &(ka, kb) in &sides {
+            after[ka] = Some(kb);
+        }
+        after
+    };
+    let at = |k: usize, t: Option<DVec2>| t.unwrap_or(work.pos[nodes[k] as usize]);
+    // A side `ka -> kb` runs forward when its ends' places keep its direction (or meet:
+    // ends on one point, at a corner of the interface, are left to the smoothing).
+    let forward = |ka: usize, pa: DVec2, kb: usize, pb: DVec2| {
+        let side = work.pos[nodes[kb] as usize] - work.pos[nodes[ka] as usize];
+        (pb - pa).dot(side) >= 0.0
+    };
+    for &(ka, kb) in &sides {
+        let (pa, pb) = (at(ka, chosen[ka]), at(kb, chosen[kb]));
+        if forward(ka, pa, kb, pb) {
+            continue;
+        }
+        // The neighbouring sides' far ends, as they are.
+        let left = before[ka].map(|k| (k, at(k, chosen[k])));
+        let right = after[kb].map(|k| (k, at(k, chosen[k])));
+        let options = |k: usize| {
+            let mut o: Vec<Option<DVec2>> =
+                candidates[k].iter().copied().flatten().map(Some).collect();
+            o.push(None);
+            o
+        };
+        let (sa, sb) = (work.pos[nodes[ka] as usize], work.pos[nodes[kb] as usize]);
+        // Fewest unprojected ends first, then the least distance moved.
+        let cost = |t: Option<DVec2>, s: DVec2| t.map_or((1, 0.0), |t| (0, t.distance(s)));
+        type Pair = [Option<DVec2>; 2];
+        let mut best: Option<((u8, f64), Pair)> = None;
+        for ta in options(ka) {
+            for tb in options(kb) {
+                let (qa, qb) = (at(ka, ta), at(kb, tb));
+                let ok = forward(ka, qa, kb, qb)
+                    && left.is_none_or(|(k, p)| forward(k, p, ka, qa))
+                    && right.is_none_or(|(k, p)| forward(kb, qb, k, p));
+                if !ok {
+                    continue;
+                }
+                let ((ua, da), (ub, db)) = (cost(ta, sa), cost(tb, sb));
+                let c = (ua + ub, da + db);
+                if best.is_none_or(|b| c.0 < b.0.0 || c.0 == b.0.0 && c.1 < b.0.1) {
+                    best = Some((c, [ta, tb]));
+                }
+            }
+        }
+        if let Some((_, [ta, tb])) = best {
+            chosen[ka] = ta;
+            chosen[kb] = tb;
+        }
+    }
 }
 
 /// Projects the nodes added on split sides (a refined boundary), once the other boundary

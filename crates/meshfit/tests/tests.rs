@@ -11,6 +11,9 @@ mod convergence;
 /// The real fixtures: glyphs at the clean topology, messy Chesapeake.
 mod fixtures;
 
+/// Projection where a kept cell sticks out by more than half its width.
+mod projection;
+
 /// The interfaces against the direct winding-number sum and known shapes.
 mod interface;
 
