@@ -122,8 +122,12 @@ pub struct Fitted {
 
 /// Corners are kept only where the material's angle lies in this range (degrees): a node
 /// on a corner of material angle θ is shared by two pillow elements of angle about θ/2 each,
-/// whose scaled Jacobian is at most sin(θ/2); outside the range that is below 0.3.
-const CORNER_MATERIAL_DEGREES: (f64, f64) = (35.0, 325.0);
+/// whose scaled Jacobian is at most sin(θ/2): 0.64 at the ends of the range, room above the
+/// target 0.5 for the smoothing to move the nodes around the corner. (At 35° to 325°, where
+/// sin(θ/2) is the 0.3 floor itself, those elements often ended below it and their corners
+/// relaxed: on messy Chesapeake at 1024² the narrower range relaxes 4 447 boundary nodes
+/// against 4 923, and on the glyphs 22 to 40 against 25 to 65.)
+const CORNER_MATERIAL_DEGREES: (f64, f64) = (80.0, 280.0);
 
 /// Graph rings around the boundary whose nodes the smoothing moves.
 const BAND: u8 = 3;
@@ -158,10 +162,13 @@ const RELAX_PASSES: usize = 3;
 ///    of its two sides' normals), else along the normal turned by ±45°: the nearest point
 ///    of the right orientation within one cell diagonal `|(hx, hy)|` of its grid position
 ///    (never farther, so no node jumps to a far piece of curve). Nodes with none stay.
-///    Kept pinch nodes stay where they are.
+///    Where the two ends of a cell side would pass each other (the convex corners of a cell
+///    sticking out by more than half its width, projected along their diagonals), the ends
+///    take the nearest pair of the three directions that keeps the side and its neighbours
+///    running forward. Kept pinch nodes stay where they are.
 /// 3. **Corners**: each corner of the interface turning by more than
 ///    [`FitOptions::feature_angle`] at the scale of a cell, where the material's angle is
-///    between 35° and 325°, goes to the nearest projected boundary node (within half a
+///    between 80° and 280°, goes to the nearest projected boundary node (within half a
 ///    diagonal of it, one corner per node) and stays there.
 /// 4. **Smooth**: Laplacian passes of the interior nodes within three rings of the boundary
 ///    (boundary held), then smart Laplacian passes with boundary nodes sliding along the
