@@ -1,6 +1,7 @@
 //! Solid angles [`LANES`] at a time: many triangles at one point (the triangles' coordinates
 //! in lanes, structure of arrays), or one triangle at the points of a line (a row of points,
-//! a Gauss–Legendre rule). AVX2 when the processor has it (`pulp`'s runtime dispatch), the
+//! a Gauss–Legendre rule). AVX-512 or AVX2 when the processor has it (`pulp`'s runtime
+//! dispatch; eight `f64` lanes fill one AVX-512 register), the
 //! same code for the baseline target otherwise.
 //!
 //! A lane computes the Van Oosterom–Strackee terms and an `atan2` of its own (Cephes'
@@ -308,7 +309,7 @@ mod tests {
                     .map(|t| solid_angle(t[0], t[1], t[2], p))
                     .sum();
                 let got = batch.angle_sum(p);
-                // The dispatched (AVX2 where the processor has it) and the baseline code
+                // The dispatched (AVX-512 or AVX2 where the processor has it) and the baseline code
                 // give the same bits: no fused operations.
                 assert_eq!(got.to_bits(), batch.angle_sum_lanes(p).to_bits());
                 assert!(
