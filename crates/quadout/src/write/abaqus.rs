@@ -19,7 +19,7 @@
 
 use std::io::Write;
 
-use super::{Mesh, Out};
+use super::{Mesh, Out, push_ints};
 use crate::error::Error;
 use crate::hex::HexMesh;
 use crate::mesh::QuadMesh;
@@ -99,23 +99,25 @@ fn write_any<W: Write>(w: W, mesh: Mesh, ty: &str) -> Result<(), Error> {
     let mut o = Out::new(w);
     o.fmt(format_args!("*HEADING\nquadout {} mesh\n", mesh.kind()))?;
     o.str("*NODE\n")?;
-    for k in 0..mesh.num_nodes() {
+    o.par_lines(mesh.num_nodes(), |k, buf| {
         let p = mesh.point(k);
         match mesh {
-            Mesh::Quad(_) => o.fmt(format_args!("{}, {}, {}\n", k + 1, p[0], p[1]))?,
-            Mesh::Hex(_) => o.fmt(format_args!("{}, {}, {}, {}\n", k + 1, p[0], p[1], p[2]))?,
+            Mesh::Quad(_) => writeln!(buf, "{}, {}, {}", k + 1, p[0], p[1]),
+            Mesh::Hex(_) => writeln!(buf, "{}, {}, {}, {}", k + 1, p[0], p[1], p[2]),
         }
-    }
+    })?;
     o.fmt(format_args!("*ELEMENT, TYPE={ty}, ELSET=block_1\n"))?;
     let npe = mesh.npe();
-    let mut line = [0u64; 9];
-    for (e, nodes) in mesh.conn().chunks_exact(npe).enumerate() {
+    let conn = mesh.conn();
+    o.par_lines(conn.len() / npe, |e, buf| {
+        let mut line = [0u64; 9];
         line[0] = e as u64 + 1;
-        for (k, &v) in nodes.iter().enumerate() {
+        for (k, &v) in conn[e * npe..(e + 1) * npe].iter().enumerate() {
             line[k + 1] = v as u64 + 1;
         }
-        o.ints(&line[..=npe], b", ", b"\n")?;
-    }
+        push_ints(buf, &line[..=npe], b", ", b"\n");
+        Ok(())
+    })?;
     // Local side of each Abaqus face number 1..
     let sides: Vec<u8> = match mesh {
         Mesh::Quad(_) => vec![0, 1, 2, 3],

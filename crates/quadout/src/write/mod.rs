@@ -118,6 +118,33 @@ impl Mesh<'_> {
 /// Bytes buffered before a write to the underlying writer.
 const CHUNK: usize = 1 << 20;
 
+/// Lines per parallel task of [`Out::par_lines`], and tasks formatted before their text is
+/// written (about 64 × 16 384 lines of some 40 bytes: 40 MB at most in flight).
+const LINE_BLOCK: usize = 1 << 14;
+const BLOCKS_IN_FLIGHT: usize = 64;
+
+/// [`Out::ints`] into a buffer.
+pub(crate) fn push_ints(buf: &mut Vec<u8>, values: &[u64], sep: &[u8], end: &[u8]) {
+    for (k, &v) in values.iter().enumerate() {
+        if k > 0 {
+            buf.extend_from_slice(sep);
+        }
+        let mut tmp = [0u8; 20];
+        let mut at = tmp.len();
+        let mut v = v;
+        loop {
+            at -= 1;
+            tmp[at] = b'0' + (v % 10) as u8;
+            v /= 10;
+            if v == 0 {
+                break;
+            }
+        }
+        buf.extend_from_slice(&tmp[at..]);
+    }
+    buf.extend_from_slice(end);
+}
+
 /// A write buffer of about [`CHUNK`] bytes in front of `w`, so that writers stay fast on
 /// unbuffered outputs and memory stays bounded.
 pub(crate) struct Out<W: Write> {
@@ -169,24 +196,39 @@ impl<W: Write> Out<W> {
         if self.buf.len() > CHUNK {
             self.drain()?;
         }
-        for (k, &v) in values.iter().enumerate() {
-            if k > 0 {
-                self.buf.extend_from_slice(sep);
+        push_ints(&mut self.buf, values, sep, end);
+        Ok(())
+    }
+
+    /// Lines `0..count`, each appended to a buffer by `line(k, buf)`: formatted in parallel
+    /// in blocks of [`LINE_BLOCK`] lines, a bounded number of blocks at a time, and written
+    /// in order, so the bytes are those of formatting them one by one (the text formats'
+    /// nodes, elements and values, whose formatting dominates their writing).
+    pub(crate) fn par_lines(
+        &mut self,
+        count: usize,
+        line: impl Fn(usize, &mut Vec<u8>) -> std::io::Result<()> + Sync,
+    ) -> std::io::Result<()> {
+        use rayon::prelude::*;
+        let blocks = count.div_ceil(LINE_BLOCK);
+        let mut first = 0;
+        while first < blocks {
+            let last = (first + BLOCKS_IN_FLIGHT).min(blocks);
+            let texts: Vec<std::io::Result<Vec<u8>>> = (first..last)
+                .into_par_iter()
+                .map(|b| {
+                    let mut text = Vec::with_capacity(LINE_BLOCK * 32);
+                    for k in b * LINE_BLOCK..((b + 1) * LINE_BLOCK).min(count) {
+                        line(k, &mut text)?;
+                    }
+                    Ok(text)
+                })
+                .collect();
+            for text in texts {
+                self.bytes(&text?)?;
             }
-            let mut tmp = [0u8; 20];
-            let mut at = tmp.len();
-            let mut v = v;
-            loop {
-                at -= 1;
-                tmp[at] = b'0' + (v % 10) as u8;
-                v /= 10;
-                if v == 0 {
-                    break;
-                }
-            }
-            self.buf.extend_from_slice(&tmp[at..]);
+            first = last;
         }
-        self.buf.extend_from_slice(end);
         Ok(())
     }
 
@@ -330,5 +372,53 @@ pub fn write_mesh<W: Write>(w: W, mesh: &QuadMesh, format: Format) -> Result<(),
         Format::Abaqus => abaqus::write(w, mesh, &abaqus::Options::default()),
         Format::Obj => obj::write(w, mesh),
         Format::Exodus => exodus::write(w, mesh, &exodus::Options::default()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The parallel lines are the bytes of the lines written one by one, for counts on both
+    /// sides of a block's and of a batch of blocks' ends, and an error in a line is returned.
+    #[test]
+    fn parallel_lines_are_the_sequential_bytes() {
+        let line = |k: usize, buf: &mut Vec<u8>| -> std::io::Result<()> {
+            write!(buf, "{k} {} ", (k as f64).sqrt() * 1e-7)?;
+            push_ints(buf, &[k as u64, 7 * k as u64], b", ", b"\n");
+            Ok(())
+        };
+        let batch = BLOCKS_IN_FLIGHT * LINE_BLOCK;
+        for count in [
+            0,
+            1,
+            2,
+            LINE_BLOCK - 1,
+            LINE_BLOCK,
+            LINE_BLOCK + 1,
+            batch,
+            batch + 3,
+        ] {
+            let mut want = Vec::new();
+            for k in 0..count {
+                line(k, &mut want).unwrap();
+            }
+            let mut out = Out::new(Vec::new());
+            out.str("head\n").unwrap();
+            out.par_lines(count, line).unwrap();
+            out.str("tail\n").unwrap();
+            let got = out.finish().unwrap();
+            let want = [b"head\n".as_slice(), &want, b"tail\n"].concat();
+            assert!(got == want, "{count} lines differ");
+        }
+        let mut out = Out::new(Vec::new());
+        let failing = out.par_lines(3 * LINE_BLOCK, |k, _| {
+            if k == 2 * LINE_BLOCK + 5 {
+                Err(std::io::Error::other("line 2·B + 5"))
+            } else {
+                Ok(())
+            }
+        });
+        assert_eq!(failing.unwrap_err().to_string(), "line 2·B + 5");
     }
 }

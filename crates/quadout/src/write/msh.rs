@@ -14,7 +14,7 @@
 
 use std::io::Write;
 
-use super::Out;
+use super::{Out, push_ints};
 use crate::error::Error;
 use crate::mesh::{FieldData, LoopKind, QuadMesh};
 
@@ -22,6 +22,14 @@ fn value<W: Write>(o: &mut Out<W>, tag: usize, data: &FieldData, k: usize) -> st
     match data {
         FieldData::F64(v) => o.fmt(format_args!("{tag} {}\n", v[k])),
         FieldData::I64(v) => o.fmt(format_args!("{tag} {}\n", v[k])),
+    }
+}
+
+/// [`value`] into a buffer (for [`Out::par_lines`]).
+fn push_value(buf: &mut Vec<u8>, tag: usize, data: &FieldData, k: usize) -> std::io::Result<()> {
+    match data {
+        FieldData::F64(v) => writeln!(buf, "{tag} {}", v[k]),
+        FieldData::I64(v) => writeln!(buf, "{tag} {}", v[k]),
     }
 }
 
@@ -93,12 +101,12 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
     o.str("$Nodes\n")?;
     o.fmt(format_args!("1 {n} {} {n}\n", n.min(1)))?;
     o.fmt(format_args!("2 1 0 {n}\n"))?;
-    for k in 1..=n {
-        o.ints(&[k as u64], b"", b"\n")?;
-    }
-    for p in mesh.nodes() {
-        o.fmt(format_args!("{} {} 0\n", p.x, p.y))?;
-    }
+    o.par_lines(n, |k, buf| {
+        push_ints(buf, &[k as u64 + 1], b"", b"\n");
+        Ok(())
+    })?;
+    let nodes = mesh.nodes();
+    o.par_lines(n, |k, buf| writeln!(buf, "{} {} 0", nodes[k].x, nodes[k].y))?;
     o.str("$EndNodes\n")?;
 
     let nlines: usize = loops.iter().map(|l| l.sides.len()).sum();
@@ -110,10 +118,12 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
         total.min(1)
     ))?;
     o.fmt(format_args!("2 1 3 {m}\n"))?;
-    for (e, q) in mesh.quads().iter().enumerate() {
-        let [a, b, c, d] = q.map(|v| v as u64 + 1);
-        o.ints(&[e as u64 + 1, a, b, c, d], b" ", b"\n")?;
-    }
+    let quads = mesh.quads();
+    o.par_lines(m, |e, buf| {
+        let [a, b, c, d] = quads[e].map(|v| v as u64 + 1);
+        push_ints(buf, &[e as u64 + 1, a, b, c, d], b" ", b"\n");
+        Ok(())
+    })?;
     let mut tag = m;
     for (k, l) in loops.iter().enumerate() {
         o.fmt(format_args!("1 {} 1 {}\n", k + 1, l.sides.len()))?;
@@ -130,9 +140,7 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
             "$NodeData\n1\n\"{}\"\n1\n0.0\n3\n0\n1\n{n}\n",
             f.name
         ))?;
-        for k in 0..n {
-            value(&mut o, k + 1, &f.data, k)?;
-        }
+        o.par_lines(n, |k, buf| push_value(buf, k + 1, &f.data, k))?;
         o.str("$EndNodeData\n")?;
     }
     for f in mesh.cell_fields() {
@@ -140,9 +148,7 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
             "$ElementData\n1\n\"{}\"\n1\n0.0\n3\n0\n1\n{total}\n",
             f.name
         ))?;
-        for e in 0..m {
-            value(&mut o, e + 1, &f.data, e)?;
-        }
+        o.par_lines(m, |e, buf| push_value(buf, e + 1, &f.data, e))?;
         let mut tag = m;
         for l in loops {
             for s in &l.sides {

@@ -5,7 +5,7 @@
 
 use std::io::Write;
 
-use super::Out;
+use super::{Out, push_ints};
 use crate::error::Error;
 use crate::mesh::QuadMesh;
 
@@ -17,13 +17,16 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
         mesh.num_nodes(),
         mesh.num_elements()
     ))?;
-    for p in mesh.nodes() {
-        o.fmt(format_args!("v {} {} 0\n", p.x, p.y))?;
-    }
-    for q in mesh.quads() {
-        o.str("f ")?;
-        o.ints(&q.map(|v| v as u64 + 1), b" ", b"\n")?;
-    }
+    let nodes = mesh.nodes();
+    o.par_lines(nodes.len(), |k, buf| {
+        writeln!(buf, "v {} {} 0", nodes[k].x, nodes[k].y)
+    })?;
+    let quads = mesh.quads();
+    o.par_lines(quads.len(), |e, buf| {
+        buf.extend_from_slice(b"f ");
+        push_ints(buf, &quads[e].map(|v| v as u64 + 1), b" ", b"\n");
+        Ok(())
+    })?;
     o.finish()?;
     Ok(())
 }
