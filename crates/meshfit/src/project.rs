@@ -75,7 +75,7 @@ impl Targets {
 /// run against the side (the convex corners of a cell that sticks out by more than half
 /// its width project along their diagonals past each other), the ends take other
 /// directions of the three (nearest pair first) that leave it and the sides next to it
-/// running forward, or stay unprojected when no pair does.
+/// running forward (those that did), or stay unprojected when no pair does.
 pub(crate) fn project(work: &Work, iface: &impl Interface, radius: f64) -> Targets {
     let nodes: Vec<u32> = (0..work.staircase_nodes as u32)
         .filter(|&v| work.role[v as usize] == Role::Boundary)
@@ -213,9 +213,12 @@ fn unfold_sides(
         for ta in options(ka) {
             for tb in options(kb) {
                 let (qa, qb) = (at(ka, ta), at(kb, tb));
+                // A neighbouring side that runs backwards already (two folded sides in a
+                // row: a protruding cell whose outer side collapses) does not hold the
+                // pair back; one running forward must keep doing so.
                 let ok = forward(ka, qa, kb, qb)
-                    && left.is_none_or(|(k, p)| forward(k, p, ka, qa))
-                    && right.is_none_or(|(k, p)| forward(kb, qb, k, p));
+                    && left.is_none_or(|(k, p)| forward(k, p, ka, qa) || !forward(k, p, ka, pa))
+                    && right.is_none_or(|(k, p)| forward(kb, qb, k, p) || !forward(kb, pb, k, p));
                 if !ok {
                     continue;
                 }
