@@ -157,7 +157,7 @@ fn chesapeake_lite_messy() {
 #[ignore]
 fn chesapeake_messy_1024() {
     let (fitted, stair, _) = chesapeake("chesapeake_messy.txt", "chesapeake_clean.txt", 1024);
-    // p99 0.529 h against the staircase's 1.061 h (2026-12-24; 0.681 h that morning).
+    // p99 0.515 h against the staircase's 1.061 h (2026-12-24; 0.681 h that morning).
     assert!(
         fitted.p99 < 0.6 * stair.p99,
         "{} vs {}",
