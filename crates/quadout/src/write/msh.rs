@@ -235,12 +235,15 @@ pub fn write_hex<W: Write>(w: W, mesh: &crate::HexMesh) -> Result<(), Error> {
     o.str("$Nodes\n")?;
     o.fmt(format_args!("1 {n} {} {n}\n", n.min(1)))?;
     o.fmt(format_args!("3 1 0 {n}\n"))?;
-    for k in 1..=n {
-        o.ints(&[k as u64], b"", b"\n")?;
-    }
-    for p in mesh.nodes() {
-        o.fmt(format_args!("{} {} {}\n", p.x, p.y, p.z))?;
-    }
+    o.par_lines(n, |k, buf| {
+        push_ints(buf, &[k as u64 + 1], b"", b"\n");
+        Ok(())
+    })?;
+    let nodes = mesh.nodes();
+    o.par_lines(n, |k, buf| {
+        let p = nodes[k];
+        writeln!(buf, "{} {} {}", p.x, p.y, p.z)
+    })?;
     o.str("$EndNodes\n")?;
 
     let nfaces: usize = sets.iter().map(|s| s.sides.len()).sum();
@@ -252,14 +255,16 @@ pub fn write_hex<W: Write>(w: W, mesh: &crate::HexMesh) -> Result<(), Error> {
         total.min(1)
     ))?;
     o.fmt(format_args!("3 1 5 {m}\n"))?;
-    let mut line = [0u64; 9];
-    for (e, h) in mesh.hexes().iter().enumerate() {
+    let hexes = mesh.hexes();
+    o.par_lines(m, |e, buf| {
+        let mut line = [0u64; 9];
         line[0] = e as u64 + 1;
-        for (k, &v) in h.iter().enumerate() {
+        for (k, &v) in hexes[e].iter().enumerate() {
             line[k + 1] = v as u64 + 1;
         }
-        o.ints(&line, b" ", b"\n")?;
-    }
+        push_ints(buf, &line, b" ", b"\n");
+        Ok(())
+    })?;
     let mut tag = m as u64;
     for (k, s) in sets.iter().enumerate() {
         o.fmt(format_args!("2 {} 3 {}\n", k + 1, s.sides.len()))?;
@@ -276,9 +281,7 @@ pub fn write_hex<W: Write>(w: W, mesh: &crate::HexMesh) -> Result<(), Error> {
             "$NodeData\n1\n\"{}\"\n1\n0.0\n3\n0\n1\n{n}\n",
             f.name
         ))?;
-        for k in 0..n {
-            value(&mut o, k + 1, &f.data, k)?;
-        }
+        o.par_lines(n, |k, buf| push_value(buf, k + 1, &f.data, k))?;
         o.str("$EndNodeData\n")?;
     }
     for f in mesh.cell_fields() {
@@ -286,9 +289,7 @@ pub fn write_hex<W: Write>(w: W, mesh: &crate::HexMesh) -> Result<(), Error> {
             "$ElementData\n1\n\"{}\"\n1\n0.0\n3\n0\n1\n{total}\n",
             f.name
         ))?;
-        for e in 0..m {
-            value(&mut o, e + 1, &f.data, e)?;
-        }
+        o.par_lines(m, |e, buf| push_value(buf, e + 1, &f.data, e))?;
         let mut tag = m;
         for s in &sets {
             for side in &s.sides {

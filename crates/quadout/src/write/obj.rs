@@ -44,9 +44,11 @@ pub fn write_hex_boundary<W: Write>(w: W, mesh: &crate::HexMesh) -> Result<(), E
         mesh.num_nodes(),
         mesh.boundary_faces().len()
     ))?;
-    for p in mesh.nodes() {
-        o.fmt(format_args!("v {} {} {}\n", p.x, p.y, p.z))?;
-    }
+    let nodes = mesh.nodes();
+    o.par_lines(nodes.len(), |k, buf| {
+        let p = nodes[k];
+        writeln!(buf, "v {} {} {}", p.x, p.y, p.z)
+    })?;
     for s in mesh.side_sets() {
         o.fmt(format_args!("g {}\n", s.name))?;
         for &f in &s.sides {
