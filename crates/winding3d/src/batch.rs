@@ -214,29 +214,14 @@ pub(crate) fn grid_angle_sums(tris: &[&[DVec3; 3]], axes: [&[f64]; 3]) -> Vec<f6
     if out.is_empty() {
         return out;
     }
-    if lane_use(tris.len()) >= lane_use(xs.len()) {
-        let batch = Batch::new(tris.iter().copied());
-        let points = zs.iter().flat_map(|&z| {
-            ys.iter()
-                .flat_map(move |&y| xs.iter().map(move |&x| DVec3::new(x, y, z)))
-        });
-        for (v, p) in out.iter_mut().zip(points) {
-            *v = batch.angle_sum(p);
-        }
-    } else {
-        let rows = zs.iter().flat_map(|&z| ys.iter().map(move |&y| (y, z)));
-        for (row, (y, z)) in out.chunks_mut(xs.len()).zip(rows) {
-            for t in tris {
-                pulp::Arch::new().dispatch(RowAngles {
-                    t,
-                    xs,
-                    y,
-                    z,
-                    out: row,
-                });
-            }
-        }
-    }
+    // One dispatch for the whole grid, not one per point or row.
+    let lanes_over_triangles = lane_use(tris.len()) >= lane_use(xs.len());
+    pulp::Arch::new().dispatch(GridAngles {
+        tris,
+        axes,
+        lanes_over_triangles,
+        out: &mut out,
+    });
     out
 }
 
@@ -245,23 +230,45 @@ fn lane_use(n: usize) -> f64 {
     n as f64 / (n.div_ceil(LANES).max(1) * LANES) as f64
 }
 
-/// `out[i] += Ω_t(xs[i], y, z)`, points in lanes, added in order.
-struct RowAngles<'r> {
-    t: &'r [DVec3; 3],
-    xs: &'r [f64],
-    y: f64,
-    z: f64,
-    out: &'r mut [f64],
+/// The body of [`grid_angle_sums`]: with lanes over the triangles, a [`Batch`] at each
+/// point; else per x-row, `out[i] += Ω_t(xs[i], y, z)` for each triangle in order, points
+/// in lanes.
+struct GridAngles<'g> {
+    tris: &'g [&'g [DVec3; 3]],
+    axes: [&'g [f64]; 3],
+    lanes_over_triangles: bool,
+    out: &'g mut [f64],
 }
 
-impl pulp::WithSimd for RowAngles<'_> {
+impl pulp::WithSimd for GridAngles<'_> {
     type Output = ();
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) {
-        let RowAngles { t, xs, y, z, out } = self;
-        let row = (xs.len(), |i: usize| xs[i]);
-        for_line_angles(t, DVec3::new(0.0, y, z), 0, row, |i, omega| out[i] += omega);
+        let GridAngles {
+            tris,
+            axes: [xs, ys, zs],
+            lanes_over_triangles,
+            out,
+        } = self;
+        let rows = zs.iter().flat_map(|&z| ys.iter().map(move |&y| (y, z)));
+        if lanes_over_triangles {
+            let batch = Batch::new(tris.iter().copied());
+            for (row, (y, z)) in out.chunks_mut(xs.len()).zip(rows) {
+                for (v, &x) in row.iter_mut().zip(xs) {
+                    *v = batch.angle_sum_lanes(DVec3::new(x, y, z));
+                }
+            }
+        } else {
+            for (row, (y, z)) in out.chunks_mut(xs.len()).zip(rows) {
+                for t in tris {
+                    let line = (xs.len(), |i: usize| xs[i]);
+                    for_line_angles(t, DVec3::new(0.0, y, z), 0, line, |i, omega| {
+                        row[i] += omega
+                    });
+                }
+            }
+        }
     }
 }
 

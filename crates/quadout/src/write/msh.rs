@@ -18,18 +18,12 @@ use super::{Out, push_ints};
 use crate::error::Error;
 use crate::mesh::{FieldData, LoopKind, QuadMesh};
 
-fn value<W: Write>(o: &mut Out<W>, tag: usize, data: &FieldData, k: usize) -> std::io::Result<()> {
+/// The line `tag value` of value `k` of a field, to the writer or to a buffer of
+/// [`Out::par_lines`].
+fn value(w: &mut impl Write, tag: usize, data: &FieldData, k: usize) -> std::io::Result<()> {
     match data {
-        FieldData::F64(v) => o.fmt(format_args!("{tag} {}\n", v[k])),
-        FieldData::I64(v) => o.fmt(format_args!("{tag} {}\n", v[k])),
-    }
-}
-
-/// [`value`] into a buffer (for [`Out::par_lines`]).
-fn push_value(buf: &mut Vec<u8>, tag: usize, data: &FieldData, k: usize) -> std::io::Result<()> {
-    match data {
-        FieldData::F64(v) => writeln!(buf, "{tag} {}", v[k]),
-        FieldData::I64(v) => writeln!(buf, "{tag} {}", v[k]),
+        FieldData::F64(v) => writeln!(w, "{tag} {}", v[k]),
+        FieldData::I64(v) => writeln!(w, "{tag} {}", v[k]),
     }
 }
 
@@ -140,7 +134,7 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
             "$NodeData\n1\n\"{}\"\n1\n0.0\n3\n0\n1\n{n}\n",
             f.name
         ))?;
-        o.par_lines(n, |k, buf| push_value(buf, k + 1, &f.data, k))?;
+        o.par_lines(n, |k, buf| value(buf, k + 1, &f.data, k))?;
         o.str("$EndNodeData\n")?;
     }
     for f in mesh.cell_fields() {
@@ -148,7 +142,7 @@ pub fn write<W: Write>(w: W, mesh: &QuadMesh) -> Result<(), Error> {
             "$ElementData\n1\n\"{}\"\n1\n0.0\n3\n0\n1\n{total}\n",
             f.name
         ))?;
-        o.par_lines(m, |e, buf| push_value(buf, e + 1, &f.data, e))?;
+        o.par_lines(m, |e, buf| value(buf, e + 1, &f.data, e))?;
         let mut tag = m;
         for l in loops {
             for s in &l.sides {
@@ -281,7 +275,7 @@ pub fn write_hex<W: Write>(w: W, mesh: &crate::HexMesh) -> Result<(), Error> {
             "$NodeData\n1\n\"{}\"\n1\n0.0\n3\n0\n1\n{n}\n",
             f.name
         ))?;
-        o.par_lines(n, |k, buf| push_value(buf, k + 1, &f.data, k))?;
+        o.par_lines(n, |k, buf| value(buf, k + 1, &f.data, k))?;
         o.str("$EndNodeData\n")?;
     }
     for f in mesh.cell_fields() {
@@ -289,7 +283,7 @@ pub fn write_hex<W: Write>(w: W, mesh: &crate::HexMesh) -> Result<(), Error> {
             "$ElementData\n1\n\"{}\"\n1\n0.0\n3\n0\n1\n{total}\n",
             f.name
         ))?;
-        o.par_lines(m, |e, buf| push_value(buf, e + 1, &f.data, e))?;
+        o.par_lines(m, |e, buf| value(buf, e + 1, &f.data, e))?;
         let mut tag = m;
         for s in &sets {
             for side in &s.sides {
