@@ -98,8 +98,8 @@ pub struct BoundaryReport {
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Hausdorff {
-    /// Largest distance from a sample of the mesh boundary to the interface (four samples
-    /// per boundary edge, the interface searched along the edge's normal).
+    /// Largest distance from a sample of the mesh boundary to the interface (every boundary
+    /// node and edge midpoint, the interface searched along the edge's normal).
     pub mesh_to_interface: f64,
     /// Largest distance from a sample of the interface to the mesh boundary (interface
     /// points found by root finding along four horizontal and four vertical lines through
@@ -257,14 +257,18 @@ pub(crate) fn point_segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
 /// straight piece it lies on when that is smaller. An upper bound on the Euclidean
 /// distance; exact when the nearest interface point lies on that piece or along a direction
 /// tried. `None` when no direction crosses the interface within `reach`.
+///
+/// The paths grow in stages ([`REACH_STAGES`] of `reach`), each stage tried only when the
+/// shorter paths cross nothing: a walk costs what the segments near its path cost, and most
+/// points are far closer to the interface than `reach`. A crossing found in a stage is the
+/// first along that direction at any longer reach; a direction that crosses only beyond the
+/// stage is not looked at, so its piece cannot lower the answer.
 pub(crate) fn distance_along(
     iface: &(impl Interface + ?Sized),
     p: DVec2,
     n: DVec2,
     reach: f64,
 ) -> Option<f64> {
-    let mut best: Option<f64> = None;
-    let mut out = [None; 6];
     let d45 = DVec2::from_angle(std::f64::consts::FRAC_PI_4);
     let tries: [&[DVec2]; 2] = [
         &[n, -n],
@@ -278,24 +282,41 @@ pub(crate) fn distance_along(
         ],
     ];
     for dirs in tries {
-        let mut ends = [DVec2::ZERO; 6];
-        for (end, &dir) in ends.iter_mut().zip(dirs) {
-            *end = p + reach * dir;
-        }
-        let out = &mut out[..dirs.len()];
-        iface.first_crossings(p, &ends[..dirs.len()], out);
-        for c in out.iter().flatten() {
-            let mut d = c.point.distance(p);
-            if let Some((a, b)) = c.piece {
-                d = d.min(point_segment_distance(p, a, b));
+        for stage in REACH_STAGES {
+            if let Some(d) = nearest_along(iface, p, dirs, stage * reach) {
+                return Some(d);
             }
-            best = Some(best.map_or(d, |x: f64| x.min(d)));
-        }
-        if best.is_some() {
-            break;
         }
     }
-    best
+    None
+}
+
+/// The fractions of the reach [`distance_along`] tries in turn.
+const REACH_STAGES: [f64; 3] = [1.0 / 32.0, 0.25, 1.0];
+
+/// The nearest of the first crossings of the paths from `p` along `dirs` within `reach`
+/// (each lowered to the distance to its straight piece when that is smaller).
+fn nearest_along(
+    iface: &(impl Interface + ?Sized),
+    p: DVec2,
+    dirs: &[DVec2],
+    reach: f64,
+) -> Option<f64> {
+    let mut ends = [DVec2::ZERO; 6];
+    for (end, &dir) in ends.iter_mut().zip(dirs) {
+        *end = p + reach * dir;
+    }
+    let mut out = [None; 6];
+    let out = &mut out[..dirs.len()];
+    iface.first_crossings(p, &ends[..dirs.len()], out);
+    out.iter()
+        .flatten()
+        .map(|c| {
+            let d = c.point.distance(p);
+            c.piece
+                .map_or(d, |(a, b)| d.min(point_segment_distance(p, a, b)))
+        })
+        .reduce(f64::min)
 }
 
 /// The sampled Hausdorff distance between the boundary edges `edges` (positions `pos`) and
@@ -316,7 +337,9 @@ pub(crate) fn hausdorff(
     reach: f64,
     cell: f64,
 ) -> Hausdorff {
-    const EDGE_SAMPLES: usize = 4;
+    // Each edge's first node and its midpoint (where a chord of a curve is farthest from
+    // it); the last node is the next edge's first.
+    const EDGE_SAMPLES: usize = 2;
     let mesh_d: Vec<f64> = edges
         .par_iter()
         .flat_map_iter(|e| {

@@ -161,6 +161,15 @@ fn corner_sj_sq(cross: f64, l1_sq: f64, l2_sq: f64) -> f64 {
     if norm > 0.0 { cross / norm } else { 0.0 }
 }
 
+/// Where a compass search starts, its length scale (the first step is a fifth of it, the
+/// last at least [`MIN_STEP`] of it) and the quality at which it stops.
+#[derive(Clone, Copy)]
+struct Search {
+    start: DVec2,
+    scale: f64,
+    goal: f64,
+}
+
 /// Fans of a node held on the stack up to this valence.
 const FANS: usize = 12;
 
@@ -349,14 +358,17 @@ impl<'a, I: Interface> Smoother<'a, I> {
 
     /// A compass search from `pos[v]` raising the worst scaled Jacobian around `v`: the best
     /// of eight directions (two along the interface for a sliding node) at the current step,
-    /// the step halving when none helps. (Gradient steps on the minimum were tried: they
-    /// stall at its kinks and leave more nodes to relax.)
+    /// the step halving when none helps, until a step brings the worst to `goal` (the
+    /// passes optimise only nodes below it; going on costs steps and gains little: stopping
+    /// took Chesapeake's optimisation at 1024² from 0.51 s to 0.42 s, with 27 fewer nodes
+    /// relaxed). (Gradient steps on the minimum were tried: they stall at its kinks and
+    /// leave more nodes to relax.)
     ///
     /// A candidate is taken when it beats the best so far by 1e-12; the elements around the
     /// node are evaluated from the [`Fan`]s of the node, the limiting element first, and a
     /// candidate is dropped as soon as one element is no better than that (the same
     /// decisions as evaluating them all).
-    fn optimise_node(&self, pos: &[DVec2], v: u32) -> Option<DVec2> {
+    fn optimise_node(&self, pos: &[DVec2], v: u32, goal: f64) -> Option<DVec2> {
         let motion = self.motion[v as usize];
         if motion == Motion::Fixed {
             return None;
@@ -377,9 +389,9 @@ impl<'a, I: Interface> Smoother<'a, I> {
         }
         let incid = self.incid.get(v);
         if incid.len() > FANS {
-            return self.optimise_node_with(pos, v, motion, start, scale, |c, _| {
-                self.local_quality(pos, v, c)
-            });
+            let search = Search { start, scale, goal };
+            return self
+                .optimise_node_with(pos, v, motion, search, |c, _| self.local_quality(pos, v, c));
         }
         let mut fans = [Fan::new([DVec2::ZERO; 4], 0); FANS];
         let count = incid.len();
@@ -397,7 +409,8 @@ impl<'a, I: Interface> Smoother<'a, I> {
             fans.swap(0, worst);
         }
         let fans = &*fans;
-        self.optimise_node_with(pos, v, motion, start, scale, |c, cut| {
+        let search = Search { start, scale, goal };
+        self.optimise_node_with(pos, v, motion, search, |c, cut| {
             let mut q = f64::INFINITY;
             for f in fans {
                 q = q.min(f.quality(c));
@@ -416,8 +429,7 @@ impl<'a, I: Interface> Smoother<'a, I> {
         pos: &[DVec2],
         v: u32,
         motion: Motion,
-        start: DVec2,
-        scale: f64,
+        Search { start, scale, goal }: Search,
         quality: impl Fn(DVec2, f64) -> f64,
     ) -> Option<DVec2> {
         let home = self.work.safe[v as usize];
@@ -475,6 +487,9 @@ impl<'a, I: Interface> Smoother<'a, I> {
             }
             if improved {
                 moved = true;
+                if best_q >= goal {
+                    break;
+                }
             } else {
                 step *= 0.5;
                 if step < MIN_STEP * scale {
@@ -524,7 +539,7 @@ impl<'a, I: Interface> Smoother<'a, I> {
                     if !self.below(snapshot, v, snapshot[v as usize], goal) {
                         return None;
                     }
-                    self.optimise_node(snapshot, v).map(|p| (v, p))
+                    self.optimise_node(snapshot, v, goal).map(|p| (v, p))
                 });
                 for (v, p) in moves {
                     pos[v as usize] = p;
