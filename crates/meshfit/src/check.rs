@@ -91,6 +91,7 @@ pub(crate) struct Checker<'a> {
     bad: Vec<u32>,
     poor: Vec<u32>,
     crossing: Vec<(u32, u32)>,
+    buckets: EdgeBuckets,
     checked: bool,
 }
 
@@ -130,6 +131,7 @@ impl<'a> Checker<'a> {
             bad: Vec::new(),
             poor: Vec::new(),
             crossing: Vec::new(),
+            buckets: EdgeBuckets::new(),
             checked: false,
         }
     }
@@ -209,9 +211,11 @@ impl<'a> Checker<'a> {
             (self.bad, self.poor) = test(self.elements);
             dirty_edges = (0..self.edges.len() as u32).collect();
         }
-        let index = edge_index(&self.edges, pos, self.cell);
+        self.buckets
+            .update(&self.edges, pos, self.cell, &dirty_edges);
+        let index = Some(&self.buckets);
         let gap = BOUNDARY_CLEARANCE * self.cell;
-        let found = edge_crossings(&self.edges, pos, index.as_ref(), &dirty_edges, gap);
+        let found = edge_crossings(&self.edges, pos, index, &dirty_edges, gap);
         if self.checked {
             let is_dirty = |k: u32| dirty_edges.binary_search(&k).is_ok();
             self.crossing.retain(|&(i, j)| !is_dirty(i) && !is_dirty(j));
@@ -230,7 +234,7 @@ impl<'a> Checker<'a> {
                 .map(|&(i, j)| (self.edges[i as usize], self.edges[j as usize]))
                 .collect(),
             bad_pinches: pinch_overlaps(self.work, pos),
-            nested: self.comps.nested(&self.edges, pos, index.as_ref()),
+            nested: self.comps.nested(&self.edges, pos, index),
         };
         (problems, self.poor.clone())
     }
@@ -276,6 +280,88 @@ pub(crate) fn check_all(
         nested: comps.nested(&edges, pos, index.as_ref()),
     };
     (problems, sjs, areas)
+}
+
+/// Which boundary edges may meet a box: candidates, each once, ascending (a superset of
+/// the edges that meet it where they are now).
+pub(crate) trait EdgeQuery {
+    fn query(&self, lo: DVec2, hi: DVec2, out: &mut Vec<u32>);
+    /// A point right of every edge (rays to it cross all of them that they meet).
+    fn right_of_all(&self) -> f64;
+}
+
+impl EdgeQuery for SegmentIndex {
+    fn query(&self, lo: DVec2, hi: DVec2, out: &mut Vec<u32>) {
+        SegmentIndex::query(self, lo, hi, out);
+    }
+
+    fn right_of_all(&self) -> f64 {
+        self.upper_corner().x
+    }
+}
+
+/// The boundary edges bucketed where they were at the last rebuild, and the edges that moved
+/// since bucketed where they are now, afresh at every update: a query of both sees every
+/// edge where it is, without bucketing them all each round of relaxation (only a few move).
+/// Rebuilt in full once more than an eighth of the edges have moved.
+struct EdgeBuckets {
+    built: Option<SegmentIndex>,
+    /// Edges moved since the rebuild, ascending; `fresh` lists them by position in this.
+    moved: Vec<u32>,
+    fresh: Option<SegmentIndex>,
+}
+
+impl EdgeBuckets {
+    fn new() -> EdgeBuckets {
+        EdgeBuckets {
+            built: None,
+            moved: Vec::new(),
+            fresh: None,
+        }
+    }
+
+    /// Brings the buckets to `pos`, where the edges `dirty` (ascending) moved since the last
+    /// update (all of them at the first).
+    fn update(&mut self, edges: &[[u32; 2]], pos: &[DVec2], cell: f64, dirty: &[u32]) {
+        let mut moved = Vec::with_capacity(self.moved.len() + dirty.len());
+        moved.extend_from_slice(&self.moved);
+        moved.extend_from_slice(dirty);
+        moved.sort_unstable();
+        moved.dedup();
+        if self.built.is_none() || 8 * moved.len() > edges.len() {
+            self.built = edge_index(edges, pos, cell);
+            self.moved.clear();
+            self.fresh = None;
+            return;
+        }
+        let subset: Vec<[u32; 2]> = moved.iter().map(|&k| edges[k as usize]).collect();
+        self.fresh = edge_index(&subset, pos, cell);
+        self.moved = moved;
+    }
+}
+
+impl EdgeQuery for EdgeBuckets {
+    fn query(&self, lo: DVec2, hi: DVec2, out: &mut Vec<u32>) {
+        out.clear();
+        if let Some(built) = &self.built {
+            built.query(lo, hi, out);
+        }
+        if let Some(fresh) = &self.fresh {
+            let mut extra = Vec::new();
+            fresh.query(lo, hi, &mut extra);
+            if !extra.is_empty() {
+                out.extend(extra.iter().map(|&k| self.moved[k as usize]));
+                out.sort_unstable();
+                out.dedup();
+            }
+        }
+    }
+
+    fn right_of_all(&self) -> f64 {
+        let x =
+            |i: &Option<SegmentIndex>| i.as_ref().map_or(f64::NEG_INFINITY, |i| i.upper_corner().x);
+        x(&self.built).max(x(&self.fresh))
+    }
 }
 
 /// The bucket index of the boundary edges at `pos` (`None` without edges), over their box
@@ -361,7 +447,7 @@ fn edges_meet(e: [u32; 2], f: [u32; 2], pos: &[DVec2], gap: f64) -> bool {
 fn edge_crossings(
     edges: &[[u32; 2]],
     pos: &[DVec2],
-    index: Option<&SegmentIndex>,
+    index: Option<&(impl EdgeQuery + Sync)>,
     of: &[u32],
     gap: f64,
 ) -> Vec<(u32, u32)> {
@@ -484,7 +570,7 @@ impl Components {
         &self,
         edges: &[[u32; 2]],
         pos: &[DVec2],
-        index: Option<&SegmentIndex>,
+        index: Option<&(impl EdgeQuery + Sync)>,
     ) -> Vec<[u32; 2]> {
         let (Some(index), true) = (index, self.loops.len() >= 2) else {
             return Vec::new();
@@ -501,7 +587,7 @@ impl Components {
                     })
             })
             .collect();
-        let far = index.upper_corner().x;
+        let far = index.right_of_all();
         (0..self.loops.len())
             .into_par_iter()
             .filter_map(|c| {
@@ -701,5 +787,100 @@ mod tests {
             seen[3] |= !want.nested.is_empty();
         }
         assert_eq!(seen, [true; 4], "every kind of problem occurred");
+    }
+
+    // The buckets of moving edges find every edge that meets a box where the edge is now:
+    // a few edges move each round (the fresh buckets), sometimes many (a rebuild), some far
+    // outside the region first bucketed.
+    #[test]
+    fn moving_edge_buckets_find_every_edge_where_it_is() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let nodes = 300;
+        let mut pos: Vec<DVec2> = (0..nodes)
+            .map(|_| DVec2::new(10.0 * next(), 10.0 * next()))
+            .collect();
+        // Short edges between nearby node numbers, a few long ones.
+        let edges: Vec<[u32; 2]> = (0..nodes as u32 - 3)
+            .map(|v| [v, v + 1 + (v % 3)])
+            .collect();
+        let node_edges = |v: usize| -> Vec<u32> {
+            (0..edges.len() as u32)
+                .filter(|&k| edges[k as usize].contains(&(v as u32)))
+                .collect()
+        };
+        let mut buckets = EdgeBuckets::new();
+        let all: Vec<u32> = (0..edges.len() as u32).collect();
+        buckets.update(&edges, &pos, 0.5, &all);
+        let (mut rebuilt, mut fresh) = (0, 0);
+        let mut out = Vec::new();
+        for round in 0..300 {
+            let count = if round % 50 == 49 { 120 } else { 1 + round % 5 };
+            let mut dirty = Vec::new();
+            for _ in 0..count {
+                let v = (next() * nodes as f64) as usize;
+                pos[v] = if next() < 0.2 {
+                    DVec2::new(30.0 * next() - 10.0, 30.0 * next() - 10.0)
+                } else {
+                    pos[v] + DVec2::new(next() - 0.5, next() - 0.5)
+                };
+                dirty.extend(node_edges(v));
+            }
+            dirty.sort_unstable();
+            dirty.dedup();
+            buckets.update(&edges, &pos, 0.5, &dirty);
+            if buckets.moved.is_empty() {
+                rebuilt += 1;
+            } else {
+                fresh += 1;
+            }
+            for _ in 0..40 {
+                let lo = DVec2::new(24.0 * next() - 7.0, 24.0 * next() - 7.0);
+                let hi = lo + DVec2::new(3.0 * next(), 3.0 * next());
+                buckets.query(lo, hi, &mut out);
+                assert!(out.windows(2).all(|w| w[0] < w[1]), "ascending, each once");
+                for (k, e) in edges.iter().enumerate() {
+                    let (a, b) = (pos[e[0] as usize], pos[e[1] as usize]);
+                    if segment_meets_box(a, b, lo, hi) {
+                        assert!(out.contains(&(k as u32)), "round {round}: edge {k} missed");
+                    }
+                }
+            }
+        }
+        assert!(
+            rebuilt > 3 && fresh > 100,
+            "{rebuilt} rebuilds, {fresh} fresh updates"
+        );
+    }
+
+    /// True when the closed segment `ab` meets the closed box `[lo, hi]` (Liang–Barsky).
+    fn segment_meets_box(a: DVec2, b: DVec2, lo: DVec2, hi: DVec2) -> bool {
+        let d = b - a;
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for (p, q) in [
+            (-d.x, a.x - lo.x),
+            (d.x, hi.x - a.x),
+            (-d.y, a.y - lo.y),
+            (d.y, hi.y - a.y),
+        ] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    return false;
+                }
+            } else {
+                let t = q / p;
+                if p < 0.0 {
+                    t0 = t0.max(t);
+                } else {
+                    t1 = t1.min(t);
+                }
+            }
+        }
+        t0 <= t1
     }
 }
