@@ -734,13 +734,7 @@ mod tests {
         let lone: Vec<usize> = (0..work.num_nodes()).filter(|&v| row(v) <= 2).collect();
         assert!(!lone.is_empty());
         let mut pos = work.safe.clone();
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::topology::tests::uniform(0x9e37_79b9_7f4a_7c15u64);
         let boundary = work.boundary_edges();
         let near_pinch: Vec<u32> = work.pinch_wedges[0]
             .1
@@ -794,13 +788,7 @@ mod tests {
     // outside the region first bucketed.
     #[test]
     fn moving_edge_buckets_find_every_edge_where_it_is() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::topology::tests::uniform(0x2545_f491_4f6c_dd1du64);
         let nodes = 300;
         let mut pos: Vec<DVec2> = (0..nodes)
             .map(|_| DVec2::new(10.0 * next(), 10.0 * next()))

@@ -572,13 +572,8 @@ mod tests {
     // degenerate shapes).
     #[test]
     fn fan_quality_is_the_scaled_jacobian_to_the_bit() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
-        };
+        let mut uniform = crate::topology::tests::uniform(0x2545_f491_4f6c_dd1du64);
+        let mut next = || uniform() * 4.0 - 2.0;
         for case in 0..20_000 {
             let mut p = [
                 DVec2::new(0.0, 0.0),

@@ -510,6 +510,17 @@ pub(crate) mod tests {
     use quadout::PinchMode;
     use vfgrid::{BBox, Grid};
 
+    /// Uniform numbers in `[0, 1)` from a xorshift generator started at `seed` (the unit
+    /// tests' random cases, the same on every run).
+    pub(crate) fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// A staircase of several components from a picture (`#` retained, rows top down): a
     /// ring with an island in its hole, a pinch, a bar.
     pub(crate) fn picture_mesh(rows: &[&str], pinches: PinchMode) -> QuadMesh {
