@@ -286,7 +286,8 @@ pub(crate) fn check_all(
 /// the edges that meet it where they are now).
 pub(crate) trait EdgeQuery {
     fn query(&self, lo: DVec2, hi: DVec2, out: &mut Vec<u32>);
-    /// A point right of every edge (rays to it cross all of them that they meet).
+    /// An x right of every edge: a horizontal ray from any edge to there meets every edge
+    /// to its right.
     fn right_of_all(&self) -> f64;
 }
 
