@@ -387,9 +387,9 @@ impl<'a, I: Interface> Smoother<'a, I> {
         if scale.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
+        let search = Search { start, scale, goal };
         let incid = self.incid.get(v);
         if incid.len() > FANS {
-            let search = Search { start, scale, goal };
             return self
                 .optimise_node_with(pos, v, motion, search, |c, _| self.local_quality(pos, v, c));
         }
@@ -409,7 +409,6 @@ impl<'a, I: Interface> Smoother<'a, I> {
             fans.swap(0, worst);
         }
         let fans = &*fans;
-        let search = Search { start, scale, goal };
         self.optimise_node_with(pos, v, motion, search, |c, cut| {
             let mut q = f64::INFINITY;
             for f in fans {

@@ -133,10 +133,10 @@ fn chesapeake_lite_messy() {
         256,
     );
     // Closer to the clean coast than the staircase, area within 0.3 %. The 0.15 h target
-    // at the 99th percentile is not met (see the crate README): 90.4 % of the samples are
-    // within it and the p99 is 0.56 of the staircase's (guards, measured 2026-12-24 after
-    // the projection's unfolding and the corner range; 86.6 % and 0.68 before them, 78 %
-    // without the boundary refinement).
+    // at the 99th percentile is not met (see the crate README): 90.9 % of the samples are
+    // within it and the p99 is 0.54 of the staircase's (guards, measured 2026-12-24 after
+    // the projection's unfolding, the corner range and the search's stop at the goal;
+    // 86.6 % and 0.68 before them, 78 % without the boundary refinement).
     assert!(
         fitted.p99 < 0.65 * stair.p99,
         "{} vs {}",
@@ -157,7 +157,7 @@ fn chesapeake_lite_messy() {
 #[ignore]
 fn chesapeake_messy_1024() {
     let (fitted, stair, _) = chesapeake("chesapeake_messy.txt", "chesapeake_clean.txt", 1024);
-    // p99 0.515 h against the staircase's 1.061 h (2026-12-24; 0.681 h that morning).
+    // p99 0.519 h against the staircase's 1.061 h (2026-12-24; 0.681 h that morning).
     assert!(
         fitted.p99 < 0.6 * stair.p99,
         "{} vs {}",
@@ -169,7 +169,7 @@ fn chesapeake_messy_1024() {
         "area {}",
         fitted.area_error
     );
-    // 95.8 % within 0.15 h (2026-12-24; 94.2 % that morning, 87.3 % without the boundary
+    // 95.9 % within 0.15 h (2026-12-24; 94.2 % that morning, 87.3 % without the boundary
     // refinement).
     assert!(fitted.within >= 0.95, "{} within 0.15 h", fitted.within);
 }
